@@ -1,0 +1,80 @@
+# ripples - build, test and benchmark.
+#   make                      build ./ripples (-O2, OpenMP)
+#   make check                unit + invariant + CLI tests, then again under ASan+UBSan
+#   make check-fast           the tests once, without the sanitizer pass
+#   make check-tsan           the parallel tests under ThreadSanitizer
+#   make bench                the benchmark harness (ripples bench)
+# Knobs: CC, OPT (-O2), OPENMP (1), SANITIZE (address,undefined | thread), BUILD (build dir).
+
+CC       ?= gcc
+OPT      ?= -O2
+OPENMP   ?= 1
+SANITIZE ?=
+BUILD    ?= build
+
+STD      := -std=c11 -D_POSIX_C_SOURCE=200809L
+WARN     := -Wall -Wextra -pedantic
+CPPFLAGS += -Iinclude
+LDLIBS   := -lpng -lz -lm
+
+ifeq ($(OPENMP),1)
+  OMPFLAGS := -fopenmp
+endif
+ifneq ($(SANITIZE),)
+  OPT      := -O1
+  SANFLAGS := -fsanitize=$(SANITIZE) -fno-omit-frame-pointer -g
+endif
+
+ALL_CFLAGS := $(STD) $(OPT) $(WARN) $(OMPFLAGS) $(SANFLAGS) $(CFLAGS)
+COMMIT     := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
+
+SRC  := $(filter-out src/main.c,$(wildcard src/*.c))
+OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
+HDR  := $(wildcard include/*.h)
+TESTS := $(BUILD)/test_model $(BUILD)/test_io
+
+.PHONY: all check check-fast check-tsan bench clean tests FORCE
+
+all: ripples
+
+# the top-level ./ripples is the default (unsanitized) build
+ripples: $(BUILD)/ripples
+	cp $< $@
+
+$(BUILD)/ripples: $(BUILD)/main.o $(OBJ)
+	$(CC) $(ALL_CFLAGS) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/%.o: src/%.c $(HDR) | $(BUILD)
+	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) -c -o $@ $<
+
+# version.o records the flags and commit of this very build
+$(BUILD)/version.o: src/version.c FORCE | $(BUILD)
+	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) -DRIPPLES_CFLAGS='"$(ALL_CFLAGS)"' \
+	  -DRIPPLES_COMMIT='"$(COMMIT)"' -c -o $@ $<
+
+$(BUILD)/test_%: tests/test_%.c tests/harness.h $(OBJ) $(HDR) | $(BUILD)
+	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) -Itests -o $@ $< $(OBJ) $(LDLIBS)
+
+$(BUILD):
+	mkdir -p $@
+
+tests: $(BUILD)/ripples $(TESTS)
+
+check-fast: tests
+	tests/run.sh $(BUILD)
+
+check: check-fast
+	$(MAKE) BUILD=build-san SANITIZE=address,undefined tests
+	RIPPLES_SANITIZED=1 tests/run.sh build-san
+
+check-tsan:
+	$(MAKE) BUILD=build-tsan SANITIZE=thread tests
+	RIPPLES_SANITIZED=1 TSAN_OPTIONS=halt_on_error=1 build-tsan/test_model parallel
+
+bench: ripples
+	./ripples bench
+
+clean:
+	rm -rf build build-san build-tsan ripples
+
+FORCE:

@@ -1,0 +1,70 @@
+/* cascade.h - the worklist-driven avalanche cascade of the SCA model.
+ *
+ * Rule (MODEL.md step 4): the bond between 4-neighbours i, j is unstable when
+ * |h_i - h_j| > tan(theta_r) + tau; toppling moves (|h_i - h_j| - tan(theta_r))/2
+ * from the higher to the lower site, leaving the bond at the angle of repose.
+ *
+ * Serving order (documented because topples do not commute): the worklist is a
+ * FIFO ring with at most one entry per site (flag bit 0 marks a queued site).
+ * A served site checks its 4 bonds in the fixed order +x, -x, +y, -y, each with
+ * the heights as they are at that moment; after each topple both of its sites
+ * are queued (if not queued already), the served site included, since a topple
+ * on a later bond can destabilise an earlier one.  FIFO serves the oldest
+ * disturbance first; HPC-NOTES measured ~4x fewer topples than LIFO for it.
+ *
+ * Windowed mode (the coloured scheme): the cascade may only touch the rows for
+ * which `rows_ok[y]` is 1.  A served site whose +y or -y neighbour lies outside
+ * is not checked on that bond but deferred: it goes (once, flag bit 1) on the
+ * deferred list, which the scheme completes after the phase.  Only geometry
+ * decides a deferral, so the result stays deterministic.
+ */
+#ifndef RIPPLES_CASCADE_H
+#define RIPPLES_CASCADE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "lattice.h"
+#include "model.h"
+
+enum { FLAG_QUEUED = 1, FLAG_DEFERRED = 2 };
+
+/* Worklist manifest:
+ *   ring  [cap] uint32 site codes (y << 16 | x), cap a power of two >= the sites
+ *         the cascade may touch, so a FIFO with one entry per site never overflows;
+ *   defer [defer_cap] uint32 site codes, each site at most once.
+ *   rows_ok: NULL (whole lattice) or [H] uint8, 1 where the cascade may write. */
+typedef struct {
+    uint32_t *ring;
+    size_t cap, head, count;
+    uint32_t *defer;
+    size_t ndefer, defer_cap;
+    const uint8_t *rows_ok;
+} worklist;
+
+/* Allocates a worklist for cascades over at most `sites` sites (with a deferred
+ * list of the same size).  Returns 0, or -1 when out of memory. */
+int worklist_init(worklist *w, size_t sites);
+void worklist_free(worklist *w);
+
+/* Queues site (x, y) unless it is queued already. */
+static inline void worklist_push(worklist *w, const lattice *L, int x, int y)
+{
+    uint8_t *f = &L->flags[(ptrdiff_t)y * L->stride + x];
+    if (*f & FLAG_QUEUED)
+        return;
+    *f |= FLAG_QUEUED;
+    w->ring[(w->head + w->count) & (w->cap - 1)] = (uint32_t)y << 16 | (uint32_t)x;
+    w->count++;
+}
+
+/* Runs the cascade until the worklist is empty.  Adds the number of topples to
+ * *topples.  Returns 0, or -1 if the cascade exceeded c->max_topples (a blow-up:
+ * the lattice is then left mid-cascade and the flags are cleared). */
+int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *topples);
+
+/* Relaxes a whole lattice: queues every site in raster order and runs the
+ * cascade (used on the initial state and after deferred topples are queued). */
+int cascade_relax_all(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *topples);
+
+#endif

@@ -1,0 +1,64 @@
+/* config.h - the registry of configuration keys, INI files and --set.
+ *
+ * Every parameter of a run is a key registered here once, with its type,
+ * default, valid range and help text (ReSCAL's habit): --help, the parser, the
+ * range checks and params.ini are all generated from this one table, so they
+ * cannot disagree.
+ */
+#ifndef RIPPLES_CONFIG_H
+#define RIPPLES_CONFIG_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "params.h"
+
+typedef enum { KT_INT, KT_U64, KT_DOUBLE, KT_MODEL, KT_SCHEME, KT_STR } key_type;
+
+typedef struct {
+    const char *name;
+    key_type type;
+    size_t offset;       /* into ripples_params */
+    const char *def;     /* default, as text */
+    double min, max;     /* valid range for numbers */
+    int min_open, max_open; /* 1: the bound itself is excluded */
+    const char *unit;    /* short range/unit note for --help */
+    const char *help;
+} config_key;
+
+/* The key table and its length. */
+const config_key *config_keys(int *n);
+
+/* Index of key `name` (exact match), or -1. */
+int config_key_index(const char *name);
+
+/* Fills *p with every key's default. */
+void params_defaults(ripples_params *p);
+
+/* Sets key `name` to the text `value`, checking type and range.  Numbers accept
+ * integer and floating forms ("10000000", "1e7"); integer keys refuse fractions.
+ * Returns 0, or -1 with a message naming the key, the value and the valid range. */
+int config_set(ripples_params *p, const char *name, const char *value, char *err, size_t errlen);
+
+/* Applies "KEY=VALUE" (as given to --set).  Returns 0 or -1 with a message. */
+int config_set_pair(ripples_params *p, const char *pair, char *err, size_t errlen);
+
+/* Reads an INI file: "key = value" lines, '#' or ';' comments (whole line, or
+ * after whitespace), blank lines, and [section] headers (ignored).  Keys are
+ * applied in file order.  Returns 0, or -1 with "FILE:LINE: message". */
+int config_load_file(ripples_params *p, const char *path, char *err, size_t errlen);
+
+/* Checks the rules that involve more than one key.  Returns 0 or -1 + message. */
+int params_validate(const ripples_params *p, char *err, size_t errlen);
+
+/* Formats key `k` of *p as text that config_set reads back bit for bit. */
+void config_format(const ripples_params *p, const config_key *k, char *buf, size_t n);
+
+/* Writes every key as "key = value" lines, one per key. */
+void config_write(FILE *f, const ripples_params *p);
+
+/* Prints the key table for --help: name, default, valid range, meaning. */
+void config_print_help(FILE *f);
+
+#endif

@@ -1,0 +1,38 @@
+/* params.h - the resolved parameters of one run.
+ *
+ * Every field is a key of the configuration (config.h registers each with its
+ * help text, default and valid range).  A params struct is filled once by the
+ * CLI and then only read: the engine keeps no global state.
+ */
+#ifndef RIPPLES_PARAMS_H
+#define RIPPLES_PARAMS_H
+
+#include <stdint.h>
+
+#define RIPPLES_PATH_MAX 1024
+
+typedef enum { MODEL_NO = 0, MODEL_SCA = 1 } model_kind;
+typedef enum { SCHEME_SERIAL = 0, SCHEME_COLOURED = 1 } scheme_kind;
+
+typedef struct {
+    /* model (../shared/MODEL.md) */
+    model_kind model;
+    int W, H;
+    uint64_t iters;        /* iterations (site updates) to run */
+    double delta, eps, D, theta_r, q0, tau, h0, noise;
+    uint64_t seed;
+    /* scheme */
+    scheme_kind scheme;
+    int threads;           /* 0: OMP_NUM_THREADS, else all cores */
+    int bands;             /* coloured: number of row bands (even); 0: auto */
+    uint64_t phase_len;    /* coloured: iterations per band per phase; 0: auto */
+    int shift;             /* coloured: random band origin each sweep (0/1) */
+    uint64_t max_topples;  /* SCA: a single cascade longer than this is a blow-up */
+    /* outputs */
+    uint64_t series_every; /* iterations between series rows; 0: iters/500 */
+    int frames;            /* PNG frames evenly spaced in time; 0: none */
+    int zoom;              /* integer pixel zoom of frames; 0: auto */
+    char init[RIPPLES_PATH_MAX]; /* .npy to start from; "" for noise */
+} ripples_params;
+
+#endif

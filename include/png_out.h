@@ -1,0 +1,48 @@
+/* png_out.h - PNG frames of a height field (viridis), and PNG readers for
+ * tests and tools.  Link with -lpng -lz -lm. */
+#ifndef RIPPLES_PNG_OUT_H
+#define RIPPLES_PNG_OUT_H
+
+#include <stddef.h>
+
+/* How a frame is drawn.
+ *   vmin, vmax   heights mapped to the first / last colour; vmin >= vmax
+ *                means autoscale to the frame's own finite min and max
+ *                (fixed limits make a series of frames comparable).
+ *   zoom         integer pixel replication, >= 1 (no smoothing, so single
+ *                sites stay visible).
+ *   ntext        number of tEXt chunks; text_keys[i] (1..79 Latin-1 chars)
+ *                and text_values[i] are borrowed, not copied. */
+typedef struct {
+    double vmin, vmax;
+    int zoom;
+    int ntext;
+    const char *const *text_keys;
+    const char *const *text_values;
+} png_frame_opts;
+
+/* Writes dense (H rows of W heights, row-major: dense[y * W + x]) as an 8-bit
+ * RGB PNG of W*zoom x H*zoom pixels: row y = 0 at the top, x to the right
+ * (the wind blows towards +x, i.e. to the right).  Colour index
+ * i = (int)((v - vmin) / (vmax - vmin) * 255 + 0.5) clamped to [0, 255]
+ * (NaN and -Inf draw as 0, +Inf as 255; if vmin == vmax after autoscaling,
+ * every pixel is index 0).  The file appears atomically via <path>.part and
+ * rename; on any error (libpng's included) nothing is left behind and -1 is
+ * returned with a message in err.  Returns 0 on success.  o may be NULL
+ * (autoscale, zoom 1, no text). */
+int png_write_heights(const char *path, const double *dense, int W, int H,
+                      const png_frame_opts *o, char *err, size_t errlen);
+
+/* Decodes any PNG (palette, grey, 16-bit, alpha, interlaced) to 8-bit RGB,
+ * alpha dropped.  On success returns 0 with *rgb a malloc'd W*H*3 buffer
+ * (row-major, top row first) that the caller frees; on error returns -1,
+ * *rgb NULL, message in err. */
+int png_read_rgb(const char *path, unsigned char **rgb, int *W, int *H, char *err, size_t errlen);
+
+/* Looks up the text chunk (tEXt, zTXt or iTXt) named key, before or after
+ * the image data.  Returns 0 and copies its value into value (truncated to
+ * n - 1 bytes, always NUL-ended when n > 0) if found; -1 if the key is
+ * absent or the file cannot be read. */
+int png_read_text(const char *path, const char *key, char *value, size_t n);
+
+#endif

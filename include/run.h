@@ -1,0 +1,31 @@
+/* run.h - one simulation run from resolved parameters to a finished run folder.
+ *
+ * The folder is built under "<out>.part" and renamed to <out> only when every
+ * output is complete, so a folder named <out> is always a finished run and an
+ * earlier run is never lost to a failed or interrupted one.
+ */
+#ifndef RIPPLES_RUN_H
+#define RIPPLES_RUN_H
+
+#include "params.h"
+
+typedef struct {
+    char out[RIPPLES_PATH_MAX];  /* run folder */
+    int force;                   /* replace an existing run folder */
+    int quiet;                   /* no banner, no progress bar */
+} run_opts;
+
+/* Exit codes of a run. */
+enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_USAGE = 2, EXIT_BLOWUP = 3, EXIT_INTERRUPTED = 130 };
+
+/* Resolves the automatic values of *p (threads, bands, phase_len, series_every,
+ * zoom) in place, so that params.ini records what actually ran. */
+void run_resolve(ripples_params *p);
+
+/* Runs the simulation of *p (resolved, validated) into o->out, starting from
+ * `init` (W*H heights) or from noise if NULL.  Prints the configuration, the
+ * time breakdown, the rate and the checksum on stdout, errors on stderr.
+ * Returns one of the exit codes above. */
+int run_simulation(const ripples_params *p, const double *init, const run_opts *o);
+
+#endif

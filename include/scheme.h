@@ -1,0 +1,72 @@
+/* scheme.h - the simulation state and the schemes that advance it.
+ *
+ * A scheme decides which sites are updated in which order, on which thread,
+ * with which random stream; the rules themselves come from model.h and
+ * cascade.h, shared by all schemes.
+ *   serial   - the reference: one uniformly random site per iteration
+ *              (random sequential update), one stream, one thread.
+ *   coloured - row bands in two colours; bands of one colour are updated at the
+ *              same time, each with its own stream keyed by (seed, phase, band),
+ *              so that the result does not depend on the thread count
+ *              (docs/parallel.md explains the geometry).
+ */
+#ifndef RIPPLES_SCHEME_H
+#define RIPPLES_SCHEME_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "cascade.h"
+#include "lattice.h"
+#include "model.h"
+#include "params.h"
+#include "rng.h"
+
+struct coloured;
+
+typedef struct {
+    const ripples_params *p;
+    lattice L;
+    model_coeffs c;
+    worklist wl;           /* serial cascades; completion of deferred topples */
+    rng_t rng;             /* the serial scheme's stream */
+    struct coloured *col;  /* coloured scheme state; NULL for serial */
+    uint64_t t;            /* iterations done */
+    uint64_t topples;      /* topples done, the initial relaxation excluded */
+    uint64_t relax_topples;/* topples of the initial relaxation */
+    uint64_t deferred;     /* coloured: deferred sites completed after phases */
+    uint64_t phase;        /* coloured: phases done */
+    char err[256];         /* the reason of the last failure */
+} sim;
+
+/* Stream keys (rng_derive's `a`); coloured phases use a = phase index. */
+#define STREAM_SERIAL UINT64_MAX
+#define STREAM_INIT (UINT64_MAX - 1)
+#define STREAM_SHIFT (UINT64_MAX - 2)
+
+/* Builds the initial state: `init` (W*H heights, row-major) if non-NULL, else
+ * h0 + noise * u(x, y) with u from the seed's init stream; SCA then relaxes it.
+ * *p must outlive the sim.  Returns 0, or -1 with the reason in s->err. */
+int sim_init(sim *s, const ripples_params *p, const double *init);
+
+/* Advances the simulation to at least t_stop and at most t_end (the run's last
+ * iteration).  The serial scheme stops exactly at t_stop.  The coloured scheme
+ * runs whole phases until s->t >= t_stop; only a phase that would cross t_end
+ * is shortened to end there.  The phase sequence therefore depends on t_end
+ * alone, never on where the driver stops to sample or draw: outputs do not
+ * change the simulation.  Returns 0, or -1 on a blow-up (reason in s->err). */
+int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end);
+
+void sim_free(sim *s);
+
+/* Scheme internals, called by sim.c only. */
+int serial_advance(sim *s, uint64_t t_stop);
+int coloured_init(sim *s);
+int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end);
+void coloured_free(sim *s);
+
+/* Resolved coloured-scheme geometry, for printing: bands, margin rows, and
+ * iterations per band per phase.  Returns 0, or -1 if H is too small. */
+int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t *phase_len);
+
+#endif

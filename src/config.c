@@ -1,0 +1,347 @@
+/* config.c - key registry, parsing and validation (contracts in config.h). */
+#include "config.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "scheme.h"
+
+#define OFF(field) offsetof(ripples_params, field)
+#define INF HUGE_VAL
+
+static const config_key KEYS[] = {
+    {"model", KT_MODEL, OFF(model), "sca", 0, 0, 0, 0, "no|sca",
+     "no: Nishimori-Ouchi (saltation + creep); sca: NO plus avalanches at the angle of repose"},
+    {"W", KT_INT, OFF(W), "150", 3, 65535, 0, 0, "cells", "lattice width, along the wind (x)"},
+    {"H", KT_INT, OFF(H), "150", 3, 65535, 0, 0, "cells", "lattice height, across the wind (y)"},
+    {"iters", KT_U64, OFF(iters), "1e7", 0, 9.2e18, 0, 0, "iterations",
+     "iterations (single-site updates) to run; one MCS is W*H iterations"},
+    {"delta", KT_DOUBLE, OFF(delta), "12.5", 0, 1e6, 0, 0, "cells",
+     "saltation length scale: l = delta (1 + tanh(slope))"},
+    {"eps", KT_DOUBLE, OFF(eps), "0.3", 0, 1e6, 0, 0, "",
+     "stoss-slope asymmetry of the flux: q = q0 (1 + eps - tanh(slope))"},
+    {"D", KT_DOUBLE, OFF(D), "0.4", 0, 2, 0, 1, "",
+     "creep (reptation) coefficient; above 1 a site over-relaxes past its neighbours' mean"},
+    {"theta_r", KT_DOUBLE, OFF(theta_r), "37", 0, 90, 1, 1, "degrees", "angle of repose (SCA)"},
+    {"q0", KT_DOUBLE, OFF(q0), "1", 0, 1e6, 0, 0, "height units",
+     "sand lifted per iteration at zero slope (MODEL.md: provisional, the paper gives none)"},
+    {"tau", KT_DOUBLE, OFF(tau), "1e-9", 0, 1e6, 0, 0, "height units",
+     "avalanche tolerance: a bond topples when |dh| > tan(theta_r) + tau"},
+    {"h0", KT_DOUBLE, OFF(h0), "0", -1e12, 1e12, 0, 0, "height units", "initial mean height"},
+    {"noise", KT_DOUBLE, OFF(noise), "0.01", 0, 1e12, 0, 0, "height units",
+     "initial noise amplitude a: h = h0 + a u, u uniform on [0,1)"},
+    {"seed", KT_U64, OFF(seed), "1", 0, 1.8446744073709552e19, 0, 0, "",
+     "random seed (any 64-bit integer); same seed, same lattice"},
+    {"scheme", KT_SCHEME, OFF(scheme), "coloured", 0, 0, 0, 0, "serial|coloured",
+     "serial: the random-sequential reference; coloured: parallel row bands"},
+    {"threads", KT_INT, OFF(threads), "0", 0, 4096, 0, 0, "",
+     "threads of the coloured scheme; 0: OMP_NUM_THREADS, else all cores (results do not depend on it)"},
+    {"bands", KT_INT, OFF(bands), "0", 0, 65535, 0, 0, "even",
+     "coloured: number of row bands, even, >= 2 rows each; 0: auto (4*floor(H/32))"},
+    {"phase_len", KT_U64, OFF(phase_len), "0", 0, 9.2e18, 0, 0, "iterations",
+     "coloured: iterations per band per phase; 0: auto (a quarter of a band's sites)"},
+    {"shift", KT_INT, OFF(shift), "1", 0, 1, 0, 0, "0|1",
+     "coloured: move the band origin by a random number of rows every sweep"},
+    {"max_topples", KT_U64, OFF(max_topples), "1e9", 1, 9.2e18, 0, 0, "topples",
+     "SCA: a single cascade longer than this stops the run as a blow-up"},
+    {"series_every", KT_U64, OFF(series_every), "0", 0, 9.2e18, 0, 0, "iterations",
+     "iterations between rows of series.csv; 0: iters/500"},
+    {"frames", KT_INT, OFF(frames), "10", 0, 1000000, 0, 0, "",
+     "PNG frames evenly spaced in time, from t = 0 to the end; 0: none"},
+    {"zoom", KT_INT, OFF(zoom), "0", 0, 64, 0, 0, "pixels/cell",
+     "integer zoom of the frames; 0: auto (about 600 pixels across)"},
+    {"init", KT_STR, OFF(init), "", 0, 0, 0, 0, "FILE.npy",
+     "start from these heights (float64, shape (H, W)) instead of noise; sets W and H"},
+};
+
+#define NKEYS ((int)(sizeof KEYS / sizeof KEYS[0]))
+
+const config_key *config_keys(int *n)
+{
+    *n = NKEYS;
+    return KEYS;
+}
+
+int config_key_index(const char *name)
+{
+    for (int i = 0; i < NKEYS; i++)
+        if (strcmp(KEYS[i].name, name) == 0)
+            return i;
+    return -1;
+}
+
+void params_defaults(ripples_params *p)
+{
+    char err[256];
+    memset(p, 0, sizeof *p);
+    for (int i = 0; i < NKEYS; i++)
+        if (config_set(p, KEYS[i].name, KEYS[i].def, err, sizeof err) != 0)
+            abort(); /* a default outside its own range is a bug in KEYS */
+}
+
+static void range_text(const config_key *k, char *buf, size_t n)
+{
+    if (k->type == KT_MODEL || k->type == KT_SCHEME || k->type == KT_STR) {
+        snprintf(buf, n, "%s", k->unit);
+        return;
+    }
+    snprintf(buf, n, "%c%.10g, %.10g%c", k->min_open ? '(' : '[', k->min, k->max,
+             k->max_open ? ')' : ']');
+}
+
+/* Parses a number written as an integer or in floating notation; 0 or -1. */
+static int parse_number(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
+        return -1;
+    *out = v;
+    return 0;
+}
+
+/* Parses an unsigned 64-bit integer: plain digits exactly, or a floating form
+ * that is an exact integer ("1e7").  Returns 0 or -1. */
+static int parse_u64(const char *s, uint64_t *out)
+{
+    int digits = *s != '\0';
+    for (const char *c = s; *c; c++)
+        if (!isdigit((unsigned char)*c))
+            digits = 0;
+    if (digits) {
+        errno = 0;
+        unsigned long long v = strtoull(s, NULL, 10);
+        if (errno == ERANGE)
+            return -1;
+        *out = v;
+        return 0;
+    }
+    double v;
+    if (parse_number(s, &v) != 0 || v < 0 || v != floor(v) || v >= 1.8446744073709552e19)
+        return -1;
+    *out = (uint64_t)v;
+    return 0;
+}
+
+static int out_of_range(const config_key *k, double v)
+{
+    if (k->min_open ? !(v > k->min) : !(v >= k->min))
+        return 1;
+    if (k->max_open ? !(v < k->max) : !(v <= k->max))
+        return 1;
+    return 0;
+}
+
+int config_set(ripples_params *p, const char *name, const char *value, char *err, size_t errlen)
+{
+    int i = config_key_index(name);
+    if (i < 0) {
+        snprintf(err, errlen, "unknown key '%s' (ripples run --help lists the keys)", name);
+        return -1;
+    }
+    const config_key *k = &KEYS[i];
+    char *field = (char *)p + k->offset;
+    char range[96];
+    range_text(k, range, sizeof range);
+    switch (k->type) {
+    case KT_MODEL:
+        if (strcmp(value, "no") == 0 || strcmp(value, "NO") == 0)
+            *(model_kind *)field = MODEL_NO;
+        else if (strcmp(value, "sca") == 0 || strcmp(value, "SCA") == 0)
+            *(model_kind *)field = MODEL_SCA;
+        else
+            goto bad_choice;
+        return 0;
+    case KT_SCHEME:
+        if (strcmp(value, "serial") == 0)
+            *(scheme_kind *)field = SCHEME_SERIAL;
+        else if (strcmp(value, "coloured") == 0 || strcmp(value, "colored") == 0)
+            *(scheme_kind *)field = SCHEME_COLOURED;
+        else
+            goto bad_choice;
+        return 0;
+    case KT_STR:
+        if (strlen(value) >= RIPPLES_PATH_MAX) {
+            snprintf(err, errlen, "%s: value is longer than %d characters", name, RIPPLES_PATH_MAX - 1);
+            return -1;
+        }
+        strcpy(field, value);
+        return 0;
+    case KT_INT:
+    case KT_U64: {
+        uint64_t v;
+        if (parse_u64(value, &v) != 0) {
+            snprintf(err, errlen, "%s = '%s' is not a non-negative integer (forms like 10000000 "
+                     "or 1e7 are fine); valid range %s", name, value, range);
+            return -1;
+        }
+        if (out_of_range(k, (double)v) || (k->type == KT_INT && v > 2147483647u)) {
+            snprintf(err, errlen, "%s = %s is out of range; valid range %s", name, value, range);
+            return -1;
+        }
+        if (k->type == KT_INT)
+            *(int *)field = (int)v;
+        else
+            *(uint64_t *)field = v;
+        return 0;
+    }
+    case KT_DOUBLE: {
+        double v;
+        if (parse_number(value, &v) != 0) {
+            snprintf(err, errlen, "%s = '%s' is not a finite number; valid range %s", name, value, range);
+            return -1;
+        }
+        if (out_of_range(k, v)) {
+            snprintf(err, errlen, "%s = %s is out of range; valid range %s", name, value, range);
+            return -1;
+        }
+        *(double *)field = v;
+        return 0;
+    }
+    }
+    return -1;
+bad_choice:
+    snprintf(err, errlen, "%s = '%s' is not one of %s", name, value, k->unit);
+    return -1;
+}
+
+/* Copies s into buf (size n) with leading and trailing whitespace removed. */
+static void trim_copy(char *buf, size_t n, const char *s, size_t len)
+{
+    while (len && isspace((unsigned char)*s)) {
+        s++;
+        len--;
+    }
+    while (len && isspace((unsigned char)s[len - 1]))
+        len--;
+    if (len >= n)
+        len = n - 1;
+    memcpy(buf, s, len);
+    buf[len] = '\0';
+}
+
+int config_set_pair(ripples_params *p, const char *pair, char *err, size_t errlen)
+{
+    const char *eq = strchr(pair, '=');
+    if (!eq) {
+        snprintf(err, errlen, "--set '%s': expected KEY=VALUE", pair);
+        return -1;
+    }
+    char key[64], value[RIPPLES_PATH_MAX + 1];
+    trim_copy(key, sizeof key, pair, (size_t)(eq - pair));
+    trim_copy(value, sizeof value, eq + 1, strlen(eq + 1));
+    return config_set(p, key, value, err, errlen);
+}
+
+int config_load_file(ripples_params *p, const char *path, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        snprintf(err, errlen, "cannot read config %s: %s", path, strerror(errno));
+        return -1;
+    }
+    char line[4096], msg[512];
+    int lineno = 0, rc = 0;
+    while (fgets(line, sizeof line, f)) {
+        lineno++;
+        size_t len = strlen(line);
+        if (len == sizeof line - 1 && line[len - 1] != '\n') {
+            snprintf(err, errlen, "%s:%d: line longer than %zu characters", path, lineno, sizeof line - 2);
+            rc = -1;
+            break;
+        }
+        /* strip comments: at line start, or after whitespace */
+        for (size_t i = 0; i < len; i++)
+            if ((line[i] == '#' || line[i] == ';') && (i == 0 || isspace((unsigned char)line[i - 1]))) {
+                line[i] = '\0';
+                len = i;
+                break;
+            }
+        char t[4096];
+        trim_copy(t, sizeof t, line, len);
+        if (t[0] == '\0' || t[0] == '[')
+            continue;
+        const char *eq = strchr(t, '=');
+        if (!eq) {
+            snprintf(err, errlen, "%s:%d: expected 'key = value', got '%.200s'", path, lineno, t);
+            rc = -1;
+            break;
+        }
+        if (config_set_pair(p, t, msg, sizeof msg) != 0) {
+            snprintf(err, errlen, "%s:%d: %s", path, lineno, msg);
+            rc = -1;
+            break;
+        }
+    }
+    if (rc == 0 && ferror(f)) {
+        snprintf(err, errlen, "cannot read config %s: %s", path, strerror(errno));
+        rc = -1;
+    }
+    fclose(f);
+    return rc;
+}
+
+int params_validate(const ripples_params *p, char *err, size_t errlen)
+{
+    if (p->scheme == SCHEME_COLOURED) {
+        int nb, m;
+        uint64_t pl;
+        if (coloured_geometry(p, &nb, &m, &pl) != 0) {
+            snprintf(err, errlen,
+                     "bands = %d does not fit H = %d: the coloured scheme needs an even number "
+                     "of bands with at least 2 rows each (H >= 4); set bands=0 (auto), another "
+                     "even number, or scheme=serial", p->bands, p->H);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+void config_format(const ripples_params *p, const config_key *k, char *buf, size_t n)
+{
+    const char *field = (const char *)p + k->offset;
+    switch (k->type) {
+    case KT_MODEL:
+        snprintf(buf, n, "%s", *(const model_kind *)field == MODEL_NO ? "no" : "sca");
+        break;
+    case KT_SCHEME:
+        snprintf(buf, n, "%s", *(const scheme_kind *)field == SCHEME_SERIAL ? "serial" : "coloured");
+        break;
+    case KT_STR:
+        snprintf(buf, n, "%s", field);
+        break;
+    case KT_INT:
+        snprintf(buf, n, "%d", *(const int *)field);
+        break;
+    case KT_U64:
+        snprintf(buf, n, "%llu", (unsigned long long)*(const uint64_t *)field);
+        break;
+    case KT_DOUBLE:
+        snprintf(buf, n, "%.17g", *(const double *)field);
+        break;
+    }
+}
+
+void config_write(FILE *f, const ripples_params *p)
+{
+    char buf[RIPPLES_PATH_MAX + 32];
+    for (int i = 0; i < NKEYS; i++) {
+        config_format(p, &KEYS[i], buf, sizeof buf);
+        fprintf(f, "%-12s = %s\n", KEYS[i].name, buf);
+    }
+}
+
+void config_print_help(FILE *f)
+{
+    char range[96];
+    fprintf(f, "%-12s %-10s %-22s %s\n", "KEY", "DEFAULT", "VALID", "MEANING");
+    for (int i = 0; i < NKEYS; i++) {
+        range_text(&KEYS[i], range, sizeof range);
+        fprintf(f, "%-12s %-10s %-22s %s\n", KEYS[i].name, KEYS[i].def[0] ? KEYS[i].def : "\"\"",
+                range, KEYS[i].help);
+    }
+}

@@ -1,0 +1,168 @@
+/* fsutil.c - atomic output files and small directory helpers (fsutil.h). */
+
+/* nftw() is an XSI interface: _POSIX_C_SOURCE alone does not declare it. */
+#ifndef _XOPEN_SOURCE
+#define _XOPEN_SOURCE 700
+#endif
+
+#include "fsutil.h"
+
+#include <errno.h>
+#include <ftw.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+
+/* printf into err if the caller gave a buffer; err may be NULL or errlen 0
+ * for callers that only want the return code. */
+static void set_err(char *err, size_t errlen, const char *fmt, ...)
+{
+    if (!err || errlen == 0)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}
+
+/* The text for an errno captured at the failure (0 means the C library did
+ * not say why, which fwrite is allowed to do). */
+static const char *why(int e)
+{
+    return e ? strerror(e) : "I/O error";
+}
+
+/* Contract in fsutil.h.  On failure a->f is NULL and a->tmp empty, so a
+ * following afile_abort() is a harmless no-op.  A path that does not fit
+ * RIPPLES_PATH_MAX is refused rather than silently truncated, since a
+ * truncated name would commit to the wrong file. */
+int afile_open(afile *a, const char *path, char *err, size_t errlen)
+{
+    a->f = NULL;
+    a->path[0] = a->tmp[0] = '\0';
+    size_t len = strlen(path);
+    if (len == 0 || len >= sizeof a->path) {
+        set_err(err, errlen, "cannot write %s: %s", path, strerror(ENAMETOOLONG));
+        return -1;
+    }
+    memcpy(a->path, path, len + 1);
+    memcpy(a->tmp, path, len);
+    memcpy(a->tmp + len, ".part", sizeof ".part"); /* fits: tmp has 8 spare bytes */
+
+    errno = 0;
+    a->f = fopen(a->tmp, "wb");
+    if (!a->f) {
+        set_err(err, errlen, "cannot create %s: %s", a->tmp, why(errno));
+        a->tmp[0] = '\0';
+        return -1;
+    }
+    return 0;
+}
+
+/* Contract in fsutil.h.  The stream stays open on failure: the caller decides
+ * between afile_abort() (usual) and carrying on; afile_commit() would refuse
+ * anyway because ferror() is then set. */
+int afile_write(afile *a, const void *buf, size_t n, char *err, size_t errlen)
+{
+    if (!a->f) {
+        set_err(err, errlen, "cannot write %s: file is not open", a->path);
+        return -1;
+    }
+    errno = 0;
+    if (n && fwrite(buf, 1, n, a->f) != n) {
+        set_err(err, errlen, "cannot write %s: %s", a->tmp, why(errno));
+        return -1;
+    }
+    return 0;
+}
+
+/* Contract in fsutil.h.  Each step is checked separately because a full disk
+ * usually surfaces only at fflush/fclose (stdio buffers the writes), and
+ * ferror catches a failed write the caller ignored.  fclose is always called
+ * so the descriptor is never leaked, even after an earlier failure. */
+int afile_commit(afile *a, char *err, size_t errlen)
+{
+    if (!a->f) {
+        set_err(err, errlen, "cannot write %s: file is not open", a->path);
+        return -1;
+    }
+    int rc = 0;
+    errno = 0;
+    if (fflush(a->f) != 0) {
+        set_err(err, errlen, "cannot write %s: %s", a->tmp, why(errno));
+        rc = -1;
+    } else if (ferror(a->f)) {
+        set_err(err, errlen, "cannot write %s: an earlier write failed", a->tmp);
+        rc = -1;
+    }
+    errno = 0;
+    if (fclose(a->f) != 0 && rc == 0) {
+        set_err(err, errlen, "cannot close %s: %s", a->tmp, why(errno));
+        rc = -1;
+    }
+    a->f = NULL;
+    errno = 0;
+    if (rc == 0 && rename(a->tmp, a->path) != 0) {
+        set_err(err, errlen, "cannot rename %s to %s: %s", a->tmp, a->path, why(errno));
+        rc = -1;
+    }
+    if (rc != 0)
+        remove(a->tmp);
+    a->tmp[0] = '\0'; /* committed or removed: nothing left for afile_abort */
+    return rc;
+}
+
+/* Contract in fsutil.h.  Idempotent, and safe after a failed afile_open or
+ * after afile_commit, so error paths can call it unconditionally. */
+void afile_abort(afile *a)
+{
+    if (a->f)
+        fclose(a->f);
+    a->f = NULL;
+    if (a->tmp[0])
+        remove(a->tmp);
+    a->tmp[0] = '\0';
+}
+
+/* Contract in fsutil.h.  An already existing directory counts as success so
+ * callers can "make sure it exists" without a racy fs_exists() first; an
+ * existing non-directory is an error. */
+int fs_mkdir(const char *path, char *err, size_t errlen)
+{
+    errno = 0;
+    if (mkdir(path, 0777) == 0)
+        return 0;
+    int e = errno;
+    struct stat st;
+    if (e == EEXIST && stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+        return 0;
+    set_err(err, errlen, "cannot create directory %s: %s", path, why(e));
+    return -1;
+}
+
+/* Contract in fsutil.h.  lstat, so a dangling symlink also "exists". */
+int fs_exists(const char *path)
+{
+    struct stat st;
+    return lstat(path, &st) == 0;
+}
+
+/* nftw callback: with FTW_DEPTH children come before their directory, so
+ * remove() (unlink or rmdir) always meets an already emptied directory. */
+static int remove_entry(const char *fpath, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb;
+    (void)flag;
+    (void)ftw;
+    return remove(fpath) != 0 ? -1 : 0;
+}
+
+/* Contract in fsutil.h.  FTW_PHYS: symlinks are removed, never followed, so a
+ * link inside a run directory cannot delete files elsewhere.  Returns -1 with
+ * errno set (ENOENT if path does not exist) and stops at the first failure. */
+int fs_remove_tree(const char *path)
+{
+    return nftw(path, remove_entry, 16, FTW_DEPTH | FTW_PHYS) == 0 ? 0 : -1;
+}

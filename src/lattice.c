@@ -1,0 +1,81 @@
+/* lattice.c - allocation, dense copies and the checksum of the height field. */
+#include "lattice.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static void *alloc_aligned(size_t bytes)
+{
+    size_t rounded = (bytes + 63) / 64 * 64;
+    void *p = aligned_alloc(64, rounded ? rounded : 64);
+    if (p)
+        memset(p, 0, rounded ? rounded : 64);
+    return p;
+}
+
+int lattice_init(lattice *L, int W, int H)
+{
+    memset(L, 0, sizeof *L);
+    if (W < 3 || H < 3 || W > 65535 || H > 65535)
+        return -1;
+    L->W = W;
+    L->H = H;
+    L->stride = ((ptrdiff_t)W + 7) / 8 * 8;
+    size_t n = (size_t)L->stride * (size_t)H;
+    L->h = alloc_aligned(n * sizeof(double));
+    L->flags = alloc_aligned(n);
+    L->xp = alloc_aligned((size_t)W * sizeof(int32_t));
+    L->xm = alloc_aligned((size_t)W * sizeof(int32_t));
+    L->yp = alloc_aligned((size_t)H * sizeof(int32_t));
+    L->ym = alloc_aligned((size_t)H * sizeof(int32_t));
+    if (!L->h || !L->flags || !L->xp || !L->xm || !L->yp || !L->ym) {
+        lattice_free(L);
+        return -1;
+    }
+    for (int x = 0; x < W; x++) {
+        L->xp[x] = x + 1 < W ? x + 1 : 0;
+        L->xm[x] = x > 0 ? x - 1 : W - 1;
+    }
+    for (int y = 0; y < H; y++) {
+        L->yp[y] = y + 1 < H ? y + 1 : 0;
+        L->ym[y] = y > 0 ? y - 1 : H - 1;
+    }
+    return 0;
+}
+
+void lattice_free(lattice *L)
+{
+    free(L->h);
+    free(L->flags);
+    free(L->xp);
+    free(L->xm);
+    free(L->yp);
+    free(L->ym);
+    memset(L, 0, sizeof *L);
+}
+
+void lattice_export(const lattice *L, double *dense)
+{
+    for (int y = 0; y < L->H; y++)
+        memcpy(dense + (size_t)y * L->W, lat_at(L, 0, y), (size_t)L->W * sizeof(double));
+}
+
+void lattice_import(lattice *L, const double *dense)
+{
+    for (int y = 0; y < L->H; y++)
+        memcpy(lat_at(L, 0, y), dense + (size_t)y * L->W, (size_t)L->W * sizeof(double));
+}
+
+uint64_t lattice_checksum(const lattice *L)
+{
+    uint64_t hash = UINT64_C(0xcbf29ce484222325);
+    for (int y = 0; y < L->H; y++) {
+        const unsigned char *p = (const unsigned char *)lat_at(L, 0, y);
+        size_t n = (size_t)L->W * sizeof(double);
+        for (size_t i = 0; i < n; i++) {
+            hash ^= p[i];
+            hash *= UINT64_C(0x100000001b3);
+        }
+    }
+    return hash;
+}

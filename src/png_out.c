@@ -1,0 +1,373 @@
+/* png_out.c - viridis PNG frames of a height field, and PNG readers (libpng).
+ *
+ * libpng reports errors by longjmp.  Each setjmp sits in a small helper
+ * (encode, decode_rgb, scan_text) whose caller owns every resource through a
+ * struct, so nothing that must be freed is a local of a function that
+ * setjmp returns into twice (C11 7.13.2.1 leaves such locals indeterminate).
+ */
+#include "png_out.h"
+
+#include <errno.h>
+#include <math.h>
+#include <png.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "colormap.h"
+#include "fsutil.h"
+
+/* libpng's own default limit for readers; frames larger than this could be
+ * written but not read back by stock libpng, so they are refused. */
+#define PNG_OUT_MAX_SIDE 1000000
+
+/* Per-call state shared with libpng's callbacks (no global state). */
+typedef struct {
+    afile *a;      /* writer only: where on_write sends the bytes */
+    FILE *f;       /* readers only */
+    int io_failed; /* msg already holds afile's "cannot write <path>: ..." */
+    char msg[256];
+    unsigned char *rgb; /* reader buffers, owned here so the caller frees them */
+    png_bytep *rows;
+    png_bytep scratch;
+    int w, h;
+} png_ctx;
+
+/* printf into err if the caller gave a buffer (err may be NULL). */
+static void set_err(char *err, size_t errlen, const char *fmt, ...)
+{
+    if (!err || errlen == 0)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}
+
+/* libpng error callback: keeps the message and unwinds to the setjmp. */
+static void on_error(png_structp png, png_const_charp m)
+{
+    png_ctx *c = png_get_error_ptr(png);
+    if (!c->io_failed)
+        snprintf(c->msg, sizeof c->msg, "libpng: %s", m);
+    png_longjmp(png, 1);
+}
+
+/* libpng warnings (e.g. a bad iCCP profile in someone else's PNG) are not
+ * errors for us and must not spam the simulator's stderr. */
+static void on_warning(png_structp png, png_const_charp m)
+{
+    (void)png;
+    (void)m;
+}
+
+/* Routes libpng's output through afile so a full disk is reported with the
+ * path and strerror like every other output file. */
+static void on_write(png_structp png, png_bytep buf, size_t n)
+{
+    png_ctx *c = png_get_io_ptr(png);
+    if (afile_write(c->a, buf, n, c->msg, sizeof c->msg) != 0) {
+        c->io_failed = 1;
+        png_error(png, "write failed");
+    }
+}
+
+/* afile_commit flushes; flushing mid-stream would only cost time. */
+static void on_flush(png_structp png)
+{
+    (void)png;
+}
+
+/* The contract's colour index.  Written with negated comparisons so NaN
+ * lands on 0 instead of reaching an undefined (int) conversion. */
+static int colour_index(double v, double vmin, double range)
+{
+    if (!(range > 0))
+        return 0;
+    double t = (v - vmin) / range * 255 + 0.5;
+    if (!(t > 0))
+        return 0;
+    if (t >= 255)
+        return 255;
+    return (int)t;
+}
+
+/* Emits the whole PNG; returns 0, or -1 after a libpng error (message in
+ * ctx->msg).  row holds one output row (W*zoom*3 bytes). */
+static int encode(png_structp png, png_infop info, png_ctx *ctx, const double *dense, int W,
+                  int H, int zoom, double vmin, double vmax, png_textp text, int ntext,
+                  png_bytep row)
+{
+    if (setjmp(png_jmpbuf(png)))
+        return -1;
+    png_set_write_fn(png, ctx, on_write, on_flush);
+    png_set_IHDR(png, info, (png_uint_32)W * (png_uint_32)zoom, (png_uint_32)H * (png_uint_32)zoom,
+                 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+                 PNG_FILTER_TYPE_DEFAULT);
+    /* Frames are written often during a run and are big; level 1 with one
+     * fixed filter is several times faster than libpng's adaptive default
+     * and SUB already zeroes the horizontally replicated pixels. */
+    png_set_compression_level(png, 1);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    if (ntext > 0)
+        png_set_text(png, info, text, ntext);
+    png_write_info(png, info);
+
+    double range = vmax - vmin;
+    for (int y = 0; y < H; y++) {
+        const double *src = dense + (size_t)y * (size_t)W;
+        png_bytep p = row;
+        for (int x = 0; x < W; x++) {
+            const unsigned char *rgb = viridis_rgb[colour_index(src[x], vmin, range)];
+            for (int z = 0; z < zoom; z++, p += 3)
+                memcpy(p, rgb, 3);
+        }
+        for (int z = 0; z < zoom; z++)
+            png_write_row(png, row);
+    }
+    png_write_end(png, info);
+    return 0;
+}
+
+/* Contract in png_out.h.  Inputs are validated before any file is created,
+ * so a bad call never leaves even a .part file. */
+int png_write_heights(const char *path, const double *dense, int W, int H,
+                      const png_frame_opts *o, char *err, size_t errlen)
+{
+    const png_frame_opts defaults = {0.0, 0.0, 1, 0, NULL, NULL};
+    if (!o)
+        o = &defaults;
+    if (W < 1 || H < 1 || o->zoom < 1 || (long long)W * o->zoom > PNG_OUT_MAX_SIDE ||
+        (long long)H * o->zoom > PNG_OUT_MAX_SIDE) {
+        set_err(err, errlen, "cannot write %s: invalid frame size %d x %d at zoom %d", path, W, H,
+                o->zoom);
+        return -1;
+    }
+    if (o->ntext < 0 || (o->ntext > 0 && (!o->text_keys || !o->text_values))) {
+        set_err(err, errlen, "cannot write %s: invalid text chunk list", path);
+        return -1;
+    }
+    for (int i = 0; i < o->ntext; i++) {
+        size_t k = o->text_keys[i] ? strlen(o->text_keys[i]) : 0;
+        if (k < 1 || k > 79 || !o->text_values[i]) { /* PNG spec keyword limits */
+            set_err(err, errlen, "cannot write %s: text key %d must have 1 to 79 characters and a value",
+                    path, i);
+            return -1;
+        }
+    }
+
+    double vmin = o->vmin, vmax = o->vmax;
+    if (!(vmin < vmax)) { /* autoscale over finite values only */
+        int any = 0;
+        for (size_t i = 0; i < (size_t)W * (size_t)H; i++) {
+            double v = dense[i];
+            if (!isfinite(v))
+                continue;
+            if (!any || v < vmin)
+                vmin = v;
+            if (!any || v > vmax)
+                vmax = v;
+            any = 1;
+        }
+        if (!any)
+            vmin = vmax = 0;
+    }
+
+    png_bytep row = malloc((size_t)W * (size_t)o->zoom * 3);
+    png_textp text = o->ntext > 0 ? calloc((size_t)o->ntext, sizeof *text) : NULL;
+    if (!row || (o->ntext > 0 && !text)) {
+        free(row);
+        free(text);
+        set_err(err, errlen, "cannot write %s: out of memory", path);
+        return -1;
+    }
+    for (int i = 0; i < o->ntext; i++) {
+        /* libpng copies the strings; the casts only satisfy its API. */
+        text[i].compression = PNG_TEXT_COMPRESSION_NONE;
+        text[i].key = (png_charp)o->text_keys[i];
+        text[i].text = (png_charp)o->text_values[i];
+        text[i].text_length = strlen(o->text_values[i]);
+    }
+
+    afile a;
+    if (afile_open(&a, path, err, errlen) != 0) {
+        free(row);
+        free(text);
+        return -1;
+    }
+    png_ctx ctx = {.a = &a};
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, on_error, on_warning);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    int rc = -1;
+    if (!png || !info)
+        snprintf(ctx.msg, sizeof ctx.msg, "libpng: out of memory");
+    else
+        rc = encode(png, info, &ctx, dense, W, H, o->zoom, vmin, vmax, text, o->ntext, row);
+    png_destroy_write_struct(&png, &info);
+    free(row);
+    free(text);
+    if (rc != 0) {
+        if (ctx.io_failed)
+            set_err(err, errlen, "%s", ctx.msg);
+        else
+            set_err(err, errlen, "cannot write %s: %s", path, ctx.msg);
+        afile_abort(&a);
+        return -1;
+    }
+    return afile_commit(&a, err, errlen);
+}
+
+/* Opens path and checks the PNG signature, then creates the read structs.
+ * Returns 0, or -1 with ctx->msg set (everything it made is released). */
+static int open_reader(const char *path, png_ctx *ctx, png_structp *png, png_infop *info)
+{
+    unsigned char sig[8];
+    ctx->f = fopen(path, "rb");
+    if (!ctx->f) {
+        snprintf(ctx->msg, sizeof ctx->msg, "cannot open %s: %s", path, strerror(errno));
+        return -1;
+    }
+    if (fread(sig, 1, sizeof sig, ctx->f) != sizeof sig || png_sig_cmp(sig, 0, sizeof sig) != 0) {
+        snprintf(ctx->msg, sizeof ctx->msg, "cannot read %s: not a PNG file", path);
+        fclose(ctx->f);
+        return -1;
+    }
+    *png = png_create_read_struct(PNG_LIBPNG_VER_STRING, ctx, on_error, on_warning);
+    *info = *png ? png_create_info_struct(*png) : NULL;
+    if (!*png || !*info) {
+        png_destroy_read_struct(png, info, NULL);
+        snprintf(ctx->msg, sizeof ctx->msg, "cannot read %s: out of memory", path);
+        fclose(ctx->f);
+        return -1;
+    }
+    png_init_io(*png, ctx->f);
+    png_set_sig_bytes(*png, sizeof sig);
+    return 0;
+}
+
+/* Decodes the image into ctx->rgb (W*H*3) with ctx->w, ctx->h; returns 0, or
+ * -1 after a libpng error.  Buffers live in ctx so the caller frees them
+ * whichever way this returns. */
+static int decode_rgb(png_structp png, png_infop info, png_ctx *ctx)
+{
+    if (setjmp(png_jmpbuf(png)))
+        return -1;
+    png_read_info(png, info);
+    /* Normalise every colour type / bit depth to 8-bit RGB. */
+    png_set_expand(png);
+    png_set_strip_16(png);
+    png_set_strip_alpha(png);
+    png_set_gray_to_rgb(png);
+    png_set_interlace_handling(png);
+    png_read_update_info(png, info);
+    png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+    if (png_get_rowbytes(png, info) != (size_t)w * 3)
+        png_error(png, "unexpected row layout after conversion to RGB");
+    if (w == 0 || h == 0 || (size_t)w * 3 > SIZE_MAX / h)
+        png_error(png, "image too large");
+    ctx->rgb = malloc((size_t)w * h * 3);
+    ctx->rows = malloc((size_t)h * sizeof *ctx->rows);
+    if (!ctx->rgb || !ctx->rows)
+        png_error(png, "out of memory");
+    for (png_uint_32 y = 0; y < h; y++)
+        ctx->rows[y] = ctx->rgb + (size_t)y * w * 3;
+    png_read_image(png, ctx->rows);
+    png_read_end(png, NULL);
+    ctx->w = (int)w; /* <= libpng's user limit of 1e6, so fits an int */
+    ctx->h = (int)h;
+    return 0;
+}
+
+/* Contract in png_out.h. */
+int png_read_rgb(const char *path, unsigned char **rgb, int *W, int *H, char *err, size_t errlen)
+{
+    *rgb = NULL;
+    png_ctx ctx = {.a = NULL};
+    png_structp png;
+    png_infop info;
+    if (open_reader(path, &ctx, &png, &info) != 0) {
+        set_err(err, errlen, "%s", ctx.msg);
+        return -1;
+    }
+    int rc = decode_rgb(png, info, &ctx);
+    png_destroy_read_struct(&png, &info, NULL);
+    fclose(ctx.f);
+    free(ctx.rows);
+    if (rc != 0) {
+        free(ctx.rgb);
+        set_err(err, errlen, "cannot read %s: %s", path, ctx.msg);
+        return -1;
+    }
+    *rgb = ctx.rgb;
+    *W = ctx.w;
+    *H = ctx.h;
+    return 0;
+}
+
+/* Copies the value of text chunk key from info into value; 1 if found. */
+static int find_text(png_structp png, png_infop info, const char *key, char *value, size_t n)
+{
+    png_textp t;
+    int num = 0;
+    if (png_get_text(png, info, &t, &num) <= 0)
+        return 0;
+    for (int i = 0; i < num; i++) {
+        if (t[i].key && strcmp(t[i].key, key) == 0) {
+            if (n > 0) {
+                size_t len = t[i].text ? strlen(t[i].text) : 0;
+                if (len > n - 1)
+                    len = n - 1;
+                if (len)
+                    memcpy(value, t[i].text, len);
+                value[len] = '\0';
+            }
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Looks for key before the image data, and only if absent decodes the rows
+ * (into one scratch row) to reach text chunks stored after them.  Returns 1
+ * found, 0 absent, -1 after a libpng error. */
+static int scan_text(png_structp png, png_infop info, png_infop end, png_ctx *ctx,
+                     const char *key, char *value, size_t n)
+{
+    if (setjmp(png_jmpbuf(png)))
+        return -1;
+    png_read_info(png, info);
+    if (find_text(png, info, key, value, n))
+        return 1;
+    int passes = png_set_interlace_handling(png);
+    png_read_update_info(png, info);
+    ctx->scratch = malloc(png_get_rowbytes(png, info));
+    if (!ctx->scratch)
+        png_error(png, "out of memory");
+    png_uint_32 h = png_get_image_height(png, info);
+    for (int p = 0; p < passes; p++)
+        for (png_uint_32 y = 0; y < h; y++)
+            png_read_row(png, ctx->scratch, NULL);
+    png_read_end(png, end);
+    return find_text(png, end, key, value, n);
+}
+
+/* Contract in png_out.h. */
+int png_read_text(const char *path, const char *key, char *value, size_t n)
+{
+    if (n > 0)
+        value[0] = '\0';
+    png_ctx ctx = {.a = NULL};
+    png_structp png;
+    png_infop info;
+    if (open_reader(path, &ctx, &png, &info) != 0)
+        return -1;
+    png_infop end = png_create_info_struct(png);
+    int rc = end ? scan_text(png, info, end, &ctx, key, value, n) : -1;
+    png_destroy_read_struct(&png, &info, end ? &end : NULL);
+    fclose(ctx.f);
+    free(ctx.scratch);
+    return rc == 1 ? 0 : -1;
+}

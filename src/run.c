@@ -1,0 +1,403 @@
+/* run.c - the run driver: folder, phases of a run, outputs, time breakdown. */
+#include "run.h"
+
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "config.h"
+#include "fsutil.h"
+#include "npy.h"
+#include "observe.h"
+#include "png_out.h"
+#include "scheme.h"
+#include "timer.h"
+#include "version.h"
+
+__extension__ typedef unsigned __int128 u128;
+
+/* The only mutable file-scope state: set by the SIGINT/SIGTERM handler, read by
+ * the driver between advances (a signal handler can reach nothing else). */
+static volatile sig_atomic_t interrupted = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    interrupted = 1;
+}
+
+void run_resolve(ripples_params *p)
+{
+#ifdef _OPENMP
+    if (p->threads == 0)
+        p->threads = omp_get_max_threads();
+#else
+    p->threads = 1;
+#endif
+    if (p->scheme == SCHEME_COLOURED) {
+        int nb, m;
+        uint64_t pl;
+        if (coloured_geometry(p, &nb, &m, &pl) == 0) {
+            p->bands = nb;
+            p->phase_len = pl;
+        }
+    }
+    if (p->series_every == 0)
+        p->series_every = p->iters / 500 > 0 ? p->iters / 500 : 1;
+    if (p->zoom == 0) {
+        int big = p->W > p->H ? p->W : p->H;
+        p->zoom = 600 / big > 1 ? 600 / big : 1;
+    }
+}
+
+/* State of one run's outputs. */
+typedef struct {
+    const ripples_params *p;
+    char stage[RIPPLES_PATH_MAX + 8];  /* "<out>.part" */
+    afile series;
+    double *dense;                     /* W*H scratch for frames and .npy */
+    int frame_index;
+    uint64_t last_topples, last_t;
+    char err[4 * RIPPLES_PATH_MAX];
+} outputs;
+
+static int join(char *buf, size_t n, const char *dir, const char *name)
+{
+    int len = snprintf(buf, n, "%s/%s", dir, name);
+    return len < 0 || (size_t)len >= n ? -1 : 0;
+}
+
+/* Creates every missing parent directory of `path`.  Returns 0 or -1. */
+static int make_parents(const char *path, char *err, size_t errlen)
+{
+    char buf[RIPPLES_PATH_MAX + 16];
+    snprintf(buf, sizeof buf, "%s", path);
+    for (char *s = buf + 1; *s; s++) {
+        if (*s != '/')
+            continue;
+        *s = '\0';
+        if (!fs_exists(buf) && fs_mkdir(buf, err, errlen) != 0)
+            return -1;
+        *s = '/';
+    }
+    return 0;
+}
+
+/* Prepares "<out>.part": refuses an existing run folder unless forced, and an
+ * existing staging folder (an interrupted run) unless forced. */
+static int open_stage(outputs *o, const run_opts *ro)
+{
+    if (fs_exists(ro->out) && !ro->force) {
+        snprintf(o->err, sizeof o->err,
+                 "output folder %s exists; choose another --out, or pass --force to replace it "
+                 "(the old folder is kept until the new run has finished)", ro->out);
+        return -1;
+    }
+    snprintf(o->stage, sizeof o->stage, "%s.part", ro->out);
+    if (fs_exists(o->stage)) {
+        if (!ro->force) {
+            snprintf(o->err, sizeof o->err,
+                     "%s exists (an interrupted run?); remove it or pass --force", o->stage);
+            return -1;
+        }
+        if (fs_remove_tree(o->stage) != 0) {
+            snprintf(o->err, sizeof o->err, "cannot remove %s: %s", o->stage, strerror(errno));
+            return -1;
+        }
+    }
+    if (make_parents(o->stage, o->err, sizeof o->err) != 0 ||
+        fs_mkdir(o->stage, o->err, sizeof o->err) != 0)
+        return -1;
+    if (o->p->frames > 0) {
+        char fr[RIPPLES_PATH_MAX + 16];
+        join(fr, sizeof fr, o->stage, "frames");
+        if (fs_mkdir(fr, o->err, sizeof o->err) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* Moves the finished staging folder to its final name, replacing (when forced)
+ * an older run only after the new one is complete. */
+static int commit_stage(outputs *o, const run_opts *ro)
+{
+    char old[RIPPLES_PATH_MAX + 32];
+    int had_old = fs_exists(ro->out);
+    if (had_old) {
+        snprintf(old, sizeof old, "%s.old-%ld", ro->out, (long)getpid());
+        if (rename(ro->out, old) != 0) {
+            snprintf(o->err, sizeof o->err, "cannot move %s aside: %s", ro->out, strerror(errno));
+            return -1;
+        }
+    }
+    if (rename(o->stage, ro->out) != 0) {
+        snprintf(o->err, sizeof o->err, "cannot rename %s to %s: %s", o->stage, ro->out,
+                 strerror(errno));
+        if (had_old)
+            rename(old, ro->out);
+        return -1;
+    }
+    if (had_old)
+        fs_remove_tree(old);
+    return 0;
+}
+
+static int write_params(outputs *o)
+{
+    char path[RIPPLES_PATH_MAX + 32];
+    join(path, sizeof path, o->stage, "params.ini");
+    afile a;
+    if (afile_open(&a, path, o->err, sizeof o->err) != 0)
+        return -1;
+    fprintf(a.f, "# ripples %s: the fully resolved parameters of this run.\n", RIPPLES_VERSION);
+    fprintf(a.f, "# Rerun bit for bit with: ripples run --config params.ini --out DIR\n");
+    fprintf(a.f, "# build: %s\n", ripples_build());
+    config_write(a.f, o->p);
+    return afile_commit(&a, o->err, sizeof o->err);
+}
+
+static int open_series(outputs *o)
+{
+    char path[RIPPLES_PATH_MAX + 32];
+    join(path, sizeof path, o->stage, "series.csv");
+    if (afile_open(&o->series, path, o->err, sizeof o->err) != 0)
+        return -1;
+    fprintf(o->series.f, "t,mcs,hmax,hmin,relief,mean,mass,rough,topples,topples_per_iter,deferred\n");
+    return 0;
+}
+
+static void series_row(outputs *o, const sim *s, const observables *ob)
+{
+    const double n = (double)s->L.W * (double)s->L.H;
+    const uint64_t dt = s->t - o->last_t;
+    const double tpi = dt ? (double)(s->topples - o->last_topples) / (double)dt : 0.0;
+    fprintf(o->series.f, "%llu,%.6f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%.6g,%llu\n",
+            (unsigned long long)s->t, (double)s->t / n, ob->hmax, ob->hmin, ob->relief, ob->mean,
+            ob->mass, ob->rough, (unsigned long long)s->topples, tpi,
+            (unsigned long long)s->deferred);
+    fflush(o->series.f);
+    o->last_t = s->t;
+    o->last_topples = s->topples;
+}
+
+static int write_frame(outputs *o, const sim *s)
+{
+    char name[64], path[RIPPLES_PATH_MAX + 96];
+    snprintf(name, sizeof name, "frames/frame_%06d.png", o->frame_index);
+    join(path, sizeof path, o->stage, name);
+    lattice_export(&s->L, o->dense);
+    char tbuf[32], mcs[32], seed[32], params[512];
+    snprintf(tbuf, sizeof tbuf, "%llu", (unsigned long long)s->t);
+    snprintf(mcs, sizeof mcs, "%.3f", (double)s->t / ((double)s->L.W * s->L.H));
+    snprintf(seed, sizeof seed, "%llu", (unsigned long long)o->p->seed);
+    snprintf(params, sizeof params,
+             "model=%s W=%d H=%d delta=%.6g eps=%.6g D=%.6g theta_r=%.6g q0=%.6g tau=%.3g "
+             "scheme=%s", o->p->model == MODEL_NO ? "no" : "sca", o->p->W, o->p->H, o->p->delta,
+             o->p->eps, o->p->D, o->p->theta_r, o->p->q0, o->p->tau,
+             o->p->scheme == SCHEME_SERIAL ? "serial" : "coloured");
+    const char *keys[] = {"Software", "iteration", "mcs", "seed", "model", "parameters"};
+    const char *vals[] = {"ripples " RIPPLES_VERSION, tbuf, mcs, seed,
+                          o->p->model == MODEL_NO ? "no" : "sca", params};
+    png_frame_opts po = {0.0, 0.0, o->p->zoom, 6, keys, vals};
+    if (png_write_heights(path, o->dense, s->L.W, s->L.H, &po, o->err, sizeof o->err) != 0)
+        return -1;
+    o->frame_index++;
+    return 0;
+}
+
+static int write_npy(outputs *o, const sim *s, const char *name)
+{
+    char path[RIPPLES_PATH_MAX + 32];
+    join(path, sizeof path, o->stage, name);
+    lattice_export(&s->L, o->dense);
+    return npy_write(path, o->dense, s->L.H, s->L.W, o->err, sizeof o->err);
+}
+
+/* Time of frame k of n (n >= 1) in a run of `iters`: evenly spaced from 0 to
+ * the end, or just the end when n == 1. */
+static uint64_t frame_time(uint64_t iters, int k, int n)
+{
+    if (n == 1)
+        return iters;
+    return (uint64_t)((u128)iters * (unsigned)k / (unsigned)(n - 1));
+}
+
+static void progress(double t0, uint64_t t, uint64_t total, int done)
+{
+    const double el = wall_seconds() - t0;
+    const double frac = total ? (double)t / (double)total : 1.0;
+    const double rate = el > 0 ? (double)t / el : 0.0;
+    const double eta = rate > 0 ? (double)(total - t) / rate : 0.0;
+    char bar[31];
+    int fill = (int)(frac * 30);
+    for (int i = 0; i < 30; i++)
+        bar[i] = i < fill ? '#' : '.';
+    bar[30] = '\0';
+    fprintf(stderr, "\r[%s] %5.1f%%  t=%.3e  %.3g Mit/s  ETA %.1fs   %s", bar, 100 * frac, (double)t,
+            rate / 1e6, eta, done ? "\n" : "");
+    fflush(stderr);
+}
+
+static void print_banner(const ripples_params *p, const run_opts *ro)
+{
+    printf("ripples %s  (%s)\n", RIPPLES_VERSION, ripples_build());
+    printf("run folder: %s\n", ro->out);
+    printf("--- resolved configuration ---\n");
+    config_write(stdout, p);
+    if (p->scheme == SCHEME_COLOURED) {
+        int nb, m;
+        uint64_t pl;
+        coloured_geometry(p, &nb, &m, &pl);
+        printf("coloured geometry: %d bands of %d-%d rows, margin %d rows, %llu iterations per "
+               "band per phase, %d threads\n", nb, p->H / nb, (p->H + nb - 1) / nb, m,
+               (unsigned long long)pl, p->threads);
+    }
+    printf("------------------------------\n");
+    fflush(stdout);
+}
+
+int run_simulation(const ripples_params *p, const double *init, const run_opts *ro)
+{
+    /* ---- phase 1: run folder ---- */
+    outputs o;
+    memset(&o, 0, sizeof o);
+    o.p = p;
+    if (open_stage(&o, ro) != 0) {
+        fprintf(stderr, "ripples: %s\n", o.err);
+        return EXIT_USAGE;
+    }
+    if (!ro->quiet)
+        print_banner(p, ro);
+
+    /* ---- phase 2: initialise ---- */
+    const double t_init0 = wall_seconds();
+    sim s;
+    if (sim_init(&s, p, init) != 0) {
+        fprintf(stderr, "ripples: %s\n", s.err);
+        return EXIT_FAIL;
+    }
+    o.dense = malloc((size_t)p->W * (size_t)p->H * sizeof(double));
+    if (!o.dense || write_params(&o) != 0 || open_series(&o) != 0) {
+        fprintf(stderr, "ripples: %s\n", o.dense ? o.err : "out of memory");
+        free(o.dense);
+        sim_free(&s);
+        return EXIT_FAIL;
+    }
+    const double t_init = wall_seconds() - t_init0;
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    /* ---- phase 3: the timed loop; outputs between advances only ---- */
+    const int show = !ro->quiet && isatty(STDERR_FILENO);
+    const uint64_t iters = p->iters, every = p->series_every;
+    /* advance in chunks short enough (~0.1 s) to show progress and heed Ctrl-C;
+     * where the driver stops does not change the simulation (sim_advance) */
+    const uint64_t chunk = UINT64_C(1) << 18;
+    double t_update = 0.0, t_output = 0.0, last_show = 0.0;
+    const double t_run0 = wall_seconds();
+    uint64_t next_sample = 0, next_frame = p->frames > 0 ? frame_time(iters, 0, p->frames) : UINT64_MAX;
+    int rc = EXIT_OK, frames_left = p->frames;
+    observables ob;
+    for (;;) {
+        const double to0 = wall_seconds();
+        if (s.t >= next_sample || s.t == iters) {
+            observe(&s.L, &ob);
+            series_row(&o, &s, &ob);
+            next_sample = (s.t / every + 1) * every;
+            if (!ob.finite) {
+                snprintf(s.err, sizeof s.err, "non-finite heights at iteration %llu (a blow-up)",
+                         (unsigned long long)s.t);
+                rc = EXIT_BLOWUP;
+            }
+        }
+        while (rc == EXIT_OK && frames_left > 0 && s.t >= next_frame) {
+            if (write_frame(&o, &s) != 0) {
+                rc = EXIT_FAIL;
+                break;
+            }
+            frames_left--;
+            next_frame = frames_left > 0 ? frame_time(iters, p->frames - frames_left, p->frames)
+                                         : UINT64_MAX;
+        }
+        t_output += wall_seconds() - to0;
+        if (show && (wall_seconds() - last_show > 0.2 || s.t == iters)) {
+            progress(t_run0, s.t, iters, s.t == iters);
+            last_show = wall_seconds();
+        }
+        if (rc != EXIT_OK || s.t >= iters)
+            break;
+        if (interrupted) {
+            rc = EXIT_INTERRUPTED;
+            snprintf(s.err, sizeof s.err, "interrupted at iteration %llu", (unsigned long long)s.t);
+            break;
+        }
+        uint64_t stop = s.t + chunk;
+        stop = stop < next_sample ? stop : next_sample;
+        stop = stop < next_frame ? stop : next_frame;
+        const double tu0 = wall_seconds();
+        if (sim_advance(&s, stop, iters) != 0)
+            rc = EXIT_BLOWUP;
+        t_update += wall_seconds() - tu0;
+        if (rc != EXIT_OK) {
+            observe(&s.L, &ob);
+            series_row(&o, &s, &ob);
+            break;
+        }
+    }
+    if (show && rc != EXIT_OK)
+        fputc('\n', stderr);
+
+    /* ---- phase 4: results ---- */
+    const double to0 = wall_seconds();
+    if (rc == EXIT_OK) {
+        if (write_npy(&o, &s, "final.npy") != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
+            commit_stage(&o, ro) != 0) {
+            fprintf(stderr, "ripples: %s\n", o.err);
+            rc = EXIT_FAIL;
+        }
+    } else {
+        /* keep what there is, under names that do not look finished */
+        fprintf(stderr, "ripples: %s\n", rc == EXIT_FAIL ? o.err : s.err);
+        if (rc != EXIT_FAIL && write_npy(&o, &s, "last.npy") == 0)
+            fprintf(stderr, "ripples: the lattice at iteration %llu is in %s/last.npy, the series "
+                    "so far in %s/series.csv.part\n", (unsigned long long)s.t, o.stage, o.stage);
+        fclose(o.series.f);  /* left as series.csv.part: readable, visibly unfinished */
+    }
+    t_output += wall_seconds() - to0;
+
+    if (rc == EXIT_OK) {
+        const double total = t_init + t_update + t_output;
+        printf("=== results ===\n");
+        printf("iterations      %llu (%.1f MCS), topples %llu (%.3f per iteration)\n",
+               (unsigned long long)s.t, (double)s.t / ((double)p->W * p->H),
+               (unsigned long long)s.topples, s.t ? (double)s.topples / (double)s.t : 0.0);
+        if (s.col)
+            printf("deferred sites  %llu, completed serially after their phase\n",
+                   (unsigned long long)s.deferred);
+        printf("time            init %.3f s, update %.3f s (%.1f%%), output %.3f s (%.1f%%)\n",
+               t_init, t_update, total > 0 ? 100 * t_update / total : 0.0, t_output,
+               total > 0 ? 100 * t_output / total : 0.0);
+        printf("rate            %.4g iterations/s on %d thread%s\n",
+               t_update > 0 ? (double)s.t / t_update : 0.0, s.col ? p->threads : 1,
+               (s.col ? p->threads : 1) == 1 ? "" : "s");
+        printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob.relief, ob.hmax,
+               ob.hmin, ob.mass);
+        printf("checksum        %016llx\n", (unsigned long long)lattice_checksum(&s.L));
+        printf("outputs         %s/{params.ini,series.csv,final.npy%s}\n", ro->out,
+               p->frames > 0 ? ",frames/" : "");
+    }
+    free(o.dense);
+    sim_free(&s);
+    return rc;
+}

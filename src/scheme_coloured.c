@@ -1,0 +1,295 @@
+/* scheme_coloured.c - the coloured (two-colour row band) parallel scheme.
+ *
+ * Geometry (docs/parallel.md has the reasoning):
+ *   - the H rows are cut into `nb` bands (nb even, sizes differing by at most
+ *     one row); band b has colour b % 2, so around the periodic y direction the
+ *     colours alternate and every active band is flanked by two idle ones;
+ *   - an active band draws its sites only from its own rows, but may write up to
+ *     `margin` rows into each idle neighbour (creep reaches 1 row, avalanches
+ *     further); margin = floor(min band rows / 2), so the write windows of two
+ *     active bands never share a row and no locks or atomics are needed;
+ *   - a cascade that would check a bond leaving the window is deferred (see
+ *     cascade.h) and completed serially, in band order, after the phase;
+ *   - a phase updates every band of one colour for its share of iterations;
+ *     phases alternate colours; each pair of phases (a sweep) may shift the
+ *     band origin by a random number of rows (`shift`), so that no row stays a
+ *     band boundary (Kelling et al. found fixed tilings bias sensitive models).
+ * Band b in phase p draws from the stream keyed (seed, p, b) and touches only
+ * its window, so the lattice after each phase is a function of the seed and
+ * the geometry alone: identical for any number of threads.
+ */
+#include "scheme.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+__extension__ typedef unsigned __int128 u128;
+
+struct coloured {
+    int nb, margin, nthreads;
+    int *lo, *rows;          /* [nb] first row (before the shift) and row count */
+    uint64_t *len;           /* [nb] iterations per full phase */
+    uint64_t plen[2];        /* iterations of a full phase of each colour */
+    uint64_t *budget;        /* [nb] iterations of the current phase */
+    uint32_t **defer;        /* [nb] deferred sites of each band */
+    size_t *ndefer;          /* [nb] */
+    uint64_t *topples;       /* [nb] topples of the current phase */
+    int *failed;             /* [nb] 1 if a cascade blew up */
+    worklist *twl;           /* [nthreads] per-thread worklists */
+    uint8_t **rows_ok;       /* [nthreads][H] per-thread window masks */
+};
+
+int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t *phase_len)
+{
+    int nb = p->bands;
+    if (nb == 0) {
+        nb = 4 * (p->H / 32);  /* ~8-row bands, a multiple of 4 bands: even share on 2 threads */
+        if (nb < 2)
+            nb = 2 * (p->H / 8) >= 2 ? 2 * (p->H / 8) : 2;
+    }
+    if (nb < 2 || nb % 2 != 0 || p->H / nb < 2)
+        return -1;
+    *bands = nb;
+    *margin = (p->H / nb) / 2;
+    uint64_t pl = p->phase_len;
+    if (pl == 0) {
+        pl = (uint64_t)(p->H / nb) * (uint64_t)p->W / 4;  /* a quarter sweep of a band */
+        if (pl < 16)
+            pl = 16;
+    }
+    *phase_len = pl;
+    return 0;
+}
+
+int coloured_init(sim *s)
+{
+    const ripples_params *p = s->p;
+    int nb, margin;
+    uint64_t pl;
+    if (coloured_geometry(p, &nb, &margin, &pl) != 0) {
+        snprintf(s->err, sizeof s->err,
+                 "coloured scheme: bands = %d does not fit H = %d (need an even number of "
+                 "bands of at least 2 rows each); use --set bands=N or --scheme serial",
+                 p->bands, p->H);
+        return -1;
+    }
+    struct coloured *C = calloc(1, sizeof *C);
+    if (!C)
+        goto oom;
+    s->col = C;
+    C->nb = nb;
+    C->margin = margin;
+#ifdef _OPENMP
+    C->nthreads = p->threads > 0 ? p->threads : omp_get_max_threads();
+#else
+    C->nthreads = 1;
+#endif
+    C->lo = calloc((size_t)nb, sizeof *C->lo);
+    C->rows = calloc((size_t)nb, sizeof *C->rows);
+    C->len = calloc((size_t)nb, sizeof *C->len);
+    C->budget = calloc((size_t)nb, sizeof *C->budget);
+    C->defer = calloc((size_t)nb, sizeof *C->defer);
+    C->ndefer = calloc((size_t)nb, sizeof *C->ndefer);
+    C->topples = calloc((size_t)nb, sizeof *C->topples);
+    C->failed = calloc((size_t)nb, sizeof *C->failed);
+    C->twl = calloc((size_t)C->nthreads, sizeof *C->twl);
+    C->rows_ok = calloc((size_t)C->nthreads, sizeof *C->rows_ok);
+    if (!C->lo || !C->rows || !C->len || !C->budget || !C->defer || !C->ndefer ||
+        !C->topples || !C->failed || !C->twl || !C->rows_ok)
+        goto oom;
+    const double mean_rows = (double)p->H / nb;
+    int max_rows = 0;
+    for (int b = 0; b < nb; b++) {
+        C->lo[b] = (int)((int64_t)b * p->H / nb);
+        C->rows[b] = (int)((int64_t)(b + 1) * p->H / nb) - C->lo[b];
+        if (C->rows[b] > max_rows)
+            max_rows = C->rows[b];
+        C->len[b] = (uint64_t)((double)pl * C->rows[b] / mean_rows + 0.5);
+        C->plen[b % 2] += C->len[b];
+        C->defer[b] = malloc((size_t)(C->rows[b] + 2 * margin) * (size_t)p->W * sizeof(uint32_t));
+        if (!C->defer[b])
+            goto oom;
+    }
+    const size_t window = (size_t)(max_rows + 2 * margin) * (size_t)p->W;
+    for (int i = 0; i < C->nthreads; i++) {
+        if (worklist_init(&C->twl[i], window) != 0)
+            goto oom;
+        C->rows_ok[i] = calloc((size_t)p->H, 1);
+        if (!C->rows_ok[i])
+            goto oom;
+    }
+    return 0;
+oom:
+    snprintf(s->err, sizeof s->err, "coloured scheme: out of memory");
+    return -1;
+}
+
+void coloured_free(sim *s)
+{
+    struct coloured *C = s->col;
+    if (!C)
+        return;
+    for (int b = 0; C->defer && b < C->nb; b++)
+        free(C->defer[b]);
+    for (int i = 0; i < C->nthreads; i++) {
+        if (C->twl)
+            worklist_free(&C->twl[i]);
+        if (C->rows_ok)
+            free(C->rows_ok[i]);
+    }
+    free(C->lo);
+    free(C->rows);
+    free(C->len);
+    free(C->budget);
+    free(C->defer);
+    free(C->ndefer);
+    free(C->topples);
+    free(C->failed);
+    free(C->twl);
+    free(C->rows_ok);
+    free(C);
+    s->col = NULL;
+}
+
+/* Runs band b for C->budget[b] iterations of phase `phase` with its rows
+ * starting at lo + off (mod H), using the calling thread's worklist and mask.
+ * Touches only the band's window; records deferred sites, topples and failure
+ * in the band's own slots. */
+static void run_band(const sim *s, struct coloured *C, int b, uint64_t phase, int off,
+                     worklist *w, uint8_t *rows_ok)
+{
+    const lattice *L = &s->L;
+    const model_coeffs *c = &s->c;
+    const int H = L->H, m = C->margin, nr = C->rows[b];
+    const uint32_t W = (uint32_t)L->W;
+    int y0 = C->lo[b] + off;
+    if (y0 >= H)
+        y0 -= H;
+    for (int i = -m; i < nr + m; i++) {
+        int y = y0 + i;
+        y += y < 0 ? H : (y >= H ? -H : 0);
+        rows_ok[y] = 1;
+    }
+    /* the band's own deferred list stands in for the thread's while it runs */
+    uint32_t *const own_defer = w->defer;
+    const size_t own_cap = w->defer_cap;
+    w->rows_ok = rows_ok;
+    w->defer = C->defer[b];
+    w->defer_cap = (size_t)(nr + 2 * m) * W;
+    w->ndefer = 0;
+
+    rng_t r;
+    rng_derive(&r, s->p->seed, phase, (uint64_t)b);
+    uint64_t topples = 0;
+    const uint64_t n = C->budget[b];
+    touched_sites ts;
+    for (uint64_t it = 0; it < n; it++) {
+        const uint64_t bits = rng_next(&r);
+        const int x = (int)rng_below32((uint32_t)(bits >> 32), W);
+        int y = y0 + (int)rng_below32((uint32_t)bits, (uint32_t)nr);
+        if (y >= H)
+            y -= H;
+        if (!c->sca) {
+            model_update(L, c, x, y, NULL);
+            continue;
+        }
+        model_update(L, c, x, y, &ts);
+        for (int i = 0; i < ts.n; i++)
+            worklist_push(w, L, ts.x[i], ts.y[i]);
+        if (cascade_run(w, L, c, &topples) != 0) {
+            C->failed[b] = 1;
+            break;
+        }
+    }
+    C->topples[b] = topples;
+    C->ndefer[b] = w->ndefer;
+    w->defer = own_defer;
+    w->defer_cap = own_cap;
+    w->ndefer = 0;
+    for (int i = -m; i < nr + m; i++) {
+        int y = y0 + i;
+        y += y < 0 ? H : (y >= H ? -H : 0);
+        rows_ok[y] = 0;
+    }
+}
+
+/* Sets the iteration budget of each band of `colour` so that they add up to
+ * `total`: the full phase lengths, or for a partial phase the same shares
+ * scaled down, the rounding remainder going to the first bands. */
+static uint64_t set_budgets(struct coloured *C, int colour, uint64_t total)
+{
+    const uint64_t full = C->plen[colour];
+    uint64_t sum = 0;
+    for (int b = colour; b < C->nb; b += 2) {
+        C->budget[b] = total >= full ? C->len[b] : (uint64_t)((u128)total * C->len[b] / full);
+        sum += C->budget[b];
+    }
+    for (int b = colour; sum < total && b < C->nb; b += 2) {
+        C->budget[b]++;
+        sum++;
+    }
+    return sum;
+}
+
+int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
+{
+    struct coloured *C = s->col;
+    const lattice *L = &s->L;
+    const int nbc = C->nb / 2;
+    while (s->t < t_stop) {
+        const int colour = (int)(s->phase & 1);
+        const uint64_t left = t_end - s->t;
+        const uint64_t done = set_budgets(C, colour, left < C->plen[colour] ? left : C->plen[colour]);
+        int off = 0;
+        if (s->p->shift) {
+            rng_t r;
+            rng_derive(&r, s->p->seed, STREAM_SHIFT, s->phase / 2);
+            off = (int)(rng_next(&r) % (uint64_t)L->H);
+        }
+        const uint64_t phase = s->phase;
+
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1) num_threads(C->nthreads)
+#endif
+        for (int j = 0; j < nbc; j++) {
+#ifdef _OPENMP
+            const int tid = omp_get_thread_num();
+#else
+            const int tid = 0;
+#endif
+            run_band(s, C, 2 * j + colour, phase, off, &C->twl[tid], C->rows_ok[tid]);
+        }
+
+        /* Serial completion, in band order: deferred sites, then one cascade. */
+        int failed = 0;
+        for (int b = colour; b < C->nb; b += 2) {
+            s->topples += C->topples[b];
+            failed |= C->failed[b];
+            C->failed[b] = 0;
+            for (size_t i = 0; i < C->ndefer[b]; i++) {
+                const uint32_t code = C->defer[b][i];
+                const int x = (int)(code & 0xffff), y = (int)(code >> 16);
+                L->flags[(ptrdiff_t)y * L->stride + x] &= (uint8_t)~FLAG_DEFERRED;
+                worklist_push(&s->wl, L, x, y);
+            }
+            s->deferred += C->ndefer[b];
+        }
+        if (!failed && cascade_run(&s->wl, L, &s->c, &s->topples) != 0)
+            failed = 1;
+        s->t += done;
+        s->phase++;
+        if (failed) {
+            snprintf(s->err, sizeof s->err,
+                     "avalanche cascade in phase %llu (near iteration %llu) exceeded "
+                     "max_topples = %llu", (unsigned long long)phase,
+                     (unsigned long long)s->t, (unsigned long long)s->c.max_topples);
+            return -1;
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,50 @@
+/* scheme_serial.c - the reference scheme: random sequential update.
+ *
+ * Each iteration draws one site uniformly over the whole lattice from a single
+ * stream (x from the high 32 bits of one draw, y from the low 32), applies the
+ * model rule and, for SCA, runs the cascade to completion.  It is as fast as
+ * the shared rule code allows; it is the yardstick every other scheme is
+ * checked against and is never slowed to flatter a ratio.
+ */
+#include "scheme.h"
+
+#include <stdio.h>
+
+int serial_advance(sim *s, uint64_t t_stop)
+{
+    const lattice *L = &s->L;
+    const model_coeffs *c = &s->c;
+    const uint32_t W = (uint32_t)L->W, H = (uint32_t)L->H;
+    rng_t r = s->rng;
+    uint64_t t = s->t;
+    int rc = 0;
+
+    if (!c->sca) {
+        for (; t < t_stop; t++) {
+            const uint64_t bits = rng_next(&r);
+            model_update(L, c, (int)rng_below32((uint32_t)(bits >> 32), W),
+                         (int)rng_below32((uint32_t)bits, H), NULL);
+        }
+    } else {
+        worklist *w = &s->wl;
+        touched_sites ts;
+        for (; t < t_stop; t++) {
+            const uint64_t bits = rng_next(&r);
+            model_update(L, c, (int)rng_below32((uint32_t)(bits >> 32), W),
+                         (int)rng_below32((uint32_t)bits, H), &ts);
+            for (int i = 0; i < ts.n; i++)
+                worklist_push(w, L, ts.x[i], ts.y[i]);
+            if (cascade_run(w, L, c, &s->topples) != 0) {
+                snprintf(s->err, sizeof s->err,
+                         "avalanche cascade at iteration %llu exceeded max_topples = %llu",
+                         (unsigned long long)t, (unsigned long long)c->max_topples);
+                t++;
+                rc = -1;
+                break;
+            }
+        }
+    }
+    s->rng = r;
+    s->t = t;
+    return rc;
+}

@@ -1,0 +1,62 @@
+/* sim.c - initial state and dispatch to the chosen scheme. */
+#include "scheme.h"
+
+#include <stdio.h>
+#include <string.h>
+
+int sim_init(sim *s, const ripples_params *p, const double *init)
+{
+    memset(s, 0, sizeof *s);
+    s->p = p;
+    model_coeffs_init(&s->c, p);
+    if (lattice_init(&s->L, p->W, p->H) != 0) {
+        snprintf(s->err, sizeof s->err, "cannot allocate a %d x %d lattice", p->W, p->H);
+        return -1;
+    }
+    if (worklist_init(&s->wl, (size_t)p->W * (size_t)p->H) != 0) {
+        snprintf(s->err, sizeof s->err, "out of memory for the avalanche worklist");
+        sim_free(s);
+        return -1;
+    }
+    if (init) {
+        lattice_import(&s->L, init);
+    } else {
+        rng_t r;
+        rng_derive(&r, p->seed, STREAM_INIT, 0);
+        for (int y = 0; y < p->H; y++)
+            for (int x = 0; x < p->W; x++)
+                *lat_at(&s->L, x, y) = p->h0 + p->noise * rng_uniform(&r);
+    }
+    if (s->c.sca && cascade_relax_all(&s->wl, &s->L, &s->c, &s->relax_topples) != 0) {
+        snprintf(s->err, sizeof s->err,
+                 "the initial relaxation exceeded max_topples = %llu topples",
+                 (unsigned long long)p->max_topples);
+        sim_free(s);
+        return -1;
+    }
+    rng_derive(&s->rng, p->seed, STREAM_SERIAL, 0);
+    if (p->scheme == SCHEME_COLOURED && coloured_init(s) != 0) {
+        sim_free(s);
+        return -1;
+    }
+    return 0;
+}
+
+int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end)
+{
+    if (t_stop > t_end)
+        t_stop = t_end;
+    if (t_stop <= s->t)
+        return 0;
+    if (s->col)
+        return coloured_advance(s, t_stop, t_end);
+    return serial_advance(s, t_stop);
+}
+
+void sim_free(sim *s)
+{
+    if (s->col)
+        coloured_free(s);
+    worklist_free(&s->wl);
+    lattice_free(&s->L);
+}

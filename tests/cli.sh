@@ -1,0 +1,128 @@
+#!/bin/bash
+# tests/cli.sh RIPPLES - end-to-end tests of the command line: good runs and
+# their outputs, reruns from params.ini, and bad input (each must give a clear
+# message and a non-zero exit, and leave earlier results alone).
+set -u
+R=$(realpath "${1:-./ripples}")
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+cd "$T" || exit 1
+pass=0
+fail=0
+
+ok()   { pass=$((pass + 1)); echo "ok   $1"; }
+bad()  { fail=$((fail + 1)); echo "FAIL $1"; [ -n "${2:-}" ] && echo "$2" | head -n 20; }
+
+# expect_fail NAME CODE PATTERN CMD...: CMD exits with CODE and stderr matches PATTERN
+expect_fail() {
+    local name=$1 code=$2 pat=$3
+    shift 3
+    local err rc
+    err=$("$@" 2>&1 >/dev/null)
+    rc=$?
+    if [ "$rc" -eq "$code" ] && echo "$err" | grep -qE -- "$pat"; then ok "$name"; else
+        bad "$name" "exit $rc (want $code), stderr: $err"; fi
+}
+
+checksum() { grep -E '^checksum' "$1" | awk '{print $2}'; }
+
+SMALL="--size 40x24 --iters 2e5 --seed 7 --frames 3 --quiet"
+
+# --- help and version
+out=$("$R" run --help)
+if [ $? -eq 0 ] && for k in model W H iters delta eps D theta_r q0 tau h0 noise seed scheme threads; do
+        echo "$out" | grep -qE "^$k " || exit 1; done; then ok help_lists_keys; else bad help_lists_keys; fi
+"$R" --version | grep -q '^ripples [0-9]' && ok version || bad version
+"$R" help >/dev/null && ok help_command || bad help_command
+
+# --- a good run and its outputs
+if "$R" run $SMALL --model sca --out r1 >r1.log 2>&1; then ok run_sca_exit0; else bad run_sca_exit0 "$(cat r1.log)"; fi
+for f in r1/params.ini r1/series.csv r1/final.npy r1/frames/frame_000000.png r1/frames/frame_000002.png; do
+    [ -s "$f" ] || { bad "output_$f"; continue; }
+done
+[ -s r1/frames/frame_000002.png ] && [ ! -e r1/frames/frame_000003.png ] && ok frames_count || bad frames_count
+[ ! -e r1.part ] && ! ls r1 | grep -q '\.part$' && ok no_part_files || bad no_part_files
+head -n 1 r1/series.csv | grep -q '^t,mcs,hmax,hmin,relief,mean,mass,rough,topples' && ok series_header || bad series_header
+last_t=$(tail -n 1 r1/series.csv | cut -d, -f1)
+[ "$last_t" = 200000 ] && ok series_ends_at_iters || bad series_ends_at_iters "last t = $last_t"
+head -c 6 r1/final.npy | od -c | grep -q 'N   U   M   P   Y' && ok npy_magic || bad npy_magic
+[ "$(stat -c %s r1/final.npy)" -eq $((128 + 40 * 24 * 8)) ] && ok npy_size || bad npy_size "$(stat -c %s r1/final.npy)"
+grep -q '^checksum' r1.log && grep -q '^rate' r1.log && grep -q '^time .*update' r1.log && ok results_banner || bad results_banner "$(cat r1.log)"
+
+# --- params.ini reruns bit for bit
+"$R" run --config r1/params.ini --out r2 --quiet >r2.log 2>&1
+[ -n "$(checksum r1.log)" ] && [ "$(checksum r1.log)" = "$(checksum r2.log)" ] && ok rerun_params_ini || bad rerun_params_ini "$(checksum r1.log) vs $(checksum r2.log)"
+cmp -s r1/final.npy r2/final.npy && ok rerun_same_npy || bad rerun_same_npy
+
+# --- the coloured scheme: same lattice on 1 and 2 threads; serial differs
+"$R" run $SMALL --scheme coloured --threads 1 --out c1 >c1.log 2>&1
+"$R" run $SMALL --scheme coloured --threads 2 --out c2 >c2.log 2>&1
+"$R" run $SMALL --scheme serial --out s1 >s1.log 2>&1
+[ -n "$(checksum c1.log)" ] && [ "$(checksum c1.log)" = "$(checksum c2.log)" ] && ok threads_1_2_same || bad threads_1_2_same
+[ "$(checksum c1.log)" != "$(checksum s1.log)" ] && ok schemes_differ || bad schemes_differ
+OMP_NUM_THREADS=2 "$R" run $SMALL --out c3 >c3.log 2>&1
+grep -q '^threads *= 2' c3/params.ini && ok omp_num_threads || bad omp_num_threads "$(grep threads c3/params.ini)"
+
+# --- --set beats --config whatever the order; short forms
+printf 'delta = 20\nseed = 3 # inline comment\n; comment\n[section]\n' >a.ini
+"$R" run --set delta=5 --config a.ini $SMALL --out o1 >/dev/null 2>&1
+grep -q '^delta *= 5$' o1/params.ini && grep -q '^seed *= 7$' o1/params.ini && ok set_overrides_config || bad set_overrides_config "$(cat o1/params.ini)"
+
+# --- --init from a saved lattice
+"$R" run --init r1/final.npy --iters 1000 --frames 0 --quiet --out i1 >i1.log 2>&1 &&
+    grep -q '^W *= 40' i1/params.ini && grep -q '^H *= 24' i1/params.ini && ok init_from_npy || bad init_from_npy "$(cat i1.log)"
+expect_fail init_shape_mismatch 2 'shape' "$R" run --init r1/final.npy --size 50x50 --out i2
+
+# --- an existing run folder is never overwritten without --force
+before=$(md5sum r1/final.npy)
+expect_fail existing_folder 2 'exists.*--force' "$R" run $SMALL --out r1
+[ "$(md5sum r1/final.npy)" = "$before" ] && ok existing_folder_untouched || bad existing_folder_untouched
+"$R" run $SMALL --seed 8 --out r1 --force >/dev/null 2>&1 && [ "$(md5sum r1/final.npy)" != "$before" ] &&
+    ! ls | grep -q 'r1.old' && ok force_replaces || bad force_replaces
+
+# --- bad input: clear message, non-zero exit, nothing written
+expect_fail unknown_key 2 "unknown key 'bogus'" "$R" run --set bogus=1 --out x
+expect_fail out_of_range 2 'D = 3 is out of range; valid range \[0, 2\)' "$R" run --set D=3 --out x
+expect_fail theta_range 2 'theta_r.*out of range' "$R" run --set theta_r=90 --out x
+expect_fail malformed_number 2 "iters = '1e7x' is not" "$R" run --iters 1e7x --out x
+expect_fail fractional_integer 2 "not a non-negative integer" "$R" run --set W=10.5 --out x
+expect_fail malformed_pair 2 'expected KEY=VALUE' "$R" run --set delta --out x
+expect_fail unreadable_config 2 'cannot read config nope.ini' "$R" run --config nope.ini --out x
+printf 'delta = 10\nthis is not a pair\n' >bad.ini
+expect_fail malformed_config 2 'bad.ini:2: expected' "$R" run --config bad.ini --out x
+printf 'delta = -1\n' >bad2.ini
+expect_fail config_out_of_range 2 'bad2.ini:1: delta = -1 is out of range' "$R" run --config bad2.ini --out x
+echo "not numpy" >bad.npy
+expect_fail bad_npy 2 'bad.npy' "$R" run --init bad.npy --out x
+expect_fail missing_npy 2 'missing.npy' "$R" run --init missing.npy --out x
+expect_fail unknown_option 2 "unknown option '--bogus'" "$R" run --bogus
+expect_fail missing_value 2 '--iters needs a value' "$R" run --iters
+expect_fail unknown_command 2 "unknown command 'fly'" "$R" fly
+expect_fail bad_size 2 'expected WxH' "$R" run --size 150 --out x
+expect_fail odd_bands 2 'bands = 7' "$R" run --set bands=7 --out x
+expect_fail bad_model 2 "model = 'foo' is not one of no\|sca" "$R" run --model foo --out x
+[ ! -e x ] && [ ! -e x.part ] && ok bad_input_writes_nothing || bad bad_input_writes_nothing
+
+# --- an interrupted run leaves DIR.part, never DIR; rerun needs --force
+"$R" run --size 150x150 --iters 1e12 --frames 0 --quiet --out long >long.log 2>&1 &
+pid=$!
+sleep 1
+kill -INT $pid
+wait $pid
+rc=$?
+[ $rc -eq 130 ] && [ ! -e long ] && [ -e long.part/last.npy ] && [ -e long.part/series.csv.part ] &&
+    ok interrupt_keeps_partial || bad interrupt_keeps_partial "exit $rc: $(cat long.log)"
+expect_fail interrupted_part_exists 2 'long.part exists' "$R" run --iters 1000 --out long
+
+# --- a full disk: a tiny tmpfs (only where this machine lets us mount one)
+mkdir full
+if mount -t tmpfs -o size=64k tmpfs full 2>/dev/null; then
+    expect_fail disk_full 1 'No space left on device' "$R" run --size 300x300 --iters 1000 --frames 0 --out full/r
+    [ ! -e full/r ] && ok disk_full_no_final || bad disk_full_no_final
+    umount full
+else
+    echo "skip disk_full (cannot mount a tmpfs here)"
+fi
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

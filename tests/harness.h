@@ -1,0 +1,60 @@
+/* harness.h - a tiny assert harness: CHECK records a failure and goes on,
+ * TEST_MAIN runs the registered tests and ends with "N passed, N failed". */
+#ifndef RIPPLES_HARNESS_H
+#define RIPPLES_HARNESS_H
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+typedef struct {
+    int checks_failed;
+} test_ctx;
+
+#define CHECK(ctx, cond)                                                          \
+    do {                                                                          \
+        if (!(cond)) {                                                            \
+            fprintf(stderr, "  %s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
+            (ctx)->checks_failed++;                                               \
+        }                                                                         \
+    } while (0)
+
+/* |a - b| <= tol, printing both values on failure. */
+#define CHECK_NEAR(ctx, a, b, tol)                                                \
+    do {                                                                          \
+        double a_ = (a), b_ = (b);                                                \
+        if (!(fabs(a_ - b_) <= (tol))) {                                          \
+            fprintf(stderr, "  %s:%d: CHECK_NEAR failed: %s = %.17g, %s = %.17g, tol %g\n", \
+                    __FILE__, __LINE__, #a, a_, #b, b_, (double)(tol));           \
+            (ctx)->checks_failed++;                                               \
+        }                                                                         \
+    } while (0)
+
+typedef struct {
+    const char *name;
+    void (*fn)(test_ctx *);
+} test_case;
+
+/* Runs every case, prints one line per case and the summary; returns the exit code. */
+static inline int test_run_all(const test_case *cases, int n, const char *filter)
+{
+    int passed = 0, failed = 0;
+    for (int i = 0; i < n; i++) {
+        if (filter && !strstr(cases[i].name, filter))
+            continue;
+        test_ctx ctx = {0};
+        cases[i].fn(&ctx);
+        if (ctx.checks_failed) {
+            printf("FAIL %s\n", cases[i].name);
+            failed++;
+        } else {
+            printf("ok   %s\n", cases[i].name);
+            passed++;
+        }
+        fflush(stdout);
+    }
+    printf("%d passed, %d failed\n", passed, failed);
+    return failed ? 1 : 0;
+}
+
+#endif

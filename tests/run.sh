@@ -1,0 +1,30 @@
+#!/bin/sh
+# tests/run.sh BUILD_DIR - runs every test program of one build and sums their
+# "N passed, N failed" lines into one closing line; exits non-zero on failure.
+set -u
+build=${1:-build}
+total_p=0
+total_f=0
+for t in "$build/test_model" "$build/test_io" "tests/cli.sh $build/ripples"; do
+    echo "== $t"
+    log=$(mktemp)
+    # shellcheck disable=SC2086
+    $t >"$log" 2>&1
+    rc=$?
+    cat "$log"
+    line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$log" | tail -n 1)
+    rm -f "$log"
+    if [ -z "$line" ]; then
+        echo "!! $t ended without a summary (exit $rc)"
+        total_f=$((total_f + 1))
+        continue
+    fi
+    p=$(echo "$line" | sed -E 's/^([0-9]+) passed.*/\1/')
+    f=$(echo "$line" | sed -E 's/.* ([0-9]+) failed.*/\1/')
+    if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then f=1; fi
+    total_p=$((total_p + p))
+    total_f=$((total_f + f))
+done
+echo "== all tests of $build"
+echo "$total_p passed, $total_f failed"
+[ "$total_f" -eq 0 ]

@@ -1,0 +1,496 @@
+/* test_model.c - the model rules against hand-computed values, the invariants
+ * of both schemes, and the coloured scheme's thread-count independence.
+ * Run with a substring argument to select tests (e.g. "parallel"). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "cascade.h"
+#include "config.h"
+#include "harness.h"
+#include "model.h"
+#include "observe.h"
+#include "run.h"
+#include "scheme.h"
+
+/* Sanitizer builds run ~10x slower: long invariant runs are cut by this factor. */
+static uint64_t scale(uint64_t n)
+{
+    return getenv("RIPPLES_SANITIZED") ? n / 10 : n;
+}
+
+static ripples_params base_params(model_kind m, int W, int H)
+{
+    ripples_params p;
+    params_defaults(&p);
+    p.model = m;
+    p.W = W;
+    p.H = H;
+    p.scheme = SCHEME_SERIAL;
+    return p;
+}
+
+static void zero(lattice *L)
+{
+    for (int y = 0; y < L->H; y++)
+        for (int x = 0; x < L->W; x++)
+            *lat_at(L, x, y) = 0.0;
+}
+
+/* ---------------------------------------------------------------- rules */
+
+/* Flat lattice, D = 0: q = q0 (1 + eps), l = delta; landing split by f. */
+static void test_saltation_split(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_NO, 10, 3);
+    p.D = 0.0;
+    p.delta = 2.25;
+    p.q0 = 1.0;
+    p.eps = 0.3;
+    lattice L;
+    model_coeffs c;
+    lattice_init(&L, 10, 3);
+    model_coeffs_init(&c, &p);
+    model_update(&L, &c, 2, 1, NULL);
+    const double q = 1.3;
+    CHECK_NEAR(t, *lat_at(&L, 2, 1), -q, 0);
+    CHECK_NEAR(t, *lat_at(&L, 4, 1), q * 0.75, 0);
+    CHECK_NEAR(t, *lat_at(&L, 5, 1), q * 0.25, 0);
+    CHECK_NEAR(t, *lat_at(&L, 3, 1), 0.0, 0);
+    CHECK_NEAR(t, *lat_at(&L, 4, 0) + *lat_at(&L, 4, 2), 0.0, 0);
+    lattice_free(&L);
+}
+
+/* Landing beyond the right edge, with l > W: wraps modulo W. */
+static void test_saltation_wrap(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_NO, 10, 3);
+    p.D = 0.0;
+    p.delta = 23.5;  /* x + l = 7 + 23.5 = 30.5 -> cells 0 and 1, half each */
+    lattice L;
+    model_coeffs c;
+    lattice_init(&L, 10, 3);
+    model_coeffs_init(&c, &p);
+    model_update(&L, &c, 7, 0, NULL);
+    const double q = 1.3;
+    CHECK_NEAR(t, *lat_at(&L, 7, 0), -q, 0);
+    CHECK_NEAR(t, *lat_at(&L, 0, 0), q * 0.5, 0);
+    CHECK_NEAR(t, *lat_at(&L, 1, 0), q * 0.5, 0);
+    /* the landing cell x = W-1 splits onto x = W-1 and x = 0 */
+    zero(&L);
+    p.delta = 1.75;  /* 7 + 1.75 = 8.75: cells 8 (0.25) and 9 (0.75) */
+    model_coeffs_init(&c, &p);
+    model_update(&L, &c, 7, 2, NULL);
+    CHECK_NEAR(t, *lat_at(&L, 8, 2), q * 0.25, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 9, 2), q * 0.75, 1e-15);
+    zero(&L);
+    p.delta = 2.5;  /* 7 + 2.5 = 9.5: cells 9 and 0 */
+    model_coeffs_init(&c, &p);
+    model_update(&L, &c, 7, 2, NULL);
+    CHECK_NEAR(t, *lat_at(&L, 9, 2), q * 0.5, 0);
+    CHECK_NEAR(t, *lat_at(&L, 0, 2), q * 0.5, 0);
+    lattice_free(&L);
+}
+
+/* A slope s = 0.5 sets T = tanh(0.5) in both q and l. */
+static void test_saltation_slope(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_NO, 12, 3);
+    p.D = 0.0;
+    p.delta = 2.0;
+    p.eps = 0.3;
+    p.q0 = 0.5;
+    lattice L;
+    model_coeffs c;
+    lattice_init(&L, 12, 3);
+    model_coeffs_init(&c, &p);
+    *lat_at(&L, 4, 1) = 1.0;  /* h(x+1) - h(x-1) = 1 at x = 3 */
+    model_update(&L, &c, 3, 1, NULL);
+    const double T = tanh(0.5), q = 0.5 * (1.3 - T), l = 2.0 * (1.0 + T);
+    const double xl = 3.0 + l;
+    const int k = (int)floor(xl);
+    const double f = xl - k;
+    CHECK(t, k == 5);
+    CHECK_NEAR(t, *lat_at(&L, 3, 1), -q, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 5, 1), q * (1 - f), 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 6, 1), q * f, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 4, 1), 1.0, 0);
+    lattice_free(&L);
+}
+
+/* Creep alone (q0 = 0): the site relaxes by D towards the weighted neighbour
+ * mean; edge neighbours pay D/6, diagonal ones D/12 of their difference. */
+static void test_creep_weights(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_NO, 5, 5);
+    p.q0 = 0.0;
+    p.D = 0.4;
+    lattice L;
+    model_coeffs c;
+    lattice_init(&L, 5, 5);
+    model_coeffs_init(&c, &p);
+    *lat_at(&L, 2, 2) = 1.0;
+    *lat_at(&L, 3, 2) = 0.5;  /* an edge neighbour that is not flat */
+    model_update(&L, &c, 2, 2, NULL);
+    const double D = 0.4;
+    const double gain = D / 6 * (0.5 - 1) + 3 * D / 6 * (0 - 1) + 4 * D / 12 * (0 - 1);
+    CHECK_NEAR(t, *lat_at(&L, 2, 2), 1.0 + gain, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 3, 2), 0.5 - D / 6 * (0.5 - 1), 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 1, 2), D / 6, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 2, 1), D / 6, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 2, 3), D / 6, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 1, 1), D / 12, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 3, 3), D / 12, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 1, 3), D / 12, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 3, 1), D / 12, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 0, 0), 0.0, 0);
+    double sum = 0;
+    for (int y = 0; y < 5; y++)
+        for (int x = 0; x < 5; x++)
+            sum += *lat_at(&L, x, y);
+    CHECK_NEAR(t, sum, 1.5, 1e-15);
+    /* creep across the periodic corner: site (0, 0) pays (4, 4) */
+    zero(&L);
+    *lat_at(&L, 4, 4) = 1.0;
+    model_update(&L, &c, 0, 0, NULL);
+    CHECK_NEAR(t, *lat_at(&L, 0, 0), D / 12, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 4, 4), 1.0 - D / 12, 1e-15);
+    lattice_free(&L);
+}
+
+/* ---------------------------------------------------------------- cascade */
+
+static ripples_params sca45(int W, int H)
+{
+    ripples_params p = base_params(MODEL_SCA, W, H);
+    p.theta_r = 45.0;  /* tan = 1 up to round-off */
+    p.tau = 1e-9;
+    return p;
+}
+
+/* A profile with exactly one bond steeper than the angle of repose. */
+static void test_one_topple(test_ctx *t)
+{
+    ripples_params p = sca45(8, 3);
+    lattice L;
+    model_coeffs c;
+    worklist w;
+    lattice_init(&L, 8, 3);
+    model_coeffs_init(&c, &p);
+    worklist_init(&w, 24);
+    const double prof[8] = {0, 0.9, 1.8, 2.9, 2.0, 1.1, 0.2, 0};
+    for (int y = 0; y < 3; y++)
+        for (int x = 0; x < 8; x++)
+            *lat_at(&L, x, y) = prof[x];
+    worklist_push(&w, &L, 2, 1);
+    uint64_t n = 0;
+    CHECK(t, cascade_run(&w, &L, &c, &n) == 0);
+    CHECK(t, n == 1);
+    const double m = 0.5 * (1.1 - c.tan_r);
+    CHECK_NEAR(t, *lat_at(&L, 2, 1), 1.8 + m, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 3, 1), 2.9 - m, 1e-15);
+    CHECK_NEAR(t, fabs(*lat_at(&L, 3, 1) - *lat_at(&L, 2, 1)), c.tan_r, 1e-15);
+    CHECK_NEAR(t, *lat_at(&L, 3, 0), 2.9, 0);
+    worklist_free(&w);
+    lattice_free(&L);
+}
+
+/* A single peak: the first served site topples its 4 bonds in the order
+ * +x, -x, +y, -y (hand-computed), then the cascade runs to a stable state. */
+static void test_cascade(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_SCA, 7, 7);
+    p.theta_r = 36.869897645844021;  /* tan = 0.75 */
+    lattice L;
+    model_coeffs c;
+    worklist w;
+    lattice_init(&L, 7, 7);
+    worklist_init(&w, 49);
+    p.max_topples = 3;  /* stop after the first served site (4 topples) */
+    model_coeffs_init(&c, &p);
+    *lat_at(&L, 3, 3) = 2.0;
+    worklist_push(&w, &L, 3, 3);
+    uint64_t n = 0;
+    CHECK(t, cascade_run(&w, &L, &c, &n) == -1);
+    CHECK(t, n == 4);
+    CHECK_NEAR(t, *lat_at(&L, 3, 3), 0.828125, 1e-12);
+    CHECK_NEAR(t, *lat_at(&L, 4, 3), 0.625, 1e-12);
+    CHECK_NEAR(t, *lat_at(&L, 2, 3), 0.3125, 1e-12);
+    CHECK_NEAR(t, *lat_at(&L, 3, 4), 0.15625, 1e-12);
+    CHECK_NEAR(t, *lat_at(&L, 3, 2), 0.078125, 1e-12);
+    int clean = 1;
+    for (int i = 0; i < 7 * (int)L.stride; i++)
+        clean &= L.flags[i] == 0;
+    CHECK(t, clean);  /* an aborted cascade leaves no queued flags */
+
+    /* the full cascade from the same peak */
+    zero(&L);
+    p.max_topples = 1000000;
+    model_coeffs_init(&c, &p);
+    *lat_at(&L, 3, 3) = 4.0;
+    worklist_push(&w, &L, 3, 3);
+    n = 0;
+    CHECK(t, cascade_run(&w, &L, &c, &n) == 0);
+    CHECK(t, n > 4);
+    CHECK(t, max_bond_slope(&L) <= c.thresh);
+    observables o;
+    observe(&L, &o);
+    CHECK_NEAR(t, o.mass, 4.0, 1e-13);
+    CHECK(t, o.hmax < 4.0 && o.hmin >= 0.0);
+    worklist_free(&w);
+    lattice_free(&L);
+}
+
+/* ---------------------------------------------------------------- invariants */
+
+/* Mass is conserved to round-off over 1e7 iterations (both models).  Bound:
+ * an SCA iteration does ~100 additions (11 sites, ~40 topples of 2 sites) of
+ * magnitude <= relief, each rounded by <= 2^-53 relative; 1e9 such errors in a
+ * random walk sum to ~sqrt(1e9) * 1.1e-16 * relief = 3.5e-12 * relief (measured:
+ * 2.5e-12 * relief).  The tolerance 1e-10 * relief leaves a factor 30 and still
+ * fails for any real leak (one lost landing is ~1 height unit). */
+static void check_mass(test_ctx *t, model_kind m, scheme_kind sch, uint64_t iters)
+{
+    ripples_params p = base_params(m, 150, 150);
+    p.scheme = sch;
+    p.threads = 2;
+    p.iters = iters;
+    sim s;
+    CHECK(t, sim_init(&s, &p, NULL) == 0);
+    observables o0, o1;
+    observe(&s.L, &o0);
+    CHECK(t, sim_advance(&s, p.iters, p.iters) == 0);
+    CHECK(t, s.t == p.iters);
+    observe(&s.L, &o1);
+    const double tol = 1e-10 * o1.relief;
+    printf("     mass %s/%s: %.17g -> %.17g (drift %.3g, tol %.3g, relief %.4g)\n",
+           m == MODEL_NO ? "no" : "sca", sch == SCHEME_SERIAL ? "serial" : "coloured", o0.mass,
+           o1.mass, o1.mass - o0.mass, tol, o1.relief);
+    CHECK_NEAR(t, o1.mass, o0.mass, tol);
+    CHECK(t, o1.relief > 10 * o0.relief);  /* something happened: ripples grew */
+    sim_free(&s);
+}
+
+static void test_mass_no(test_ctx *t) { check_mass(t, MODEL_NO, SCHEME_SERIAL, scale(10000000)); }
+static void test_mass_sca(test_ctx *t) { check_mass(t, MODEL_SCA, SCHEME_SERIAL, scale(10000000)); }
+static void test_mass_coloured(test_ctx *t)
+{
+    check_mass(t, MODEL_SCA, SCHEME_COLOURED, scale(10000000));
+}
+
+/* After every SCA iteration (serial) no bond exceeds tan(theta_r) + tau. */
+static void test_stable_every_iteration(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_SCA, 40, 32);
+    p.iters = scale(200000);
+    sim s;
+    CHECK(t, sim_init(&s, &p, NULL) == 0);
+    double worst = 0;
+    for (uint64_t i = 1; i <= p.iters; i++) {
+        sim_advance(&s, i, p.iters);
+        double m = max_bond_slope(&s.L);
+        worst = m > worst ? m : worst;
+    }
+    printf("     steepest bond %.17g, threshold %.17g, %llu topples\n", worst, s.c.thresh,
+           (unsigned long long)s.topples);
+    CHECK(t, worst <= s.c.thresh);
+    CHECK(t, worst > s.c.tan_r - 1e-6);  /* bonds do reach the angle of repose */
+    CHECK(t, s.topples > p.iters);
+    sim_free(&s);
+}
+
+/* After every coloured phase no bond anywhere exceeds the threshold. */
+static void test_stable_every_phase(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_SCA, 48, 40);
+    p.scheme = SCHEME_COLOURED;
+    p.threads = 2;
+    p.bands = 8;  /* 5-row bands, margin 2: deferrals happen */
+    p.iters = scale(400000);
+    sim s;
+    CHECK(t, sim_init(&s, &p, NULL) == 0);
+    double worst = 0;
+    uint64_t phases = 0;
+    while (s.t < p.iters) {
+        sim_advance(&s, s.t + 1, p.iters);  /* one phase */
+        double m = max_bond_slope(&s.L);
+        worst = m > worst ? m : worst;
+        phases++;
+    }
+    printf("     %llu phases, steepest bond %.17g, threshold %.17g, %llu deferred\n",
+           (unsigned long long)phases, worst, s.c.thresh, (unsigned long long)s.deferred);
+    CHECK(t, worst <= s.c.thresh);
+    CHECK(t, s.deferred > 0);  /* the deferral path was exercised */
+    CHECK(t, s.t == p.iters);
+    sim_free(&s);
+}
+
+static uint64_t run_checksum(ripples_params p)
+{
+    sim s;
+    if (sim_init(&s, &p, NULL) != 0)
+        return 0;
+    sim_advance(&s, p.iters, p.iters);
+    uint64_t h = lattice_checksum(&s.L);
+    sim_free(&s);
+    return h;
+}
+
+/* Same seed, same lattice; another seed, another lattice (both schemes). */
+static void test_determinism(test_ctx *t)
+{
+    for (int sch = 0; sch < 2; sch++) {
+        ripples_params p = base_params(MODEL_SCA, 60, 48);
+        p.scheme = (scheme_kind)sch;
+        p.iters = 300000;
+        p.threads = 2;
+        uint64_t a = run_checksum(p), b = run_checksum(p);
+        p.seed = 2;
+        uint64_t c = run_checksum(p);
+        CHECK(t, a == b);
+        CHECK(t, a != c);
+        CHECK(t, a != 0);
+    }
+}
+
+/* Sampling does not change the run: advancing in many small steps ends on the
+ * same lattice as one call (serial and coloured). */
+static void test_sampling_invariance(test_ctx *t)
+{
+    for (int sch = 0; sch < 2; sch++) {
+        ripples_params p = base_params(MODEL_SCA, 50, 40);
+        p.scheme = (scheme_kind)sch;
+        p.iters = 200017;  /* not a multiple of the phase: the last phase is partial */
+        p.threads = 2;
+        uint64_t one = run_checksum(p);
+        sim s;
+        CHECK(t, sim_init(&s, &p, NULL) == 0);
+        for (uint64_t stop = 777; s.t < p.iters; stop += 777)
+            sim_advance(&s, stop, p.iters);
+        CHECK(t, s.t == p.iters);
+        CHECK(t, lattice_checksum(&s.L) == one);
+        sim_free(&s);
+    }
+}
+
+/* ---------------------------------------------------------------- parallel */
+
+/* The coloured scheme ends on the same lattice for 1, 2, 3 and 16 threads. */
+static void check_threads(test_ctx *t, model_kind m, int shift)
+{
+    ripples_params p = base_params(m, 96, 64);
+    p.scheme = SCHEME_COLOURED;
+    p.shift = shift;
+    p.iters = scale(2000000) + 13;
+    const int counts[] = {1, 2, 3, 16};
+    uint64_t ref = 0;
+    for (int i = 0; i < 4; i++) {
+        p.threads = counts[i];
+        uint64_t h = run_checksum(p);
+        printf("     %s shift=%d threads=%2d checksum %016llx\n", m == MODEL_NO ? "no " : "sca",
+               shift, counts[i], (unsigned long long)h);
+        if (i == 0)
+            ref = h;
+        CHECK(t, h == ref);
+    }
+}
+
+static void test_parallel_threads_sca(test_ctx *t) { check_threads(t, MODEL_SCA, 1); }
+static void test_parallel_threads_no(test_ctx *t) { check_threads(t, MODEL_NO, 0); }
+
+/* The coloured geometry: even band counts, >= 2 rows, else refused. */
+static void test_parallel_geometry(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_SCA, 150, 150);
+    int nb, m;
+    uint64_t pl;
+    CHECK(t, coloured_geometry(&p, &nb, &m, &pl) == 0);
+    CHECK(t, nb % 2 == 0 && 150 / nb >= 2 && m >= 1 && 2 * m <= 150 / nb);
+    p.bands = 7;
+    CHECK(t, coloured_geometry(&p, &nb, &m, &pl) != 0);
+    p.bands = 76;  /* 150 / 76 = 1 row */
+    CHECK(t, coloured_geometry(&p, &nb, &m, &pl) != 0);
+    p.bands = 0;
+    p.H = 3;
+    CHECK(t, coloured_geometry(&p, &nb, &m, &pl) != 0);
+    p.H = 4;
+    CHECK(t, coloured_geometry(&p, &nb, &m, &pl) == 0 && nb == 2 && m == 1);
+}
+
+/* ---------------------------------------------------------------- config */
+
+static void test_config_parse(test_ctx *t)
+{
+    ripples_params p;
+    char err[512];
+    params_defaults(&p);
+    CHECK(t, p.W == 150 && p.H == 150 && p.iters == 10000000 && p.model == MODEL_SCA);
+    CHECK(t, config_set(&p, "iters", "1e7", err, sizeof err) == 0 && p.iters == 10000000);
+    CHECK(t, config_set(&p, "iters", "10000000000", err, sizeof err) == 0 && p.iters == 10000000000ull);
+    CHECK(t, config_set(&p, "seed", "18446744073709551615", err, sizeof err) == 0 &&
+             p.seed == UINT64_MAX);
+    CHECK(t, config_set(&p, "iters", "1.5", err, sizeof err) != 0);
+    CHECK(t, config_set(&p, "iters", "-3", err, sizeof err) != 0);
+    CHECK(t, config_set(&p, "D", "2", err, sizeof err) != 0 && strstr(err, "[0, 2)"));
+    CHECK(t, config_set(&p, "D", "1.99", err, sizeof err) == 0);
+    CHECK(t, config_set(&p, "theta_r", "0", err, sizeof err) != 0);
+    CHECK(t, config_set(&p, "theta_r", "90", err, sizeof err) != 0);
+    CHECK(t, config_set(&p, "delta", "abc", err, sizeof err) != 0 && strstr(err, "delta"));
+    CHECK(t, config_set(&p, "delta", "nan", err, sizeof err) != 0);
+    CHECK(t, config_set(&p, "W", "2", err, sizeof err) != 0);
+    CHECK(t, config_set(&p, "bogus", "1", err, sizeof err) != 0 && strstr(err, "unknown key"));
+    CHECK(t, config_set(&p, "model", "no", err, sizeof err) == 0 && p.model == MODEL_NO);
+    CHECK(t, config_set(&p, "model", "xyz", err, sizeof err) != 0);
+    CHECK(t, config_set_pair(&p, " eps = 0.5 ", err, sizeof err) == 0 && p.eps == 0.5);
+    CHECK(t, config_set_pair(&p, "eps", err, sizeof err) != 0);
+}
+
+/* Every key formats to text that parses back to the identical value. */
+static void test_config_roundtrip(test_ctx *t)
+{
+    ripples_params p, q;
+    char err[512], buf[1100];
+    params_defaults(&p);
+    p.delta = 0.1 + 0.2;  /* not exactly representable in short decimal */
+    p.tau = 1.0 / 3.0;
+    p.seed = 0xfedcba9876543210ull;
+    params_defaults(&q);
+    int n;
+    const config_key *k = config_keys(&n);
+    for (int i = 0; i < n; i++) {
+        config_format(&p, &k[i], buf, sizeof buf);
+        CHECK(t, config_set(&q, k[i].name, buf, err, sizeof err) == 0);
+    }
+    CHECK(t, memcmp(&p, &q, sizeof p) == 0);
+}
+
+static const test_case cases[] = {
+    {"rule_saltation_split", test_saltation_split},
+    {"rule_saltation_wrap", test_saltation_wrap},
+    {"rule_saltation_slope", test_saltation_slope},
+    {"rule_creep_weights", test_creep_weights},
+    {"rule_one_topple", test_one_topple},
+    {"rule_cascade", test_cascade},
+    {"config_parse", test_config_parse},
+    {"config_roundtrip", test_config_roundtrip},
+    {"invariant_mass_no", test_mass_no},
+    {"invariant_mass_sca", test_mass_sca},
+    {"invariant_mass_coloured", test_mass_coloured},
+    {"invariant_stable_every_iteration", test_stable_every_iteration},
+    {"invariant_stable_every_phase", test_stable_every_phase},
+    {"invariant_determinism", test_determinism},
+    {"invariant_sampling", test_sampling_invariance},
+    {"parallel_geometry", test_parallel_geometry},
+    {"parallel_threads_sca", test_parallel_threads_sca},
+    {"parallel_threads_no", test_parallel_threads_no},
+};
+
+int main(int argc, char **argv)
+{
+    return test_run_all(cases, (int)(sizeof cases / sizeof *cases), argc > 1 ? argv[1] : NULL);
+}
