@@ -1,0 +1,22 @@
+/* bench.h - `ripples bench`: the benchmark harness (in the style of XSBench and
+ * STREAM).
+ *
+ * For each model (NO, SCA) and lattice size it times sim_advance alone for three
+ * cases - the serial scheme, the coloured scheme on 1 thread and on 2 threads -
+ * reports iterations per second (median, min, max of R timed repeats), topples
+ * per iteration, the speedups and the cost per iteration relative to 150 x 150,
+ * checks that the coloured 1- and 2-thread runs end on the same lattice
+ * checksum, prints a table and writes it as CSV.  docs/performance.md describes
+ * the method and the numbers.
+ */
+#ifndef RIPPLES_BENCH_H
+#define RIPPLES_BENCH_H
+
+/* Runs `ripples bench` with the options after the subcommand (argc/argv exclude
+ * "ripples bench").  Prints the banner, table and verification on stdout,
+ * errors on stderr, writes the CSV.  Returns 0 when every case ran and every
+ * verification passed, 1 on a runtime failure or an INVALID verification, 2 on
+ * bad options. */
+int bench_main(int argc, char **argv);
+
+#endif
