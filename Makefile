@@ -1,6 +1,7 @@
 # ripples - build, test and benchmark.
 #   make                      build ./ripples (-O2, OpenMP)
-#   make check                unit + invariant + CLI tests, then again under ASan+UBSan
+#   make check                unit + invariant + statistical + CLI tests, again under
+#                             ASan+UBSan, and the parallel tests under TSan
 #   make check-fast           the tests once, without the sanitizer pass
 #   make check-tsan           the parallel tests under ThreadSanitizer
 #   make bench                the benchmark harness (ripples bench)
@@ -26,12 +27,12 @@ ifneq ($(SANITIZE),)
 endif
 
 ALL_CFLAGS := $(STD) $(OPT) $(WARN) $(OMPFLAGS) $(SANFLAGS) $(CFLAGS)
-COMMIT     := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
+COMMIT     := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
 
 SRC  := $(filter-out src/main.c,$(wildcard src/*.c))
 OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
 HDR  := $(wildcard include/*.h)
-TESTS := $(BUILD)/test_model $(BUILD)/test_io
+TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats
 
 .PHONY: all check check-fast check-tsan bench clean tests FORCE
 
@@ -39,7 +40,7 @@ all: ripples
 
 # the top-level ./ripples is the default (unsanitized) build
 ripples: $(BUILD)/ripples
-	cp $< $@
+	cp $< $@.tmp && mv -f $@.tmp $@
 
 $(BUILD)/ripples: $(BUILD)/main.o $(OBJ)
 	$(CC) $(ALL_CFLAGS) -o $@ $^ $(LDLIBS)
@@ -66,10 +67,17 @@ check-fast: tests
 check: check-fast
 	$(MAKE) BUILD=build-san SANITIZE=address,undefined tests
 	RIPPLES_SANITIZED=1 tests/run.sh build-san
+	$(MAKE) check-tsan
 
+# ThreadSanitizer needs an instrumented OpenMP runtime: clang's libomp carries
+# TSan annotations, Debian's libgomp does not (its futex barriers are invisible
+# to TSan, which then reports every read after a parallel region as a race).
 check-tsan:
-	$(MAKE) BUILD=build-tsan SANITIZE=thread tests
-	RIPPLES_SANITIZED=1 TSAN_OPTIONS=halt_on_error=1 build-tsan/test_model parallel
+	$(MAKE) CC=clang BUILD=build-tsan SANITIZE=thread OPENMP=0 CFLAGS=-fopenmp=libomp tests
+	RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
+	  build-tsan/test_model parallel
+	RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
+	  build-tsan/test_model invariant
 
 bench: ripples
 	./ripples bench

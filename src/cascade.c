@@ -30,70 +30,97 @@ void worklist_free(worklist *w)
     w->cap = w->count = w->ndefer = w->defer_cap = 0;
 }
 
-/* Checks the bond from site a to site b and topples it if unstable; returns 1
- * after a topple (both sites are then queued), else 0. */
-static inline int bond(worklist *w, const lattice *L, const model_coeffs *c,
-                       double *ha, double *hb, int xb, int yb, int xa, int ya)
+/* Queues the site with flat index i and code (y << 16 | x) unless queued. */
+static inline void push_code(worklist *w, uint8_t *flags, ptrdiff_t i, uint32_t code)
 {
-    const double d = *ha - *hb;
-    const double ad = fabs(d);
-    if (!(ad > c->thresh))
-        return 0;
-    const double m = 0.5 * (ad - c->tan_r);
-    if (d > 0) {
-        *ha -= m;
-        *hb += m;
-    } else {
-        *ha += m;
-        *hb -= m;
-    }
-    worklist_push(w, L, xa, ya);
-    worklist_push(w, L, xb, yb);
-    return 1;
+    if (flags[i] & FLAG_QUEUED)
+        return;
+    flags[i] |= FLAG_QUEUED;
+    w->ring[(w->head + w->count) & (w->cap - 1)] = code;
+    w->count++;
 }
 
-static void defer_site(worklist *w, const lattice *L, int x, int y)
+static void defer_site(worklist *w, uint8_t *flags, ptrdiff_t i, uint32_t code)
 {
-    uint8_t *f = &L->flags[(ptrdiff_t)y * L->stride + x];
-    if (*f & FLAG_DEFERRED)
+    if (flags[i] & FLAG_DEFERRED)
         return;
-    *f |= FLAG_DEFERRED;
-    w->defer[w->ndefer++] = (uint32_t)y << 16 | (uint32_t)x;
+    flags[i] |= FLAG_DEFERRED;
+    w->defer[w->ndefer++] = code;
 }
+
+/* Drops every queued entry, clearing its flag (after a blow-up). */
+static void drain(worklist *w, const lattice *L)
+{
+    while (w->count) {
+        const uint32_t cd = w->ring[w->head];
+        w->head = (w->head + 1) & (w->cap - 1);
+        w->count--;
+        L->flags[(ptrdiff_t)(cd >> 16) * L->stride + (cd & 0xffff)] &= (uint8_t)~FLAG_QUEUED;
+    }
+}
+
+/* The served site's height lives in a register (hv) across its 4 bonds; a
+ * topple moves m between hv and the neighbour, then queues the served site (on
+ * its first topple) and the neighbour, the same order as cascade.h states. */
+#define BOND(J, CODE_J)                                                        \
+    do {                                                                       \
+        const ptrdiff_t j_ = (J);                                              \
+        double hn = h[j_];                                                     \
+        const double d = hv - hn;                                              \
+        const double ad = fabs(d);                                             \
+        if (ad > thresh) {                                                     \
+            const double m = 0.5 * (ad - tan_r);                               \
+            if (d > 0) {                                                       \
+                hv -= m;                                                       \
+                hn += m;                                                       \
+            } else {                                                           \
+                hv += m;                                                       \
+                hn -= m;                                                       \
+            }                                                                  \
+            h[j_] = hn;                                                        \
+            if (!requeued) {                                                   \
+                push_code(w, flags, i, code);                                  \
+                requeued = 1;                                                  \
+            }                                                                  \
+            push_code(w, flags, j_, (CODE_J));                                 \
+            n++;                                                               \
+        }                                                                      \
+    } while (0)
 
 int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *topples)
 {
     const ptrdiff_t st = L->stride;
     const uint8_t *rows_ok = w->rows_ok;
+    const double thresh = c->thresh, tan_r = c->tan_r;
+    double *const h = L->h;
+    uint8_t *const flags = L->flags;
     uint64_t n = 0;
     while (w->count) {
         const uint32_t code = w->ring[w->head];
         w->head = (w->head + 1) & (w->cap - 1);
         w->count--;
-        const int x = (int)(code & 0xffff), y = (int)(code >> 16);
-        L->flags[(ptrdiff_t)y * st + x] &= (uint8_t)~FLAG_QUEUED;
+        const uint32_t x = code & 0xffff, y = code >> 16;
+        const ptrdiff_t row = (ptrdiff_t)y * st, i = row + x;
+        flags[i] &= (uint8_t)~FLAG_QUEUED;
 
-        double *row = L->h + (ptrdiff_t)y * st;
-        double *hi = row + x;
-        const int xr = L->xp[x], xl = L->xm[x], yu = L->yp[y], yd = L->ym[y];
-        n += (uint64_t)bond(w, L, c, hi, row + xr, xr, y, x, y);
-        n += (uint64_t)bond(w, L, c, hi, row + xl, xl, y, x, y);
+        const uint32_t xr = (uint32_t)L->xp[x], xl = (uint32_t)L->xm[x];
+        const uint32_t yu = (uint32_t)L->yp[y], yd = (uint32_t)L->ym[y];
+        double hv = h[i];
+        int requeued = 0;
+        BOND(row + xr, y << 16 | xr);
+        BOND(row + xl, y << 16 | xl);
         if (!rows_ok || rows_ok[yu])
-            n += (uint64_t)bond(w, L, c, hi, L->h + (ptrdiff_t)yu * st + x, x, yu, x, y);
+            BOND((ptrdiff_t)yu * st + x, yu << 16 | x);
         else
-            defer_site(w, L, x, y);
+            defer_site(w, flags, i, code);
         if (!rows_ok || rows_ok[yd])
-            n += (uint64_t)bond(w, L, c, hi, L->h + (ptrdiff_t)yd * st + x, x, yd, x, y);
+            BOND((ptrdiff_t)yd * st + x, yd << 16 | x);
         else
-            defer_site(w, L, x, y);
+            defer_site(w, flags, i, code);
+        h[i] = hv;
 
         if (n > c->max_topples) {
-            while (w->count) {  /* leave the flags clean for the caller */
-                const uint32_t cd = w->ring[w->head];
-                w->head = (w->head + 1) & (w->cap - 1);
-                w->count--;
-                L->flags[(ptrdiff_t)(cd >> 16) * st + (cd & 0xffff)] &= (uint8_t)~FLAG_QUEUED;
-            }
+            drain(w, L);
             *topples += n;
             return -1;
         }

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench.h"
 #include "config.h"
 #include "npy.h"
 #include "run.h"
@@ -24,6 +25,7 @@ static void usage_main(FILE *f)
             "\n"
             "commands:\n"
             "  run        run one simulation into a run folder (ripples run --help)\n"
+            "  bench      benchmark sim_advance: rates, speedups, verification (ripples bench --help)\n"
             "  version    print the version and build\n"
             "  help       this text\n");
 }
@@ -197,6 +199,8 @@ int main(int argc, char **argv)
     const char *cmd = argv[1];
     if (strcmp(cmd, "run") == 0)
         return cmd_run(argc - 2, argv + 2);
+    if (strcmp(cmd, "bench") == 0)
+        return bench_main(argc - 2, argv + 2);
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0 || strcmp(cmd, "-V") == 0) {
         printf("ripples %s\n%s\n", RIPPLES_VERSION, ripples_build());
         return EXIT_OK;

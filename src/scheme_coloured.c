@@ -30,6 +30,25 @@
 
 __extension__ typedef unsigned __int128 u128;
 
+/* A per-thread worklist on cache lines of its own: head and count change at
+ * every push and pop, and two threads' worklists sharing a line halved the
+ * 2-thread rate (measured: 1.2e6 against 2.4e6 it/s, depending on where the
+ * heap happened to place the array). */
+typedef union {
+    worklist w;
+    unsigned char pad[128];
+} padded_worklist;
+
+/* calloc with 64-byte alignment and the size rounded up to whole lines. */
+static void *calloc_lines(size_t bytes)
+{
+    size_t n = (bytes + 63) / 64 * 64;
+    void *p = aligned_alloc(64, n ? n : 64);
+    if (p)
+        memset(p, 0, n ? n : 64);
+    return p;
+}
+
 struct coloured {
     int nb, margin, nthreads;
     int *lo, *rows;          /* [nb] first row (before the shift) and row count */
@@ -40,8 +59,8 @@ struct coloured {
     size_t *ndefer;          /* [nb] */
     uint64_t *topples;       /* [nb] topples of the current phase */
     int *failed;             /* [nb] 1 if a cascade blew up */
-    worklist *twl;           /* [nthreads] per-thread worklists */
-    uint8_t **rows_ok;       /* [nthreads][H] per-thread window masks */
+    padded_worklist *twl;    /* [nthreads] per-thread worklists */
+    uint8_t **rows_ok;       /* [nthreads][H] per-thread window masks, own lines */
 };
 
 int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t *phase_len)
@@ -58,7 +77,10 @@ int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t
     *margin = (p->H / nb) / 2;
     uint64_t pl = p->phase_len;
     if (pl == 0) {
-        pl = (uint64_t)(p->H / nb) * (uint64_t)p->W / 4;  /* a quarter sweep of a band */
+        /* a quarter sweep of a band: a full sweep per phase ran 1.15x faster
+         * but biased topples/iteration by -4.5 % (7 standard errors,
+         * tests/test_stats.c); docs/parallel.md has the measurement */
+        pl = (uint64_t)(p->H / nb) * (uint64_t)p->W / 4;
         if (pl < 16)
             pl = 16;
     }
@@ -97,7 +119,7 @@ int coloured_init(sim *s)
     C->ndefer = calloc((size_t)nb, sizeof *C->ndefer);
     C->topples = calloc((size_t)nb, sizeof *C->topples);
     C->failed = calloc((size_t)nb, sizeof *C->failed);
-    C->twl = calloc((size_t)C->nthreads, sizeof *C->twl);
+    C->twl = calloc_lines((size_t)C->nthreads * sizeof *C->twl);
     C->rows_ok = calloc((size_t)C->nthreads, sizeof *C->rows_ok);
     if (!C->lo || !C->rows || !C->len || !C->budget || !C->defer || !C->ndefer ||
         !C->topples || !C->failed || !C->twl || !C->rows_ok)
@@ -117,9 +139,9 @@ int coloured_init(sim *s)
     }
     const size_t window = (size_t)(max_rows + 2 * margin) * (size_t)p->W;
     for (int i = 0; i < C->nthreads; i++) {
-        if (worklist_init(&C->twl[i], window) != 0)
+        if (worklist_init(&C->twl[i].w, window) != 0)
             goto oom;
-        C->rows_ok[i] = calloc((size_t)p->H, 1);
+        C->rows_ok[i] = calloc_lines((size_t)p->H);
         if (!C->rows_ok[i])
             goto oom;
     }
@@ -138,7 +160,7 @@ void coloured_free(sim *s)
         free(C->defer[b]);
     for (int i = 0; i < C->nthreads; i++) {
         if (C->twl)
-            worklist_free(&C->twl[i]);
+            worklist_free(&C->twl[i].w);
         if (C->rows_ok)
             free(C->rows_ok[i]);
     }
@@ -254,7 +276,7 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
         const uint64_t phase = s->phase;
 
 #ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 1) num_threads(C->nthreads)
+#pragma omp parallel for schedule(static) num_threads(C->nthreads)
 #endif
         for (int j = 0; j < nbc; j++) {
 #ifdef _OPENMP
@@ -262,7 +284,7 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
 #else
             const int tid = 0;
 #endif
-            run_band(s, C, 2 * j + colour, phase, off, &C->twl[tid], C->rows_ok[tid]);
+            run_band(s, C, 2 * j + colour, phase, off, &C->twl[tid].w, C->rows_ok[tid]);
         }
 
         /* Serial completion, in band order: deferred sites, then one cascade. */

@@ -1,0 +1,180 @@
+/* test_stats.c - the coloured scheme against the serial reference, statistically.
+ *
+ * The coloured scheme changes only the order of updates, so over an ensemble of
+ * seeds its observables must agree with the serial scheme's within their
+ * standard errors.  Ensemble: NSEED = 8 seeds per scheme (seeds 101..108 serial,
+ * 201..208 coloured), SCA at the paper's defaults on 64 x 64, 1.2e6 iterations
+ * (293 MCS, ripples formed and merging), sampled at 4 times.  Observables:
+ * relief(t) and hmax(t) at the 4 times, topples per iteration over the run, and
+ * the mean wavenumber of the row-averaged power spectrum along x at the end.
+ * Tolerance: |mean_c - mean_s| <= 4 * sqrt(se_c^2 + se_s^2) for every
+ * observable.  All runs are deterministic, so the verdict is reproducible.
+ * A control checks the test has power: a serial ensemble at eps = 0.45 instead
+ * of 0.3 must differ from the reference by more than 4 standard errors in at
+ * least one observable.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config.h"
+#include "harness.h"
+#include "observe.h"
+#include "scheme.h"
+
+#define NSEED 8
+#define NTIME 4
+#define NOBS (2 * NTIME + 2)
+#define ZMAX 4.0
+
+static const char *obs_name(int k, char *buf, size_t n)
+{
+    if (k < NTIME)
+        snprintf(buf, n, "relief(t%d)", k + 1);
+    else if (k < 2 * NTIME)
+        snprintf(buf, n, "hmax(t%d)", k - NTIME + 1);
+    else
+        snprintf(buf, n, k == 2 * NTIME ? "topples/iter" : "wavenumber");
+    return buf;
+}
+
+/* Power-weighted mean wavenumber (cycles per lattice width, k >= 1) of the
+ * row-averaged power spectrum along x, by direct DFT: a continuous measure of
+ * the ripple wavelength W / k that does not jump between bins. */
+static double mean_wavenumber(const lattice *L)
+{
+    const int W = L->W, K = W / 2;
+    double num = 0, den = 0;
+    for (int k = 1; k <= K; k++) {
+        double pk = 0;
+        for (int y = 0; y < L->H; y++) {
+            const double *r = lat_at(L, 0, y);
+            double re = 0, im = 0;
+            for (int x = 0; x < W; x++) {
+                const double a = 2 * 3.14159265358979323846 * k * x / W;
+                re += r[x] * cos(a);
+                im -= r[x] * sin(a);
+            }
+            pk += re * re + im * im;
+        }
+        num += k * pk;
+        den += pk;
+    }
+    return den > 0 ? num / den : 0;
+}
+
+/* Runs one member and fills its NOBS observables. */
+static int member(scheme_kind sch, uint64_t seed, double eps, double *obs)
+{
+    ripples_params p;
+    params_defaults(&p);
+    p.W = p.H = 64;
+    p.iters = 1200000;
+    p.scheme = sch;
+    p.threads = 2;
+    p.seed = seed;
+    p.eps = eps;
+    sim s;
+    if (sim_init(&s, &p, NULL) != 0)
+        return -1;
+    for (int i = 0; i < NTIME; i++) {
+        if (sim_advance(&s, p.iters * (uint64_t)(i + 1) / NTIME, p.iters) != 0)
+            return -1;
+        observables o;
+        observe(&s.L, &o);
+        obs[i] = o.relief;
+        obs[NTIME + i] = o.hmax;
+    }
+    obs[2 * NTIME] = (double)s.topples / (double)s.t;
+    obs[2 * NTIME + 1] = mean_wavenumber(&s.L);
+    sim_free(&s);
+    return 0;
+}
+
+typedef struct {
+    double mean[NOBS], se[NOBS];
+} ensemble;
+
+static int run_ensemble(scheme_kind sch, uint64_t seed0, double eps, ensemble *e)
+{
+    double v[NSEED][NOBS];
+    for (int i = 0; i < NSEED; i++)
+        if (member(sch, seed0 + (uint64_t)i, eps, v[i]) != 0)
+            return -1;
+    for (int k = 0; k < NOBS; k++) {
+        double m = 0, ss = 0;
+        for (int i = 0; i < NSEED; i++)
+            m += v[i][k];
+        m /= NSEED;
+        for (int i = 0; i < NSEED; i++)
+            ss += (v[i][k] - m) * (v[i][k] - m);
+        e->mean[k] = m;
+        e->se[k] = sqrt(ss / (NSEED - 1) / NSEED);
+    }
+    return 0;
+}
+
+/* Largest |z| over the observables, printing the table. */
+static double compare(const char *label, const ensemble *ref, const ensemble *e)
+{
+    double zmax = 0;
+    char name[32];
+    printf("     %-14s %12s %10s %12s %10s %7s\n", label, "serial", "se", "other", "se", "z");
+    for (int k = 0; k < NOBS; k++) {
+        const double se = sqrt(ref->se[k] * ref->se[k] + e->se[k] * e->se[k]);
+        const double z = se > 0 ? (e->mean[k] - ref->mean[k]) / se : 0;
+        printf("     %-14s %12.5g %10.3g %12.5g %10.3g %7.2f\n", obs_name(k, name, sizeof name),
+               ref->mean[k], ref->se[k], e->mean[k], e->se[k], z);
+        zmax = fabs(z) > zmax ? fabs(z) : zmax;
+    }
+    return zmax;
+}
+
+static ensemble reference;
+static int have_reference;
+
+static const ensemble *get_reference(test_ctx *t)
+{
+    if (!have_reference) {
+        CHECK(t, run_ensemble(SCHEME_SERIAL, 101, 0.3, &reference) == 0);
+        have_reference = 1;
+    }
+    return &reference;
+}
+
+static void test_coloured_matches_serial(test_ctx *t)
+{
+    const ensemble *ref = get_reference(t);
+    ensemble col;
+    CHECK(t, run_ensemble(SCHEME_COLOURED, 201, 0.3, &col) == 0);
+    const double z = compare("coloured", ref, &col);
+    printf("     largest |z| = %.2f (tolerance %.1f)\n", z, ZMAX);
+    CHECK(t, z <= ZMAX);
+}
+
+static void test_control_has_power(test_ctx *t)
+{
+    const ensemble *ref = get_reference(t);
+    ensemble other;
+    CHECK(t, run_ensemble(SCHEME_SERIAL, 301, 0.45, &other) == 0);
+    const double z = compare("eps=0.45", ref, &other);
+    printf("     largest |z| = %.2f (must exceed %.1f)\n", z, ZMAX);
+    CHECK(t, z > ZMAX);
+}
+
+static const test_case cases[] = {
+    {"stats_coloured_matches_serial", test_coloured_matches_serial},
+    {"stats_control_has_power", test_control_has_power},
+};
+
+int main(int argc, char **argv)
+{
+    if (getenv("RIPPLES_SANITIZED")) {
+        /* statistics need the full-length runs, which sanitizers make 10x slower;
+         * the sanitizer pass covers the same code paths in test_model */
+        printf("skipped under sanitizers\n0 passed, 0 failed\n");
+        return 0;
+    }
+    return test_run_all(cases, (int)(sizeof cases / sizeof *cases), argc > 1 ? argv[1] : NULL);
+}
