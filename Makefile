@@ -34,7 +34,7 @@ OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
 HDR  := $(wildcard include/*.h)
 TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats
 
-.PHONY: all check check-fast check-tsan bench clean tests FORCE
+.PHONY: all check check-fast check-tsan san-tests tsan-tests bench clean tests FORCE
 
 all: ripples
 
@@ -64,20 +64,21 @@ tests: $(BUILD)/ripples $(TESTS)
 check-fast: tests
 	tests/run.sh $(BUILD)
 
-check: check-fast
-	$(MAKE) BUILD=build-san SANITIZE=address,undefined tests
-	RIPPLES_SANITIZED=1 tests/run.sh build-san
-	$(MAKE) check-tsan
-
 # ThreadSanitizer needs an instrumented OpenMP runtime: clang's libomp carries
 # TSan annotations, Debian's libgomp does not (its futex barriers are invisible
 # to TSan, which then reports every read after a parallel region as a race).
-check-tsan:
+tsan-tests:
 	$(MAKE) CC=clang BUILD=build-tsan SANITIZE=thread OPENMP=0 CFLAGS=-fopenmp=libomp tests
+
+san-tests:
+	$(MAKE) BUILD=build-san SANITIZE=address,undefined tests
+
+check: tests san-tests tsan-tests
+	tests/check.sh
+
+check-tsan: tsan-tests
 	RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
 	  build-tsan/test_model parallel
-	RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
-	  build-tsan/test_model invariant
 
 bench: ripples
 	./ripples bench

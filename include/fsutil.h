@@ -19,6 +19,13 @@ typedef struct {
     char tmp[RIPPLES_PATH_MAX + 8];
 } afile;
 
+/* printf into err if the caller gave a buffer; err may be NULL or errlen 0
+ * for callers that only want the return code. */
+#ifdef __GNUC__
+__attribute__((format(printf, 3, 4)))
+#endif
+void fs_set_err(char *err, size_t errlen, const char *fmt, ...);
+
 /* Opens <path>.part for writing.  Returns 0, or -1 with a message in err. */
 int afile_open(afile *a, const char *path, char *err, size_t errlen);
 
@@ -34,6 +41,10 @@ void afile_abort(afile *a);
 
 /* Creates directory `path` (one level).  Returns 0, or -1 with a message. */
 int fs_mkdir(const char *path, char *err, size_t errlen);
+
+/* Creates every missing parent directory of `path` (not `path` itself).
+ * Returns 0, or -1 with a message in err. */
+int fs_mkdir_parents(const char *path, char *err, size_t errlen);
 
 /* 1 if path exists (any type), else 0. */
 int fs_exists(const char *path);

@@ -31,6 +31,11 @@ typedef struct {
 int lattice_init(lattice *L, int W, int H);
 void lattice_free(lattice *L);
 
+/* Zeroed memory on whole 64-byte cache lines (aligned, size rounded up), so
+ * that data written by one thread never shares a line with another's; NULL
+ * when out of memory; free with free(). */
+void *calloc_lines(size_t bytes);
+
 /* Pointer to h(x, y), 0 <= x < W, 0 <= y < H. */
 static inline double *lat_at(const lattice *L, int x, int y)
 {

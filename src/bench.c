@@ -704,23 +704,6 @@ static int print_verification(const bench_case *cases, int ncases)
     return invalid;
 }
 
-/* Creates every missing parent directory of `path`.  Returns 0, or -1 with a
- * message in err. */
-static int make_parents(const char *path, char *err, size_t n)
-{
-    char buf[RIPPLES_PATH_MAX + 16];
-    snprintf(buf, sizeof buf, "%s", path);
-    for (char *s = buf + 1; *s; s++) {
-        if (*s != '/')
-            continue;
-        *s = '\0';
-        if (!fs_exists(buf) && fs_mkdir(buf, err, n) != 0)
-            return -1;
-        *s = '/';
-    }
-    return 0;
-}
-
 /* Writes the CSV field x with %.6g, or nothing if x is NAN. */
 static void csv_opt(FILE *f, double x)
 {
@@ -734,7 +717,7 @@ static void csv_opt(FILE *f, double x)
 static int write_csv(const bench_opts *o, const bench_env *e, const bench_case *cases, int ncases,
                      char *err, size_t n)
 {
-    if (make_parents(o->csv, err, n) != 0)
+    if (fs_mkdir_parents(o->csv, err, n) != 0)
         return -1;
     afile a;
     if (afile_open(&a, o->csv, err, n) != 0)

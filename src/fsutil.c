@@ -15,9 +15,7 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
-/* printf into err if the caller gave a buffer; err may be NULL or errlen 0
- * for callers that only want the return code. */
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
+void fs_set_err(char *err, size_t errlen, const char *fmt, ...)
 {
     if (!err || errlen == 0)
         return;
@@ -44,7 +42,7 @@ int afile_open(afile *a, const char *path, char *err, size_t errlen)
     a->path[0] = a->tmp[0] = '\0';
     size_t len = strlen(path);
     if (len == 0 || len >= sizeof a->path) {
-        set_err(err, errlen, "cannot write %s: %s", path, strerror(ENAMETOOLONG));
+        fs_set_err(err, errlen, "cannot write %s: %s", path, strerror(ENAMETOOLONG));
         return -1;
     }
     memcpy(a->path, path, len + 1);
@@ -54,7 +52,7 @@ int afile_open(afile *a, const char *path, char *err, size_t errlen)
     errno = 0;
     a->f = fopen(a->tmp, "wb");
     if (!a->f) {
-        set_err(err, errlen, "cannot create %s: %s", a->tmp, why(errno));
+        fs_set_err(err, errlen, "cannot create %s: %s", a->tmp, why(errno));
         a->tmp[0] = '\0';
         return -1;
     }
@@ -67,12 +65,12 @@ int afile_open(afile *a, const char *path, char *err, size_t errlen)
 int afile_write(afile *a, const void *buf, size_t n, char *err, size_t errlen)
 {
     if (!a->f) {
-        set_err(err, errlen, "cannot write %s: file is not open", a->path);
+        fs_set_err(err, errlen, "cannot write %s: file is not open", a->path);
         return -1;
     }
     errno = 0;
     if (n && fwrite(buf, 1, n, a->f) != n) {
-        set_err(err, errlen, "cannot write %s: %s", a->tmp, why(errno));
+        fs_set_err(err, errlen, "cannot write %s: %s", a->tmp, why(errno));
         return -1;
     }
     return 0;
@@ -85,27 +83,27 @@ int afile_write(afile *a, const void *buf, size_t n, char *err, size_t errlen)
 int afile_commit(afile *a, char *err, size_t errlen)
 {
     if (!a->f) {
-        set_err(err, errlen, "cannot write %s: file is not open", a->path);
+        fs_set_err(err, errlen, "cannot write %s: file is not open", a->path);
         return -1;
     }
     int rc = 0;
     errno = 0;
     if (fflush(a->f) != 0) {
-        set_err(err, errlen, "cannot write %s: %s", a->tmp, why(errno));
+        fs_set_err(err, errlen, "cannot write %s: %s", a->tmp, why(errno));
         rc = -1;
     } else if (ferror(a->f)) {
-        set_err(err, errlen, "cannot write %s: an earlier write failed", a->tmp);
+        fs_set_err(err, errlen, "cannot write %s: an earlier write failed", a->tmp);
         rc = -1;
     }
     errno = 0;
     if (fclose(a->f) != 0 && rc == 0) {
-        set_err(err, errlen, "cannot close %s: %s", a->tmp, why(errno));
+        fs_set_err(err, errlen, "cannot close %s: %s", a->tmp, why(errno));
         rc = -1;
     }
     a->f = NULL;
     errno = 0;
     if (rc == 0 && rename(a->tmp, a->path) != 0) {
-        set_err(err, errlen, "cannot rename %s to %s: %s", a->tmp, a->path, why(errno));
+        fs_set_err(err, errlen, "cannot rename %s to %s: %s", a->tmp, a->path, why(errno));
         rc = -1;
     }
     if (rc != 0)
@@ -138,7 +136,7 @@ int fs_mkdir(const char *path, char *err, size_t errlen)
     struct stat st;
     if (e == EEXIST && stat(path, &st) == 0 && S_ISDIR(st.st_mode))
         return 0;
-    set_err(err, errlen, "cannot create directory %s: %s", path, why(e));
+    fs_set_err(err, errlen, "cannot create directory %s: %s", path, why(e));
     return -1;
 }
 
@@ -165,4 +163,23 @@ static int remove_entry(const char *fpath, const struct stat *sb, int flag, stru
 int fs_remove_tree(const char *path)
 {
     return nftw(path, remove_entry, 16, FTW_DEPTH | FTW_PHYS) == 0 ? 0 : -1;
+}
+
+int fs_mkdir_parents(const char *path, char *err, size_t errlen)
+{
+    char buf[RIPPLES_PATH_MAX + 16];
+    if (strlen(path) >= sizeof buf) {
+        snprintf(err, errlen, "path too long: %.64s...", path);
+        return -1;
+    }
+    strcpy(buf, path);
+    for (char *s = buf + 1; *s; s++) {
+        if (*s != '/')
+            continue;
+        *s = '\0';
+        if (!fs_exists(buf) && fs_mkdir(buf, err, errlen) != 0)
+            return -1;
+        *s = '/';
+    }
+    return 0;
 }

@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void *alloc_aligned(size_t bytes)
+void *calloc_lines(size_t bytes)
 {
     size_t rounded = (bytes + 63) / 64 * 64;
     void *p = aligned_alloc(64, rounded ? rounded : 64);
@@ -22,12 +22,12 @@ int lattice_init(lattice *L, int W, int H)
     L->H = H;
     L->stride = ((ptrdiff_t)W + 7) / 8 * 8;
     size_t n = (size_t)L->stride * (size_t)H;
-    L->h = alloc_aligned(n * sizeof(double));
-    L->flags = alloc_aligned(n);
-    L->xp = alloc_aligned((size_t)W * sizeof(int32_t));
-    L->xm = alloc_aligned((size_t)W * sizeof(int32_t));
-    L->yp = alloc_aligned((size_t)H * sizeof(int32_t));
-    L->ym = alloc_aligned((size_t)H * sizeof(int32_t));
+    L->h = calloc_lines(n * sizeof(double));
+    L->flags = calloc_lines(n);
+    L->xp = calloc_lines((size_t)W * sizeof(int32_t));
+    L->xm = calloc_lines((size_t)W * sizeof(int32_t));
+    L->yp = calloc_lines((size_t)H * sizeof(int32_t));
+    L->ym = calloc_lines((size_t)H * sizeof(int32_t));
     if (!L->h || !L->flags || !L->xp || !L->xm || !L->yp || !L->ym) {
         lattice_free(L);
         return -1;

@@ -37,24 +37,13 @@
 
 static const unsigned char npy_magic[6] = {0x93, 'N', 'U', 'M', 'P', 'Y'};
 
-/* printf into err if the caller gave a buffer (err may be NULL). */
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || errlen == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 /* Contract in npy.h.  The dict is written in the exact form numpy.save uses
  * (key order, trailing ", ") so files are byte-identical to numpy's own,
  * which makes diffs against Python-made reference files meaningful. */
 int npy_write(const char *path, const double *data, int H, int W, char *err, size_t errlen)
 {
     if (H < 1 || W < 1 || (size_t)H > SIZE_MAX / sizeof(double) / (size_t)W) {
-        set_err(err, errlen, "cannot write %s: invalid shape (%d, %d)", path, H, W);
+        fs_set_err(err, errlen, "cannot write %s: invalid shape (%d, %d)", path, H, W);
         return -1;
     }
     /* magic(6) version(2) length(2) dict, padded with spaces to a multiple
@@ -64,7 +53,7 @@ int npy_write(const char *path, const double *data, int H, int W, char *err, siz
                      "{'descr': '<f8', 'fortran_order': False, 'shape': (%d, %d), }", H, W);
     size_t total = ((size_t)10 + (size_t)n + 1 + 63) / 64 * 64;
     if (n < 0 || total > sizeof hdr) { /* cannot happen for int H, W */
-        set_err(err, errlen, "cannot write %s: header does not fit", path);
+        fs_set_err(err, errlen, "cannot write %s: header does not fit", path);
         return -1;
     }
     memset(hdr + 10 + n, ' ', total - 10 - (size_t)n - 1);
@@ -201,27 +190,27 @@ static int parse_header(const char *s, size_t n, npy_header *h, char *msg, size_
     cursor c = {s, s + n};
     int have_descr = 0, have_fortran = 0, have_shape = 0;
     if (!eat(&c, '{')) {
-        set_err(msg, msglen, "header is not a dict");
+        fs_set_err(msg, msglen, "header is not a dict");
         return -1;
     }
     while (!eat(&c, '}')) {
         char key[32];
         if (parse_str(&c, key, sizeof key) != 0) {
-            set_err(msg, msglen, "expected a quoted key or '}' at header offset %td", c.p - s);
+            fs_set_err(msg, msglen, "expected a quoted key or '}' at header offset %td", c.p - s);
             return -1;
         }
         if (!eat(&c, ':')) {
-            set_err(msg, msglen, "expected ':' after key '%s'", key);
+            fs_set_err(msg, msglen, "expected ':' after key '%s'", key);
             return -1;
         }
         if (strcmp(key, "descr") == 0) {
             skip_ws(&c);
             if (c.p < c.end && *c.p == '[') {
-                set_err(msg, msglen, "unsupported dtype: a structured (record) dtype; need float64 '<f8'");
+                fs_set_err(msg, msglen, "unsupported dtype: a structured (record) dtype; need float64 '<f8'");
                 return -1;
             }
             if (parse_str(&c, h->descr, sizeof h->descr) != 0) {
-                set_err(msg, msglen, "bad 'descr' value");
+                fs_set_err(msg, msglen, "bad 'descr' value");
                 return -1;
             }
             have_descr = 1;
@@ -231,30 +220,30 @@ static int parse_header(const char *s, size_t n, npy_header *h, char *msg, size_
             else if (eat_word(&c, "False"))
                 h->fortran_order = 0;
             else {
-                set_err(msg, msglen, "'fortran_order' is neither True nor False");
+                fs_set_err(msg, msglen, "'fortran_order' is neither True nor False");
                 return -1;
             }
             have_fortran = 1;
         } else if (strcmp(key, "shape") == 0) {
             if (parse_shape(&c, h) != 0) {
-                set_err(msg, msglen, "'shape' is not a tuple of integers");
+                fs_set_err(msg, msglen, "'shape' is not a tuple of integers");
                 return -1;
             }
             have_shape = 1;
         } else {
-            set_err(msg, msglen, "unexpected key '%s'", key);
+            fs_set_err(msg, msglen, "unexpected key '%s'", key);
             return -1;
         }
         if (!eat(&c, ',')) {
             if (!eat(&c, '}')) {
-                set_err(msg, msglen, "expected ',' or '}' at header offset %td", c.p - s);
+                fs_set_err(msg, msglen, "expected ',' or '}' at header offset %td", c.p - s);
                 return -1;
             }
             break;
         }
     }
     if (!have_descr || !have_fortran || !have_shape) {
-        set_err(msg, msglen, "header lacks the '%s' key",
+        fs_set_err(msg, msglen, "header lacks the '%s' key",
                 !have_descr ? "descr" : !have_fortran ? "fortran_order" : "shape");
         return -1;
     }
@@ -274,12 +263,12 @@ int npy_read(const char *path, double **data, int *H, int *W, char *err, size_t 
     errno = 0;
     FILE *f = fopen(path, "rb");
     if (!f) {
-        set_err(err, errlen, "cannot open %s: %s", path, errno ? strerror(errno) : "unknown error");
+        fs_set_err(err, errlen, "cannot open %s: %s", path, errno ? strerror(errno) : "unknown error");
         return -1;
     }
     struct stat st;
     if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        set_err(err, errlen, "cannot read %s: not a regular file", path);
+        fs_set_err(err, errlen, "cannot read %s: not a regular file", path);
         goto fail;
     }
     uint64_t fsize = (uint64_t)st.st_size;
@@ -288,7 +277,7 @@ int npy_read(const char *path, double **data, int *H, int *W, char *err, size_t 
     unsigned char pre[12];
     size_t got = fread(pre, 1, sizeof pre, f);
     if (got < sizeof npy_magic || memcmp(pre, npy_magic, sizeof npy_magic) != 0) {
-        set_err(err, errlen, "cannot read %s: not a .npy file (missing \\x93NUMPY magic)", path);
+        fs_set_err(err, errlen, "cannot read %s: not a .npy file (missing \\x93NUMPY magic)", path);
         goto fail;
     }
     size_t hstart;
@@ -301,7 +290,7 @@ int npy_read(const char *path, double **data, int *H, int *W, char *err, size_t 
         hlen = (uint64_t)pre[8] | (uint64_t)pre[9] << 8 | (uint64_t)pre[10] << 16 |
                (uint64_t)pre[11] << 24;
     } else if (got >= 8) {
-        set_err(err, errlen, "cannot read %s: unsupported .npy version %d.%d (need 1.0 or 2.0)",
+        fs_set_err(err, errlen, "cannot read %s: unsupported .npy version %d.%d (need 1.0 or 2.0)",
                 path, pre[6], pre[7]);
         goto fail;
     } else {
@@ -309,53 +298,53 @@ int npy_read(const char *path, double **data, int *H, int *W, char *err, size_t 
         hlen = 0;
     }
     if (got < hstart) {
-        set_err(err, errlen, "cannot read %s: truncated file (%zu bytes, no complete .npy preamble)",
+        fs_set_err(err, errlen, "cannot read %s: truncated file (%zu bytes, no complete .npy preamble)",
                 path, got);
         goto fail;
     }
     if (hlen > fsize - hstart) { /* fsize >= got >= hstart: no wrap-around */
-        set_err(err, errlen,
+        fs_set_err(err, errlen,
                 "cannot read %s: truncated file (header length %llu but only %llu bytes follow)",
                 path, (unsigned long long)hlen, (unsigned long long)(fsize - hstart));
         goto fail;
     }
     if (hlen > NPY_HEADER_MAX) {
-        set_err(err, errlen, "cannot read %s: .npy header of %llu bytes is implausibly long",
+        fs_set_err(err, errlen, "cannot read %s: .npy header of %llu bytes is implausibly long",
                 path, (unsigned long long)hlen);
         goto fail;
     }
     hdr = malloc((size_t)hlen + 1);
     if (!hdr || fseek(f, (long)hstart, SEEK_SET) != 0 || fread(hdr, 1, (size_t)hlen, f) != hlen) {
-        set_err(err, errlen, "cannot read %s: %s", path, hdr ? "truncated file" : "out of memory");
+        fs_set_err(err, errlen, "cannot read %s: %s", path, hdr ? "truncated file" : "out of memory");
         goto fail;
     }
     npy_header h = {.ndim = 0};
     if (parse_header(hdr, (size_t)hlen, &h, msg, sizeof msg) != 0) {
-        set_err(err, errlen, "cannot read %s: malformed .npy header: %s", path, msg);
+        fs_set_err(err, errlen, "cannot read %s: malformed .npy header: %s", path, msg);
         goto fail;
     }
 
     size_t itemsize = strcmp(h.descr, "<f8") == 0 ? 8 : strcmp(h.descr, "<f4") == 0 ? 4 : 0;
     if (!itemsize) {
-        set_err(err, errlen,
+        fs_set_err(err, errlen,
                 "cannot read %s: unsupported dtype '%s'; need float64 ('<f8', or '<f4' which is "
                 "converted); use a.astype('<f8')", path, h.descr);
         goto fail;
     }
     if (h.fortran_order) {
-        set_err(err, errlen,
+        fs_set_err(err, errlen,
                 "cannot read %s: Fortran-order arrays are not supported; save "
                 "np.ascontiguousarray(a) instead", path);
         goto fail;
     }
     if (h.ndim != 2) {
-        set_err(err, errlen, "cannot read %s: expected a 2-D array (H, W), found a %d-D array",
+        fs_set_err(err, errlen, "cannot read %s: expected a 2-D array (H, W), found a %d-D array",
                 path, h.ndim);
         goto fail;
     }
     if (h.dims[0] < NPY_DIM_MIN || h.dims[0] > NPY_DIM_MAX || h.dims[1] < NPY_DIM_MIN ||
         h.dims[1] > NPY_DIM_MAX) {
-        set_err(err, errlen, "cannot read %s: shape (%lld, %lld) out of range; H and W must be in [%d, %d]",
+        fs_set_err(err, errlen, "cannot read %s: shape (%lld, %lld) out of range; H and W must be in [%d, %d]",
                 path, h.dims[0], h.dims[1], NPY_DIM_MIN, NPY_DIM_MAX);
         goto fail;
     }
@@ -363,27 +352,27 @@ int npy_read(const char *path, double **data, int *H, int *W, char *err, size_t 
     uint64_t count = (uint64_t)hh * (uint64_t)ww; /* < 2^32: no overflow below */
     uint64_t need = hstart + hlen + count * itemsize;
     if (fsize < need) {
-        set_err(err, errlen,
+        fs_set_err(err, errlen,
                 "cannot read %s: truncated file (shape (%d, %d) needs %llu data bytes, %llu present)",
                 path, hh, ww, (unsigned long long)(count * itemsize),
                 (unsigned long long)(fsize - hstart - hlen));
         goto fail;
     }
     if (fsize > need) {
-        set_err(err, errlen,
+        fs_set_err(err, errlen,
                 "cannot read %s: file size %llu does not match shape (%d, %d) of '%s' (expected %llu bytes)",
                 path, (unsigned long long)fsize, hh, ww, h.descr, (unsigned long long)need);
         goto fail;
     }
     if (count > SIZE_MAX / sizeof(double) || !(d = malloc((size_t)count * sizeof(double)))) {
-        set_err(err, errlen, "cannot read %s: out of memory for shape (%d, %d)", path, hh, ww);
+        fs_set_err(err, errlen, "cannot read %s: out of memory for shape (%d, %d)", path, hh, ww);
         goto fail;
     }
 
     /* fread counts are checked again: the file may shrink while we read. */
     if (itemsize == 8) {
         if (fread(d, sizeof(double), (size_t)count, f) != count) {
-            set_err(err, errlen, "cannot read %s: truncated file", path);
+            fs_set_err(err, errlen, "cannot read %s: truncated file", path);
             goto fail;
         }
     } else {
@@ -391,7 +380,7 @@ int npy_read(const char *path, double **data, int *H, int *W, char *err, size_t 
         for (size_t i = 0; i < count;) {
             size_t k = count - i < 4096 ? (size_t)(count - i) : 4096;
             if (fread(buf, sizeof(float), k, f) != k) {
-                set_err(err, errlen, "cannot read %s: truncated file", path);
+                fs_set_err(err, errlen, "cannot read %s: truncated file", path);
                 goto fail;
             }
             for (size_t j = 0; j < k; j++)
@@ -403,7 +392,7 @@ int npy_read(const char *path, double **data, int *H, int *W, char *err, size_t 
      * where the position can still be named. */
     for (size_t i = 0; i < count; i++) {
         if (!isfinite(d[i])) {
-            set_err(err, errlen, "cannot read %s: contains non-finite value (%g) at row %zu, column %zu",
+            fs_set_err(err, errlen, "cannot read %s: contains non-finite value (%g) at row %zu, column %zu",
                     path, d[i], i / (size_t)ww, i % (size_t)ww);
             goto fail;
         }

@@ -36,17 +36,6 @@ typedef struct {
     int w, h;
 } png_ctx;
 
-/* printf into err if the caller gave a buffer (err may be NULL). */
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || errlen == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 /* libpng error callback: keeps the message and unwinds to the setjmp. */
 static void on_error(png_structp png, png_const_charp m)
 {
@@ -142,18 +131,18 @@ int png_write_heights(const char *path, const double *dense, int W, int H,
         o = &defaults;
     if (W < 1 || H < 1 || o->zoom < 1 || (long long)W * o->zoom > PNG_OUT_MAX_SIDE ||
         (long long)H * o->zoom > PNG_OUT_MAX_SIDE) {
-        set_err(err, errlen, "cannot write %s: invalid frame size %d x %d at zoom %d", path, W, H,
+        fs_set_err(err, errlen, "cannot write %s: invalid frame size %d x %d at zoom %d", path, W, H,
                 o->zoom);
         return -1;
     }
     if (o->ntext < 0 || (o->ntext > 0 && (!o->text_keys || !o->text_values))) {
-        set_err(err, errlen, "cannot write %s: invalid text chunk list", path);
+        fs_set_err(err, errlen, "cannot write %s: invalid text chunk list", path);
         return -1;
     }
     for (int i = 0; i < o->ntext; i++) {
         size_t k = o->text_keys[i] ? strlen(o->text_keys[i]) : 0;
         if (k < 1 || k > 79 || !o->text_values[i]) { /* PNG spec keyword limits */
-            set_err(err, errlen, "cannot write %s: text key %d must have 1 to 79 characters and a value",
+            fs_set_err(err, errlen, "cannot write %s: text key %d must have 1 to 79 characters and a value",
                     path, i);
             return -1;
         }
@@ -181,7 +170,7 @@ int png_write_heights(const char *path, const double *dense, int W, int H,
     if (!row || (o->ntext > 0 && !text)) {
         free(row);
         free(text);
-        set_err(err, errlen, "cannot write %s: out of memory", path);
+        fs_set_err(err, errlen, "cannot write %s: out of memory", path);
         return -1;
     }
     for (int i = 0; i < o->ntext; i++) {
@@ -211,9 +200,9 @@ int png_write_heights(const char *path, const double *dense, int W, int H,
     free(text);
     if (rc != 0) {
         if (ctx.io_failed)
-            set_err(err, errlen, "%s", ctx.msg);
+            fs_set_err(err, errlen, "%s", ctx.msg);
         else
-            set_err(err, errlen, "cannot write %s: %s", path, ctx.msg);
+            fs_set_err(err, errlen, "cannot write %s: %s", path, ctx.msg);
         afile_abort(&a);
         return -1;
     }
@@ -289,7 +278,7 @@ int png_read_rgb(const char *path, unsigned char **rgb, int *W, int *H, char *er
     png_structp png;
     png_infop info;
     if (open_reader(path, &ctx, &png, &info) != 0) {
-        set_err(err, errlen, "%s", ctx.msg);
+        fs_set_err(err, errlen, "%s", ctx.msg);
         return -1;
     }
     int rc = decode_rgb(png, info, &ctx);
@@ -298,7 +287,7 @@ int png_read_rgb(const char *path, unsigned char **rgb, int *W, int *H, char *er
     free(ctx.rows);
     if (rc != 0) {
         free(ctx.rgb);
-        set_err(err, errlen, "cannot read %s: %s", path, ctx.msg);
+        fs_set_err(err, errlen, "cannot read %s: %s", path, ctx.msg);
         return -1;
     }
     *rgb = ctx.rgb;

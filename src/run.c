@@ -74,22 +74,6 @@ static int join(char *buf, size_t n, const char *dir, const char *name)
     return len < 0 || (size_t)len >= n ? -1 : 0;
 }
 
-/* Creates every missing parent directory of `path`.  Returns 0 or -1. */
-static int make_parents(const char *path, char *err, size_t errlen)
-{
-    char buf[RIPPLES_PATH_MAX + 16];
-    snprintf(buf, sizeof buf, "%s", path);
-    for (char *s = buf + 1; *s; s++) {
-        if (*s != '/')
-            continue;
-        *s = '\0';
-        if (!fs_exists(buf) && fs_mkdir(buf, err, errlen) != 0)
-            return -1;
-        *s = '/';
-    }
-    return 0;
-}
-
 /* Prepares "<out>.part": refuses an existing run folder unless forced, and an
  * existing staging folder (an interrupted run) unless forced. */
 static int open_stage(outputs *o, const run_opts *ro)
@@ -112,7 +96,7 @@ static int open_stage(outputs *o, const run_opts *ro)
             return -1;
         }
     }
-    if (make_parents(o->stage, o->err, sizeof o->err) != 0 ||
+    if (fs_mkdir_parents(o->stage, o->err, sizeof o->err) != 0 ||
         fs_mkdir(o->stage, o->err, sizeof o->err) != 0)
         return -1;
     if (o->p->frames > 0) {

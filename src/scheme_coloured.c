@@ -39,16 +39,6 @@ typedef union {
     unsigned char pad[128];
 } padded_worklist;
 
-/* calloc with 64-byte alignment and the size rounded up to whole lines. */
-static void *calloc_lines(size_t bytes)
-{
-    size_t n = (bytes + 63) / 64 * 64;
-    void *p = aligned_alloc(64, n ? n : 64);
-    if (p)
-        memset(p, 0, n ? n : 64);
-    return p;
-}
-
 struct coloured {
     int nb, margin, nthreads;
     int *lo, *rows;          /* [nb] first row (before the shift) and row count */

@@ -114,6 +114,13 @@ rc=$?
     ok interrupt_keeps_partial || bad interrupt_keeps_partial "exit $rc: $(cat long.log)"
 expect_fail interrupted_part_exists 2 'long.part exists' "$R" run --iters 1000 --out long
 
+# --- the benchmark harness: a tiny run verifies 1 vs 2 threads and writes its CSV
+"$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --csv b/bench.csv >bench.log 2>&1
+rc=$?
+[ $rc -eq 0 ] && [ "$(grep -c '(valid)' bench.log)" -eq 2 ] && ! grep -q INVALID bench.log &&
+    [ "$(grep -vc '^#' b/bench.csv)" -eq 7 ] && ok bench_verifies || bad bench_verifies "exit $rc: $(tail -5 bench.log)"
+expect_fail bench_bad_option 2 'bogus' "$R" bench --bogus
+
 # --- a full disk: a tiny tmpfs (only where this machine lets us mount one)
 mkdir full
 if mount -t tmpfs -o size=64k tmpfs full 2>/dev/null; then
