@@ -8,7 +8,7 @@
  * relief(t) and hmax(t) at the 4 times, topples per iteration over the run, and
  * the mean wavenumber of the row-averaged power spectrum along x at the end.
  * Tolerance: |mean_c - mean_s| <= 4 * sqrt(se_c^2 + se_s^2) for every
- * observable.  All runs are deterministic, so the verdict is reproducible.
+ * observable.  The same comparison runs for NO, over 1.2e7 iterations.  All runs are deterministic, so the verdict is reproducible.
  * A control checks the test has power: a serial ensemble at eps = 0.45 instead
  * of 0.3 must differ from the reference by more than 4 standard errors in at
  * least one observable.
@@ -65,12 +65,13 @@ static double mean_wavenumber(const lattice *L)
 }
 
 /* Runs one member and fills its NOBS observables. */
-static int member(scheme_kind sch, uint64_t seed, double eps, double *obs)
+static int member(model_kind model, scheme_kind sch, uint64_t seed, double eps, double *obs)
 {
     ripples_params p;
     params_defaults(&p);
+    p.model = model;
     p.W = p.H = 64;
-    p.iters = 1200000;
+    p.iters = model == MODEL_NO ? 12000000 : 1200000;  /* NO is ~15x cheaper, grows slower */
     p.scheme = sch;
     p.threads = 2;
     p.seed = seed;
@@ -96,11 +97,11 @@ typedef struct {
     double mean[NOBS], se[NOBS];
 } ensemble;
 
-static int run_ensemble(scheme_kind sch, uint64_t seed0, double eps, ensemble *e)
+static int run_ensemble(model_kind model, scheme_kind sch, uint64_t seed0, double eps, ensemble *e)
 {
     double v[NSEED][NOBS];
     for (int i = 0; i < NSEED; i++)
-        if (member(sch, seed0 + (uint64_t)i, eps, v[i]) != 0)
+        if (member(model, sch, seed0 + (uint64_t)i, eps, v[i]) != 0)
             return -1;
     for (int k = 0; k < NOBS; k++) {
         double m = 0, ss = 0;
@@ -137,7 +138,7 @@ static int have_reference;
 static const ensemble *get_reference(test_ctx *t)
 {
     if (!have_reference) {
-        CHECK(t, run_ensemble(SCHEME_SERIAL, 101, 0.3, &reference) == 0);
+        CHECK(t, run_ensemble(MODEL_SCA, SCHEME_SERIAL, 101, 0.3, &reference) == 0);
         have_reference = 1;
     }
     return &reference;
@@ -147,7 +148,7 @@ static void test_coloured_matches_serial(test_ctx *t)
 {
     const ensemble *ref = get_reference(t);
     ensemble col;
-    CHECK(t, run_ensemble(SCHEME_COLOURED, 201, 0.3, &col) == 0);
+    CHECK(t, run_ensemble(MODEL_SCA, SCHEME_COLOURED, 201, 0.3, &col) == 0);
     const double z = compare("coloured", ref, &col);
     printf("     largest |z| = %.2f (tolerance %.1f)\n", z, ZMAX);
     CHECK(t, z <= ZMAX);
@@ -157,13 +158,25 @@ static void test_control_has_power(test_ctx *t)
 {
     const ensemble *ref = get_reference(t);
     ensemble other;
-    CHECK(t, run_ensemble(SCHEME_SERIAL, 301, 0.45, &other) == 0);
+    CHECK(t, run_ensemble(MODEL_SCA, SCHEME_SERIAL, 301, 0.45, &other) == 0);
     const double z = compare("eps=0.45", ref, &other);
     printf("     largest |z| = %.2f (must exceed %.1f)\n", z, ZMAX);
     CHECK(t, z > ZMAX);
 }
 
+/* The same comparison for NO (no avalanches: topples/iter is 0 on both sides). */
+static void test_no_coloured_matches_serial(test_ctx *t)
+{
+    ensemble ser, col;
+    CHECK(t, run_ensemble(MODEL_NO, SCHEME_SERIAL, 101, 0.3, &ser) == 0);
+    CHECK(t, run_ensemble(MODEL_NO, SCHEME_COLOURED, 201, 0.3, &col) == 0);
+    const double z = compare("NO coloured", &ser, &col);
+    printf("     largest |z| = %.2f (tolerance %.1f)\n", z, ZMAX);
+    CHECK(t, z <= ZMAX);
+}
+
 static const test_case cases[] = {
+    {"stats_no_coloured_matches_serial", test_no_coloured_matches_serial},
     {"stats_coloured_matches_serial", test_coloured_matches_serial},
     {"stats_control_has_power", test_control_has_power},
 };
