@@ -290,6 +290,11 @@ int params_validate(const ripples_params *p, char *err, size_t errlen)
     if (p->scheme == SCHEME_COLOURED) {
         int nb, m;
         uint64_t pl;
+        if (p->H < 4) {
+            snprintf(err, errlen, "the coloured scheme needs H >= 4 (two bands of two rows); "
+                     "H = %d: use --scheme serial", p->H);
+            return -1;
+        }
         if (coloured_geometry(p, &nb, &m, &pl) != 0) {
             snprintf(err, errlen,
                      "bands = %d does not fit H = %d: the coloured scheme needs an even number "

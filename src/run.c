@@ -27,10 +27,12 @@ __extension__ typedef unsigned __int128 u128;
  * the driver between advances (a signal handler can reach nothing else). */
 static volatile sig_atomic_t interrupted = 0;
 
+/* The first Ctrl-C asks for a clean stop; the handler then steps aside, so a
+ * second one kills the process as usual. */
 static void on_signal(int sig)
 {
-    (void)sig;
     interrupted = 1;
+    signal(sig, SIG_DFL);
 }
 
 void run_resolve(ripples_params *p)

@@ -38,6 +38,7 @@ typedef union {
     worklist w;
     unsigned char pad[128];
 } padded_worklist;
+_Static_assert(sizeof(worklist) <= 128, "padded_worklist must hold a worklist");
 
 struct coloured {
     int nb, margin, nthreads;

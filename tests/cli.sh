@@ -121,6 +121,11 @@ rc=$?
     [ "$(grep -vc '^#' b/bench.csv)" -eq 7 ] && ok bench_verifies || bad bench_verifies "exit $rc: $(tail -5 bench.log)"
 expect_fail bench_bad_option 2 'bogus' "$R" bench --bogus
 
+# --- a blow-up (a cascade past max_topples) stops with exit 3 and the last lattice
+expect_fail blowup_exit3 3 'exceeded max_topples = 1000' "$R" run --set theta_r=5 --set max_topples=1000 --size 40x40 --iters 1e4 --out bl
+[ -s bl.part/last.npy ] && [ ! -e bl ] && ok blowup_keeps_last || bad blowup_keeps_last
+expect_fail coloured_h3 2 'H >= 4' "$R" run --size 3x3 --out x3
+
 # --- a full disk: a tiny tmpfs (only where this machine lets us mount one)
 mkdir full
 if mount -t tmpfs -o size=64k tmpfs full 2>/dev/null; then
