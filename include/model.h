@@ -57,8 +57,11 @@ static inline void model_update(const lattice *L, const model_coeffs *c, int x, 
     const double kf = floor(xland);
     const double f = xland - kf;
     int64_t k = (int64_t)kf;
-    if (k >= L->W)          /* l may exceed W: wrap as often as needed */
-        k %= L->W;
+    if (k >= L->W) {        /* one subtraction unless the jump exceeds W */
+        k -= L->W;
+        if (k >= L->W)
+            k %= L->W;
+    }
     const int k0 = (int)k, k1 = L->xp[k0];
     r[x] -= q;
     r[k0] += q * (1.0 - f);

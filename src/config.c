@@ -88,6 +88,10 @@ static void range_text(const config_key *k, char *buf, size_t n)
         snprintf(buf, n, "%s", k->unit);
         return;
     }
+    if (k->max >= 1.8e19) {  /* the full 64-bit range reads better as a power */
+        snprintf(buf, n, "[0, 2^64)");
+        return;
+    }
     snprintf(buf, n, "%c%.10g, %.10g%c", k->min_open ? '(' : '[', k->min, k->max,
              k->max_open ? ')' : ']');
 }
