@@ -16,7 +16,7 @@ BUILD    ?= build
 STD      := -std=c11 -D_POSIX_C_SOURCE=200809L
 WARN     := -Wall -Wextra -pedantic
 CPPFLAGS += -Iinclude
-LDLIBS   := -lpng -lz -lm
+LDLIBS   := -lpng -lz -lgsl -lgslcblas -lm
 
 ifeq ($(OPENMP),1)
   OMPFLAGS := -fopenmp
@@ -32,7 +32,7 @@ COMMIT     := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
 SRC  := $(filter-out src/main.c,$(wildcard src/*.c))
 OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
 HDR  := $(wildcard include/*.h)
-TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats
+TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_analysis
 
 .PHONY: all check check-fast check-tsan san-tests tsan-tests bench clean tests FORCE
 

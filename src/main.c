@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "bench.h"
+#include "analyze.h"
 #include "config.h"
 #include "npy.h"
 #include "run.h"
@@ -26,6 +27,7 @@ static void usage_main(FILE *f)
             "commands:\n"
             "  run        run one simulation into a run folder (ripples run --help)\n"
             "  bench      benchmark sim_advance: rates, speedups, verification (ripples bench --help)\n"
+            "  analyze    measure a saved lattice: wavelength, crests, sigma (ripples analyze --help)\n"
             "  version    print the version and build\n"
             "  help       this text\n");
 }
@@ -201,6 +203,8 @@ int main(int argc, char **argv)
         return cmd_run(argc - 2, argv + 2);
     if (strcmp(cmd, "bench") == 0)
         return bench_main(argc - 2, argv + 2);
+    if (strcmp(cmd, "analyze") == 0 || strcmp(cmd, "analyse") == 0)
+        return analyze_main(argc - 2, argv + 2);
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0 || strcmp(cmd, "-V") == 0) {
         printf("ripples %s\n%s\n", RIPPLES_VERSION, ripples_build());
         return EXIT_OK;

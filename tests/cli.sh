@@ -114,6 +114,15 @@ rc=$?
     ok interrupt_keeps_partial || bad interrupt_keeps_partial "exit $rc: $(cat long.log)"
 expect_fail interrupted_part_exists 2 'long.part exists' "$R" run --iters 1000 --out long
 
+# --- ripples analyze on a saved lattice
+out=$("$R" analyze r1/final.npy)
+rc=$?
+miss=""
+for k in wavelength density crests sigma relief hmax rough; do echo "$out" | grep -qE "^$k = " || miss="$miss $k"; done
+[ $rc -eq 0 ] && [ -z "$miss" ] && ok analyze_prints || bad analyze_prints "exit $rc, missing:$miss"
+expect_fail analyze_bad_file 2 'bad.npy' "$R" analyze bad.npy
+expect_fail analyze_bad_option 2 "unknown option '--bogus'" "$R" analyze r1/final.npy --bogus
+
 # --- the benchmark harness: a tiny run verifies 1 vs 2 threads and writes its CSV
 "$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --csv b/bench.csv >bench.log 2>&1
 rc=$?

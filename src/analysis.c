@@ -1,0 +1,311 @@
+/* analysis.c - ripple observables (see analysis.h, docs/observables.md). */
+#include "analysis.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_fft_real.h>
+
+/* x reduced into [0, W) for |x| < 2W or so (any int, really). */
+static int wrap(int x, int W)
+{
+    x %= W;
+    return x < 0 ? x + W : x;
+}
+
+int analysis_spectrum_x(const double *h, int W, int H, double *power)
+{
+    if (!h || !power || W < 2 || H < 1)
+        return -1;
+    const int nk = W / 2 + 1;
+    double *buf = malloc((size_t)W * sizeof *buf);
+    gsl_fft_real_wavetable *wt = gsl_fft_real_wavetable_alloc((size_t)W);
+    gsl_fft_real_workspace *ws = gsl_fft_real_workspace_alloc((size_t)W);
+    int rc = 0;
+    if (!buf || !wt || !ws) {
+        rc = -1;
+        goto done;
+    }
+    for (int k = 0; k < nk; k++)
+        power[k] = 0.0;
+    for (int y = 0; y < H; y++) {
+        const double *r = h + (size_t)y * (size_t)W;
+        double m = 0.0;
+        for (int x = 0; x < W; x++)
+            m += r[x];
+        m /= W;
+        for (int x = 0; x < W; x++)
+            buf[x] = r[x] - m;
+        if (gsl_fft_real_transform(buf, 1, (size_t)W, wt, ws) != GSL_SUCCESS) {
+            rc = -1;
+            goto done;
+        }
+        /* half-complex layout: buf[0] = F_0, buf[2k-1] = Re F_k, buf[2k] = Im F_k,
+         * and for even W buf[W-1] = F_{W/2} (real). */
+        power[0] += buf[0] * buf[0];
+        for (int k = 1; k < nk; k++) {
+            if (2 * k == W) {
+                power[k] += buf[W - 1] * buf[W - 1];
+            } else {
+                double re = buf[2 * k - 1], im = buf[2 * k];
+                power[k] += re * re + im * im;
+            }
+        }
+    }
+    const double norm = 1.0 / ((double)W * (double)W * (double)H);
+    for (int k = 0; k < nk; k++)
+        power[k] *= norm;
+done:
+    gsl_fft_real_workspace_free(ws);
+    gsl_fft_real_wavetable_free(wt);
+    free(buf);
+    return rc;
+}
+
+double analysis_wavelength(const double *h, int W, int H, double *kpeak)
+{
+    if (kpeak)
+        *kpeak = 0.0;
+    if (!h || W < 2 || H < 1)
+        return 0.0;
+    const int nk = W / 2 + 1;
+    double *p = malloc((size_t)nk * sizeof *p);
+    if (!p || analysis_spectrum_x(h, W, H, p) != 0) {
+        free(p);
+        return 0.0;
+    }
+    double msq = 0.0;
+    for (size_t i = 0; i < (size_t)W * (size_t)H; i++)
+        msq += h[i] * h[i];
+    msq /= (double)W * (double)H;
+    int k0 = 1;
+    for (int k = 2; k < nk; k++)
+        if (p[k] > p[k0])
+            k0 = k;
+    if (nk < 2 || !(p[k0] > 1e-24 * (1.0 + msq))) {
+        free(p);
+        return 0.0;
+    }
+    double k = k0;
+    int km = k0 - 1, kp = k0 + 1;
+    if (kp > W / 2)
+        kp = W - kp; /* the spectrum of a real row is symmetric: P(k) = P(W - k) */
+    if (km >= 1) {
+        /* neighbours are floored at 1e-12 of the peak so that round-off
+         * power next to an exact bin (a pure integer-k wave) gives d = 0 */
+        const double fl = 1e-12 * p[k0];
+        double a = log(p[km] > fl ? p[km] : fl), b = log(p[k0]);
+        double c = log(p[kp] > fl ? p[kp] : fl);
+        double den = a - 2.0 * b + c;
+        if (den < 0.0) {
+            double d = 0.5 * (a - c) / den;
+            d = d > 0.5 ? 0.5 : d < -0.5 ? -0.5 : d;
+            k += d;
+        }
+    }
+    free(p);
+    if (kpeak)
+        *kpeak = k;
+    return W / k;
+}
+
+/* Crest detection into xs (all of them: xs must hold W/2 + 1), using s (W
+ * doubles) as scratch.  Returns the count. */
+static int crests_all(const double *row, int W, double min_prom, int *xs, double *s)
+{
+    for (int x = 0; x < W; x++)
+        s[x] = 0.25 * (row[wrap(x - 1, W)] + 2.0 * row[x] + row[wrap(x + 1, W)]);
+    int n = 0;
+    for (int x = 0; x < W; x++) {
+        if (!(s[x] > s[wrap(x - 1, W)]))
+            continue;
+        int j = x, len = 1; /* plateau x .. j (periodic) */
+        while (len < W && s[wrap(j + 1, W)] == s[j]) {
+            j = wrap(j + 1, W);
+            len++;
+        }
+        if (!(s[wrap(j + 1, W)] < s[j]))
+            continue; /* a step up, not a maximum */
+        const double pk = s[x];
+        double minl = pk, minr = pk;
+        for (int i = wrap(x - 1, W), step = 0; step < W - len && !(s[i] > pk);
+             i = wrap(i - 1, W), step++)
+            minl = s[i] < minl ? s[i] : minl;
+        for (int i = wrap(j + 1, W), step = 0; step < W - len && !(s[i] > pk);
+             i = wrap(i + 1, W), step++)
+            minr = s[i] < minr ? s[i] : minr;
+        double prom = pk - (minl > minr ? minl : minr);
+        if (!(prom >= min_prom))
+            continue;
+        int mid = wrap(x + (len - 1) / 2, W);
+        int best = mid;
+        for (int d = -1; d <= 1; d++) {
+            int c = wrap(mid + d, W);
+            if (row[c] > row[best])
+                best = c;
+        }
+        xs[n++] = best;
+    }
+    /* sort (insertion; n is small) and drop duplicates */
+    for (int i = 1; i < n; i++) {
+        int v = xs[i], k = i - 1;
+        while (k >= 0 && xs[k] > v) {
+            xs[k + 1] = xs[k];
+            k--;
+        }
+        xs[k + 1] = v;
+    }
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (m == 0 || xs[i] != xs[m - 1])
+            xs[m++] = xs[i];
+    return m;
+}
+
+int analysis_crests_row(const double *row, int W, double min_prominence, int *xs, int max)
+{
+    if (!row || W < 3 || max < 0 || (!xs && max > 0))
+        return -1;
+    int *all = malloc(((size_t)W / 2 + 1) * sizeof *all);
+    double *s = malloc((size_t)W * sizeof *s);
+    if (!all || !s) {
+        free(all);
+        free(s);
+        return -1;
+    }
+    int n = crests_all(row, W, min_prominence, all, s);
+    for (int i = 0; i < n && i < max; i++)
+        xs[i] = all[i];
+    free(all);
+    free(s);
+    return n;
+}
+
+/* Sub-cell position of the extremum at cell c of the periodic row
+ * (sign = +1: maximum, -1: minimum), as an offset in [-1/2, 1/2] from c.
+ * Two local models of g = sign * row are fitted:
+ *   parabola through c-1, c, c+1; its misfit is the error of its predictions
+ *     at c-2 and c+2;
+ *   corner: a line through c-2, c-1 and a line through c+1, c+2; its misfit
+ *     is the error of both lines' predictions at c;
+ * the vertex of the better-fitting one is used (parabola on ties; W < 5 or a
+ * degenerate model: the other one, or 0). */
+static double refine(const double *row, int W, int c, double sign)
+{
+    double a = sign * row[wrap(c - 1, W)], b = sign * row[c], d = sign * row[wrap(c + 1, W)];
+    double A = 0.5 * (a + d) - b, B = 0.5 * (d - a); /* parabola b + B t + A t^2 */
+    int par_ok = A < 0.0;
+    double tp = par_ok ? -B / (2.0 * A) : 0.0;
+    if (W < 5)
+        return par_ok ? (tp > 0.5 ? 0.5 : tp < -0.5 ? -0.5 : tp) : 0.0;
+    double a2 = sign * row[wrap(c - 2, W)], d2 = sign * row[wrap(c + 2, W)];
+    double res_p = par_ok ? fabs(b - 2.0 * B + 4.0 * A - a2) + fabs(b + 2.0 * B + 4.0 * A - d2)
+                          : HUGE_VAL;
+    double sl = a - a2, sr = d2 - d; /* left and right flank slopes */
+    int cor_ok = sl > sr;
+    double tc = cor_ok ? (d - a - sr - sl) / (sl - sr) : 0.0;
+    double res_c = cor_ok ? fabs(a + sl - b) + fabs(d - sr - b) : HUGE_VAL;
+    double t = 0.0;
+    if (par_ok && res_p <= res_c)
+        t = tp;
+    else if (cor_ok)
+        t = tc;
+    return t > 0.5 ? 0.5 : t < -0.5 ? -0.5 : t;
+}
+
+/* argmin of row over the cells strictly between lo and hi going up in x
+ * (periodic; hi may be <= lo, then it wraps; lo == hi: all cells but lo).
+ * Returns -1 when the range is empty. */
+static int argmin_between(const double *row, int W, int lo, int hi)
+{
+    int span = wrap(hi - lo, W);
+    if (span == 0)
+        span = W;
+    int best = -1;
+    for (int i = 1; i < span; i++) {
+        int x = wrap(lo + i, W);
+        if (best < 0 || row[x] < row[best])
+            best = x;
+    }
+    return best;
+}
+
+int analysis_sigma(const double *h, int W, int H, double min_prominence,
+                   double *mean, double *sd, int *nripples)
+{
+    if (mean)
+        *mean = 0.0;
+    if (sd)
+        *sd = 0.0;
+    if (nripples)
+        *nripples = 0;
+    if (!h || W < 3 || H < 1)
+        return -1;
+    int *xs = malloc(((size_t)W / 2 + 1) * sizeof *xs);
+    double *s = malloc((size_t)W * sizeof *s);
+    if (!xs || !s) {
+        free(xs);
+        free(s);
+        return -1;
+    }
+    long n = 0;
+    double m = 0.0, m2 = 0.0; /* Welford */
+    for (int y = 0; y < H; y++) {
+        const double *r = h + (size_t)y * (size_t)W;
+        int nc = crests_all(r, W, min_prominence, xs, s);
+        for (int i = 0; i < nc; i++) {
+            int c = xs[i];
+            int prev = xs[(i + nc - 1) % nc], next = xs[(i + 1) % nc];
+            int tu = argmin_between(r, W, prev, c);
+            int td = argmin_between(r, W, c, next);
+            if (tu < 0 || td < 0)
+                continue;
+            double pc = c + refine(r, W, c, 1.0);
+            double pu = tu + refine(r, W, tu, -1.0);
+            double pd = td + refine(r, W, td, -1.0);
+            double xsd = pc - pu, xld = pd - pc;
+            if (tu > c)
+                xsd += W; /* the upwind trough lies across the periodic seam */
+            if (td < c)
+                xld += W;
+            if (!(xsd > 0.0) || !(xld > 0.0))
+                continue;
+            double v = xsd / xld;
+            n++;
+            double dm = v - m;
+            m += dm / (double)n;
+            m2 += dm * (v - m);
+        }
+    }
+    free(xs);
+    free(s);
+    if (n == 0)
+        return -1;
+    if (mean)
+        *mean = m;
+    if (sd)
+        *sd = n > 1 ? sqrt(m2 / (double)(n - 1)) : 0.0;
+    if (nripples)
+        *nripples = n > 2147483647L ? 2147483647 : (int)n;
+    return 0;
+}
+
+double analysis_crest_density(const double *h, int W, int H, double min_prominence)
+{
+    if (!h || W < 3 || H < 1)
+        return -1.0;
+    int *xs = malloc(((size_t)W / 2 + 1) * sizeof *xs);
+    double *s = malloc((size_t)W * sizeof *s);
+    if (!xs || !s) {
+        free(xs);
+        free(s);
+        return -1.0;
+    }
+    double total = 0.0;
+    for (int y = 0; y < H; y++)
+        total += crests_all(h + (size_t)y * (size_t)W, W, min_prominence, xs, s);
+    free(xs);
+    free(s);
+    return total / ((double)H * (double)W);
+}
