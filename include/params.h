@@ -32,6 +32,7 @@ typedef struct {
     uint64_t series_every; /* iterations between series rows; 0: iters/500 */
     int frames;            /* PNG frames evenly spaced in time; 0: none */
     int zoom;              /* integer pixel zoom of frames; 0: auto */
+    int shade;             /* hillshade the frames (0/1) */
     char init[RIPPLES_PATH_MAX]; /* .npy to start from; "" for noise */
 } ripples_params;
 

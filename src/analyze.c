@@ -3,10 +3,12 @@
 #include "analyze.h"
 
 #include <stdio.h>
+#include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "analysis.h"
+#include "fit.h"
 #include "lattice.h"
 #include "npy.h"
 #include "observe.h"
@@ -14,19 +16,54 @@
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: ripples analyze FILE.npy [--prominence P]\n"
+            "usage: ripples analyze FILE.npy|RUNDIR [--prominence P] [--fit-from T] [--fit-to T]\n"
             "\n"
             "Prints one 'name = value' line per measurement of the lattice in FILE.npy\n"
             "(float64, shape (H, W), e.g. a run's final.npy); definitions in\n"
-            "docs/observables.md.\n"
+            "docs/observables.md.  Given a run folder, measures RUNDIR/final.npy and fits\n"
+            "RUNDIR/series.csv: h_max(t) = a - b exp(-t/c) (the paper's Eq. 9) and a\n"
+            "straight line h_max = slope t + intercept, over t in [T_from, T_to]\n"
+            "(default: the whole series); docs/fits.md.\n"
             "  --prominence P   least crest prominence, height units (default: half the\n"
             "                   rms roughness, which ignores cell-scale noise)\n");
+}
+
+/* Fits h_max(t) of a run's series over [t_from, t_to] and prints the results;
+ * a fit that does not converge is printed as nan with fit_converged = 0.
+ * Returns 0, or 2 if the series cannot be read. */
+static int print_fits(const char *series, double t_from, double t_to)
+{
+    double *t = NULL, *y = NULL;
+    size_t n = 0;
+    char err[2048];
+    if (series_read_column(series, "hmax", &t, &y, &n, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples analyze: %s\n", err);
+        return 2;
+    }
+    fit_result r;
+    const int ok = fit_saturation(t, y, n, t_from, t_to, &r) == 0;
+    printf("fit_window = %.6g %.6g\nfit_points = %zu\nfit_converged = %d\n", t_from,
+           t_to < 1e299 ? t_to : (n ? t[n - 1] : 0.0), r.n, ok);
+    if (ok)
+        printf("fit_a = %.6g\nfit_a_se = %.3g\nfit_b = %.6g\nfit_b_se = %.3g\nfit_c = %.6g\n"
+               "fit_c_se = %.3g\nfit_rms = %.4g\n", r.a, r.sa, r.b, r.sb, r.c, r.sc, r.rms);
+    else
+        printf("fit_a = nan\nfit_b = nan\nfit_c = nan\n");
+    double sl, ic, ssl, sic, rms;
+    if (fit_linear(t, y, n, t_from, t_to, &sl, &ic, &ssl, &sic, &rms) == 0)
+        printf("linear_slope = %.6g\nlinear_slope_se = %.3g\nlinear_intercept = %.6g\n"
+               "linear_intercept_se = %.3g\nlinear_rms = %.4g\n", sl, ssl, ic, sic, rms);
+    else
+        printf("linear_slope = nan\n");
+    free(t);
+    free(y);
+    return 0;
 }
 
 int analyze_main(int argc, char **argv)
 {
     const char *path = NULL;
-    double prom = -1.0;
+    double prom = -1.0, t_from = 0.0, t_to = 1e300;
     for (int i = 0; i < argc; i++) {
         if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
             usage(stdout);
@@ -38,6 +75,16 @@ int analyze_main(int argc, char **argv)
                 fprintf(stderr, "ripples analyze: --prominence '%s' is not a number >= 0\n", argv[i]);
                 return 2;
             }
+        } else if ((strcmp(argv[i], "--fit-from") == 0 || strcmp(argv[i], "--fit-to") == 0) &&
+                   i + 1 < argc) {
+            char *end;
+            const double v = strtod(argv[i + 1], &end);
+            if (*end != '\0' || !(v >= 0)) {
+                fprintf(stderr, "ripples analyze: %s '%s' is not a time >= 0\n", argv[i], argv[i + 1]);
+                return 2;
+            }
+            *(strcmp(argv[i], "--fit-from") == 0 ? &t_from : &t_to) = v;
+            i++;
         } else if (argv[i][0] == '-') {
             fprintf(stderr, "ripples analyze: unknown option '%s' (ripples analyze --help)\n", argv[i]);
             return 2;
@@ -52,10 +99,15 @@ int analyze_main(int argc, char **argv)
         usage(stderr);
         return 2;
     }
+    char npy[4200], series[4200];
+    struct stat st;
+    const int is_dir = stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+    snprintf(npy, sizeof npy, is_dir ? "%s/final.npy" : "%s", path);
+    snprintf(series, sizeof series, "%s/series.csv", path);
     double *h = NULL;
     int H, W;
     char err[2048];
-    if (npy_read(path, &h, &H, &W, err, sizeof err) != 0) {
+    if (npy_read(npy, &h, &H, &W, err, sizeof err) != 0) {
         fprintf(stderr, "ripples analyze: %s\n", err);
         return 2;
     }
@@ -76,7 +128,7 @@ int analyze_main(int argc, char **argv)
     const double density = analysis_crest_density(h, W, H, prom);
     const int sig = analysis_sigma(h, W, H, prom, &smean, &ssd, &nrip);
 
-    printf("file = %s\nW = %d\nH = %d\n", path, W, H);
+    printf("file = %s\nW = %d\nH = %d\n", npy, W, H);
     printf("wavelength = %.6g\nwavenumber = %.6g\n", lambda, k);
     printf("density = %.6g\ncrests = %.6g\n", density, density * W);
     printf("prominence = %.6g\n", prom);
@@ -89,5 +141,5 @@ int analyze_main(int argc, char **argv)
     printf("max_bond_slope = %.6g\n", max_bond_slope(&L));
     lattice_free(&L);
     free(h);
-    return 0;
+    return is_dir ? print_fits(series, t_from, t_to) : 0;
 }

@@ -53,6 +53,8 @@ static const config_key KEYS[] = {
      "PNG frames evenly spaced in time, from t = 0 to the end; 0: none"},
     {"zoom", KT_INT, OFF(zoom), "0", 0, 64, 0, 0, "pixels/cell",
      "integer zoom of the frames; 0: auto (about 600 pixels across)"},
+    {"shade", KT_INT, OFF(shade), "1", 0, 1, 0, 0, "0|1",
+     "hillshade the frames, light from upwind (docs/frames.md); 0: plain colour map"},
     {"init", KT_STR, OFF(init), "", 0, 0, 0, 0, "FILE.npy",
      "start from these heights (float64, shape (H, W)) instead of noise; sets W and H"},
 };

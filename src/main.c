@@ -13,6 +13,7 @@
 #include "analyze.h"
 #include "config.h"
 #include "npy.h"
+#include "render_cmd.h"
 #include "run.h"
 #include "version.h"
 
@@ -28,6 +29,7 @@ static void usage_main(FILE *f)
             "  run        run one simulation into a run folder (ripples run --help)\n"
             "  bench      benchmark sim_advance: rates, speedups, verification (ripples bench --help)\n"
             "  analyze    measure a saved lattice: wavelength, crests, sigma (ripples analyze --help)\n"
+            "  render     re-render a saved lattice as a PNG (ripples render --help)\n"
             "  version    print the version and build\n"
             "  help       this text\n");
 }
@@ -203,6 +205,8 @@ int main(int argc, char **argv)
         return cmd_run(argc - 2, argv + 2);
     if (strcmp(cmd, "bench") == 0)
         return bench_main(argc - 2, argv + 2);
+    if (strcmp(cmd, "render") == 0)
+        return render_main(argc - 2, argv + 2);
     if (strcmp(cmd, "analyze") == 0 || strcmp(cmd, "analyse") == 0)
         return analyze_main(argc - 2, argv + 2);
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0 || strcmp(cmd, "-V") == 0) {

@@ -16,7 +16,7 @@
 #include "fsutil.h"
 #include "npy.h"
 #include "observe.h"
-#include "png_out.h"
+#include "render.h"
 #include "scheme.h"
 #include "timer.h"
 #include "version.h"
@@ -191,8 +191,17 @@ static int write_frame(outputs *o, const sim *s)
     const char *keys[] = {"Software", "iteration", "mcs", "seed", "model", "parameters"};
     const char *vals[] = {"ripples " RIPPLES_VERSION, tbuf, mcs, seed,
                           o->p->model == MODEL_NO ? "no" : "sca", params};
-    png_frame_opts po = {0.0, 0.0, o->p->zoom, 6, keys, vals};
-    if (png_write_heights(path, o->dense, s->L.W, s->L.H, &po, o->err, sizeof o->err) != 0)
+    render_opts ro;
+    render_opts_default(&ro);
+    ro.zoom = o->p->zoom;
+    ro.shade = o->p->shade;
+    unsigned char *rgb = NULL;
+    int iw, ih;
+    int rc = render_rgb(o->dense, s->L.W, s->L.H, &ro, &rgb, &iw, &ih, o->err, sizeof o->err);
+    if (rc == 0)
+        rc = png_write_rgb_file(path, rgb, iw, ih, 6, keys, vals, o->err, sizeof o->err);
+    free(rgb);
+    if (rc != 0)
         return -1;
     o->frame_index++;
     return 0;

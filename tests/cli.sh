@@ -120,8 +120,25 @@ rc=$?
 miss=""
 for k in wavelength density crests sigma relief hmax rough; do echo "$out" | grep -qE "^$k = " || miss="$miss $k"; done
 [ $rc -eq 0 ] && [ -z "$miss" ] && ok analyze_prints || bad analyze_prints "exit $rc, missing:$miss"
+out=$("$R" analyze r1)
+echo "$out" | grep -qE '^fit_converged = [01]$' && echo "$out" | grep -qE '^linear_slope = ' &&
+    echo "$out" | grep -qE '^wavelength = ' && ok analyze_rundir_fits || bad analyze_rundir_fits "$out"
 expect_fail analyze_bad_file 2 'bad.npy' "$R" analyze bad.npy
+expect_fail analyze_bad_window 2 "fit-from 'x'" "$R" analyze r1 --fit-from x
 expect_fail analyze_bad_option 2 "unknown option '--bogus'" "$R" analyze r1/final.npy --bogus
+
+# --- ripples render re-renders a saved lattice
+mkdir -p rr
+"$R" render r1/final.npy --out rr/img.png --zoom 3 --profile-row 5 >rr.log 2>&1 &&
+    [ -s rr/img.png ] && ! ls rr | grep -q part && grep -q '120 x' rr.log && ok render_writes || bad render_writes "$(cat rr.log)"
+expect_fail render_bad_zoom 2 'zoom 0 out of range' "$R" render r1/final.npy --out rr/x.png --zoom 0
+expect_fail render_bad_row 2 'profile' "$R" render r1/final.npy --out rr/x.png --profile-row 99
+expect_fail render_no_out 2 'need FILE.npy and --out' "$R" render r1/final.npy
+# same seed, same checksum with and without frames (c1 wrote 3 shaded frames)
+"$R" run $SMALL --scheme coloured --threads 1 --frames 0 --out nf >nf.log 2>&1
+"$R" run $SMALL --scheme coloured --threads 1 --set shade=0 --out ns >ns.log 2>&1
+[ "$(checksum c1.log)" = "$(checksum nf.log)" ] && [ "$(checksum c1.log)" = "$(checksum ns.log)" ] &&
+    [ ! -e nf/frames ] && ok frames_do_not_change_run || bad frames_do_not_change_run
 
 # --- the benchmark harness: a tiny run verifies 1 vs 2 threads and writes its CSV
 "$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --csv b/bench.csv >bench.log 2>&1

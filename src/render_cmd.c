@@ -1,0 +1,121 @@
+/* render_cmd.c - `ripples render FILE.npy --out IMAGE.png`: re-renders a saved
+ * lattice with other settings than the run's frames. */
+#include "render_cmd.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "npy.h"
+#include "render.h"
+#include "version.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: ripples render FILE.npy --out IMAGE.png [OPTIONS]\n"
+            "\n"
+            "Renders a saved lattice (float64, shape (H, W), e.g. final.npy) as a PNG:\n"
+            "viridis colour map of height, hillshaded with light from upwind.\n"
+            "  --out IMAGE.png        the image to write (required; written atomically)\n"
+            "  --zoom N               integer pixels per cell, 1..64 (default 4)\n"
+            "  --vmin V --vmax V      fixed colour scale (default: the lattice's range)\n"
+            "  --no-shade             plain colour map, no hillshade\n"
+            "  --profile-row Y        draw the profile of row Y below the map\n"
+            "  --crop X,Y,W,H         render only this window (periodic)\n");
+}
+
+/* Parses a double option value; returns 0 or -1 after printing a message. */
+static int num(const char *opt, const char *s, double *v)
+{
+    char *end;
+    *v = strtod(s, &end);
+    if (end == s || *end != '\0') {
+        fprintf(stderr, "ripples render: %s '%s' is not a number\n", opt, s);
+        return -1;
+    }
+    return 0;
+}
+
+int render_main(int argc, char **argv)
+{
+    const char *in = NULL, *out = NULL;
+    render_opts o;
+    render_opts_default(&o);
+    o.zoom = 4;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        double v;
+        const int has = i + 1 < argc;
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+            usage(stdout);
+            return 0;
+        } else if (strcmp(a, "--out") == 0 && has) {
+            out = argv[++i];
+        } else if (strcmp(a, "--zoom") == 0 && has) {
+            if (num(a, argv[++i], &v) != 0)
+                return 2;
+            o.zoom = (int)v;
+            if (o.zoom != v) {
+                fprintf(stderr, "ripples render: --zoom must be an integer\n");
+                return 2;
+            }
+        } else if (strcmp(a, "--vmin") == 0 && has) {
+            if (num(a, argv[++i], &o.vmin) != 0)
+                return 2;
+        } else if (strcmp(a, "--vmax") == 0 && has) {
+            if (num(a, argv[++i], &o.vmax) != 0)
+                return 2;
+        } else if (strcmp(a, "--no-shade") == 0) {
+            o.shade = 0;
+        } else if (strcmp(a, "--profile-row") == 0 && has) {
+            if (num(a, argv[++i], &v) != 0)
+                return 2;
+            o.profile_row = (int)v;
+        } else if (strcmp(a, "--crop") == 0 && has) {
+            if (sscanf(argv[++i], "%d,%d,%d,%d", &o.crop_x, &o.crop_y, &o.crop_w, &o.crop_h) != 4) {
+                fprintf(stderr, "ripples render: --crop '%s': expected X,Y,W,H\n", argv[i]);
+                return 2;
+            }
+        } else if (a[0] == '-') {
+            fprintf(stderr, "ripples render: unknown option '%s' or missing value (ripples render --help)\n", a);
+            return 2;
+        } else if (!in) {
+            in = a;
+        } else {
+            fprintf(stderr, "ripples render: one FILE.npy at a time ('%s' is extra)\n", a);
+            return 2;
+        }
+    }
+    if (!in || !out) {
+        fprintf(stderr, "ripples render: need FILE.npy and --out IMAGE.png\n\n");
+        usage(stderr);
+        return 2;
+    }
+    double *h = NULL;
+    int H, W;
+    char err[2048];
+    if (npy_read(in, &h, &H, &W, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples render: %s\n", err);
+        return 2;
+    }
+    unsigned char *rgb = NULL;
+    int iw, ih;
+    int rc = 0;
+    if (render_rgb(h, W, H, &o, &rgb, &iw, &ih, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples render: %s\n", err);
+        rc = 2;
+    } else {
+        const char *keys[] = {"Software", "source"};
+        const char *vals[] = {"ripples " RIPPLES_VERSION, in};
+        if (png_write_rgb_file(out, rgb, iw, ih, 2, keys, vals, err, sizeof err) != 0) {
+            fprintf(stderr, "ripples render: %s\n", err);
+            rc = 1;
+        } else {
+            printf("wrote %s (%d x %d pixels)\n", out, iw, ih);
+        }
+    }
+    free(rgb);
+    free(h);
+    return rc;
+}

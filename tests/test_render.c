@@ -1,0 +1,460 @@
+/* test_render.c - unit tests for render.c: colours, hillshade, zoom, crop,
+ * the profile panel, option checks and the RGB PNG writer.  Every test that
+ * writes works in its own mkdtemp directory under /tmp and removes it.
+ * Run: test_render [name-filter]. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "colormap.h"
+#include "fsutil.h"
+#include "harness.h"
+#include "png_out.h"
+#include "render.h"
+
+#define PI 3.14159265358979323846
+
+/* ---- helpers ------------------------------------------------------------ */
+
+static int make_tmpdir(test_ctx *t, char *dir)
+{
+    strcpy(dir, "/tmp/ripples_render_XXXXXX");
+    int ok = mkdtemp(dir) != NULL;
+    CHECK(t, ok);
+    return ok ? 0 : -1;
+}
+
+static const unsigned char *px(const unsigned char *img, int iw, int x, int y)
+{
+    return img + ((size_t)y * iw + x) * 3;
+}
+
+static int same(const unsigned char *a, const unsigned char *b)
+{
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+/* Renders, writes to dir/f.png, decodes it back; returns the decoded image
+ * (caller frees) and checks that it equals the rendered buffer. */
+static unsigned char *render_decode(test_ctx *t, const double *h, int W, int H,
+                                    const render_opts *o, int *iw, int *ih)
+{
+    char dir[64], path[128], err[256] = "";
+    if (make_tmpdir(t, dir) != 0)
+        return NULL;
+    snprintf(path, sizeof path, "%s/f.png", dir);
+    unsigned char *img = NULL, *dec = NULL;
+    int rc = render_rgb(h, W, H, o, &img, iw, ih, err, sizeof err);
+    CHECK(t, rc == 0);
+    if (rc != 0) {
+        fprintf(stderr, "  render_rgb: %s\n", err);
+        rmdir(dir);
+        return NULL;
+    }
+    CHECK(t, png_write_rgb_file(path, img, *iw, *ih, 0, NULL, NULL, err, sizeof err) == 0);
+    int dw = 0, dh = 0;
+    CHECK(t, png_read_rgb(path, &dec, &dw, &dh, err, sizeof err) == 0);
+    CHECK(t, dw == *iw && dh == *ih);
+    if (dec && dw == *iw && dh == *ih)
+        CHECK(t, memcmp(dec, img, (size_t)dw * dh * 3) == 0);
+    free(img);
+    remove(path);
+    rmdir(dir);
+    return dec;
+}
+
+static unsigned char shaded(unsigned char c, double shade)
+{
+    return (unsigned char)(c * (0.35 + 0.65 * shade) + 0.5);
+}
+
+/* ---- tests -------------------------------------------------------------- */
+
+static void test_unshaded_viridis(test_ctx *t)
+{
+    const double h[4] = {0, 1, 2, 3}; /* indices 0, 85, 170, 255 */
+    const int idx[4] = {0, 85, 170, 255};
+    render_opts o;
+    render_opts_default(&o);
+    o.shade = 0;
+    o.vmin = 0;
+    o.vmax = 3;
+    int iw, ih;
+    unsigned char *img = render_decode(t, h, 4, 1, &o, &iw, &ih);
+    if (!img)
+        return;
+    CHECK(t, iw == 4 && ih == 1);
+    for (int x = 0; x < 4; x++)
+        CHECK(t, same(px(img, iw, x, 0), viridis_rgb[idx[x]]));
+    free(img);
+    /* autoscale gives the same picture */
+    o.vmin = o.vmax = 0;
+    img = render_decode(t, h, 4, 1, &o, &iw, &ih);
+    if (img)
+        for (int x = 0; x < 4; x++)
+            CHECK(t, same(px(img, iw, x, 0), viridis_rgb[idx[x]]));
+    free(img);
+}
+
+static void test_flat_shade(test_ctx *t)
+{
+    double h[25];
+    for (int i = 0; i < 25; i++)
+        h[i] = 0.5; /* with vmin 0, vmax 1: index (int)(128.0) = 128 */
+    const double alts[3] = {45, 30, 90};
+    for (int a = 0; a < 3; a++) {
+        render_opts o;
+        render_opts_default(&o);
+        o.vmin = 0;
+        o.vmax = 1;
+        o.sun_altitude_deg = alts[a];
+        o.sun_azimuth_deg = 123; /* irrelevant on the flat */
+        int iw, ih;
+        unsigned char *img = render_decode(t, h, 5, 5, &o, &iw, &ih);
+        if (!img)
+            continue;
+        double cz = cos((90 - alts[a]) * PI / 180);
+        const unsigned char *c = viridis_rgb[128];
+        unsigned char want[3] = {shaded(c[0], cz), shaded(c[1], cz), shaded(c[2], cz)};
+        int all = 1;
+        for (int y = 0; y < ih; y++)
+            for (int x = 0; x < iw; x++)
+                all &= same(px(img, iw, x, y), want);
+        CHECK(t, all);
+        free(img);
+    }
+}
+
+/* h = sin(2 pi x / 16), constant in y.  Cells x = 2 and x = 6 have the same
+ * height; x = 2 rises towards +x, so it faces -x, towards the default sun
+ * (azimuth 270) and must be brighter; with the sun at azimuth 90 the
+ * reverse. */
+static void test_ramp_facing(test_ctx *t)
+{
+    enum { W = 16, H = 4 };
+    double h[W * H];
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++)
+            h[y * W + x] = sin(2 * PI * x / W);
+    render_opts o;
+    render_opts_default(&o);
+    o.vmin = -1;
+    o.vmax = 1;
+    unsigned char *img = NULL;
+    int iw, ih;
+    char err[256];
+    CHECK(t, render_rgb(h, W, H, &o, &img, &iw, &ih, err, sizeof err) == 0);
+    if (!img)
+        return;
+    const unsigned char *toward = px(img, iw, 2, 1), *away = px(img, iw, 6, 1);
+    CHECK(t, toward[0] + toward[1] + toward[2] > away[0] + away[1] + away[2] + 30);
+    free(img);
+    o.sun_azimuth_deg = 90;
+    CHECK(t, render_rgb(h, W, H, &o, &img, &iw, &ih, err, sizeof err) == 0);
+    if (!img)
+        return;
+    toward = px(img, iw, 6, 1);
+    away = px(img, iw, 2, 1);
+    CHECK(t, toward[0] + toward[1] + toward[2] > away[0] + away[1] + away[2] + 30);
+    free(img);
+}
+
+/* The renderer evaluates the hillshade without trig; compare with the
+ * literal slope / aspect formula on an irregular periodic surface. */
+static void test_matches_gdal_formula(test_ctx *t)
+{
+    enum { W = 9, H = 7 };
+    double h[W * H];
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++)
+            h[y * W + x] = sin(1.3 * x + 0.7 * y * y) + 0.4 * cos(2.1 * x * y + 0.3);
+    render_opts o;
+    render_opts_default(&o);
+    o.vmin = -1.5;
+    o.vmax = 1.5;
+    o.z_factor = 1.7;
+    o.sun_azimuth_deg = 300;
+    o.sun_altitude_deg = 35;
+    unsigned char *img = NULL;
+    int iw, ih;
+    char err[256];
+    CHECK(t, render_rgb(h, W, H, &o, &img, &iw, &ih, err, sizeof err) == 0);
+    if (!img)
+        return;
+    double zen = (90 - o.sun_altitude_deg) * PI / 180, az = o.sun_azimuth_deg * PI / 180;
+    int maxdiff = 0;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+#define AT(dx, dy) h[((y + (dy) + H) % H) * W + (x + (dx) + W) % W]
+            double a = AT(-1, -1), b = AT(0, -1), c = AT(1, -1), d = AT(-1, 0), f = AT(1, 0),
+                   g = AT(-1, 1), hh = AT(0, 1), i = AT(1, 1);
+#undef AT
+            double p = o.z_factor * ((c + 2 * f + i) - (a + 2 * d + g)) / 8;
+            double q = o.z_factor * ((g + 2 * hh + i) - (a + 2 * b + c)) / 8;
+            double slope = atan(sqrt(p * p + q * q)), aspect = atan2(-p, q);
+            double s = cos(zen) * cos(slope) + sin(zen) * sin(slope) * cos(az - aspect);
+            s = s > 0 ? s : 0;
+            int k = (int)((h[y * W + x] - o.vmin) / (o.vmax - o.vmin) * 255 + 0.5);
+            for (int m = 0; m < 3; m++) {
+                int dlt = abs((int)shaded(viridis_rgb[k][m], s) - (int)px(img, iw, x, y)[m]);
+                maxdiff = dlt > maxdiff ? dlt : maxdiff;
+            }
+        }
+    CHECK(t, maxdiff <= 1); /* rounding at a .5 boundary only */
+    free(img);
+}
+
+static void test_zoom_replication(test_ctx *t)
+{
+    const double h[6] = {0, 1, 2, 3, 4, 5};
+    render_opts o;
+    render_opts_default(&o);
+    o.shade = 0;
+    o.vmin = 0;
+    o.vmax = 5;
+    o.zoom = 3;
+    int iw, ih;
+    unsigned char *img = render_decode(t, h, 3, 2, &o, &iw, &ih);
+    if (!img)
+        return;
+    CHECK(t, iw == 9 && ih == 6);
+    int all = 1;
+    for (int y = 0; y < ih; y++)
+        for (int x = 0; x < iw; x++)
+            all &= same(px(img, iw, x, y), viridis_rgb[(y / 3) * 3 * 51 + (x / 3) * 51]);
+    CHECK(t, all);
+    free(img);
+}
+
+static void test_crop_wraps(test_ctx *t)
+{
+    enum { W = 4, H = 3 };
+    double h[W * H]; /* cell (x, y) = 4y + x -> index (4y + x) * 23 with vmax 11 */
+    for (int i = 0; i < W * H; i++)
+        h[i] = i;
+    render_opts o;
+    render_opts_default(&o);
+    o.shade = 0;
+    o.vmin = 0;
+    o.vmax = 11;
+    o.zoom = 2;
+    o.crop_x = 3;
+    o.crop_y = 2;
+    o.crop_w = 2;
+    o.crop_h = 2;
+    int iw, ih;
+    unsigned char *img = render_decode(t, h, W, H, &o, &iw, &ih);
+    if (!img)
+        return;
+    CHECK(t, iw == 4 && ih == 4);
+    const int cells[2][2] = {{4 * 2 + 3, 4 * 2 + 0}, {4 * 0 + 3, 4 * 0 + 0}}; /* [j][k] */
+    int all = 1;
+    for (int y = 0; y < ih; y++)
+        for (int x = 0; x < iw; x++)
+            all &= same(px(img, iw, x, y), viridis_rgb[cells[y / 2][x / 2] * 255 / 11 +
+                                                       ((cells[y / 2][x / 2] * 255 % 11) * 2 >= 11)]);
+    CHECK(t, all);
+    free(img);
+    /* a plain interior window */
+    o.crop_x = 1;
+    o.crop_y = 1;
+    o.crop_w = 1;
+    o.crop_h = 1;
+    o.zoom = 1;
+    img = render_decode(t, h, W, H, &o, &iw, &ih);
+    if (img) {
+        CHECK(t, iw == 1 && ih == 1);
+        CHECK(t, same(px(img, iw, 0, 0), viridis_rgb[(int)(5.0 / 11 * 255 + 0.5)]));
+    }
+    free(img);
+}
+
+static int is_dark(const unsigned char *p)
+{
+    return p[0] < 64 && p[1] < 64 && p[2] < 64;
+}
+
+static int is_white(const unsigned char *p)
+{
+    return p[0] == 255 && p[1] == 255 && p[2] == 255;
+}
+
+static void test_profile_panel(test_ctx *t)
+{
+    enum { W = 8, H = 4, PH = 11 };
+    double h[W * H];
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++)
+            h[y * W + x] = y == 1 ? (x < 4 ? 0.2 : 0.8) : 0.5;
+    render_opts o;
+    render_opts_default(&o);
+    o.shade = 0;
+    o.vmin = 0;
+    o.vmax = 1;
+    o.zoom = 2;
+    o.profile_row = 1;
+    o.profile_height = PH;
+    int iw, ih;
+    unsigned char *img = render_decode(t, h, W, H, &o, &iw, &ih);
+    if (!img)
+        return;
+    CHECK(t, iw == W * 2 && ih == H * 2 + PH);
+    /* py = 8 + round(10 * (1 - v)): 0.2 -> 16, 0.8 -> 10 */
+    for (int x = 0; x < 6; x++) { /* left flat part, k = 0..2 */
+        for (int y = H * 2; y < ih; y++)
+            CHECK(t, y == 16 ? is_dark(px(img, iw, x, y)) : is_white(px(img, iw, x, y)));
+    }
+    for (int x = 10; x < iw; x++) { /* right flat part, k = 5..7 */
+        for (int y = H * 2; y < ih; y++)
+            CHECK(t, y == 10 ? is_dark(px(img, iw, x, y)) : is_white(px(img, iw, x, y)));
+    }
+    /* the step between k = 3 (x = 7) and k = 4 (x = 9) is joined */
+    int joined = 0;
+    for (int y = 10; y <= 16; y++)
+        joined += is_dark(px(img, iw, 7, y)) || is_dark(px(img, iw, 8, y)) ||
+                  is_dark(px(img, iw, 9, y));
+    CHECK(t, joined == 7);
+    /* red marker through the middle of row 1's block (pixel row 3) */
+    const unsigned char red[3] = {230, 30, 30};
+    for (int x = 0; x < iw; x++) {
+        CHECK(t, same(px(img, iw, x, 3), red));
+        CHECK(t, !same(px(img, iw, x, 2), red));
+    }
+    free(img);
+    /* a crop without that row: no marker, panel still there */
+    o.crop_x = 0;
+    o.crop_y = 2;
+    o.crop_w = W;
+    o.crop_h = 2;
+    img = render_decode(t, h, W, H, &o, &iw, &ih);
+    if (img) {
+        CHECK(t, ih == 2 * 2 + PH);
+        int reds = 0;
+        for (int i = 0; i < iw * 4; i++)
+            reds += same(img + (size_t)i * 3, red);
+        CHECK(t, reds == 0);
+        CHECK(t, is_dark(px(img, iw, 0, 4 + 8)));
+    }
+    free(img);
+}
+
+static void test_bad_options(test_ctx *t)
+{
+    double h[12] = {0};
+    render_opts bad[9];
+    for (int i = 0; i < 9; i++)
+        render_opts_default(&bad[i]);
+    bad[0].zoom = 0;
+    bad[1].zoom = 65;
+    bad[2].crop_w = 2, bad[2].crop_h = 1, bad[2].crop_x = 4; /* W = 4 */
+    bad[3].crop_w = 5, bad[3].crop_h = 1;
+    bad[4].crop_w = 1, bad[4].crop_h = 4; /* H = 3 */
+    bad[5].profile_row = 3;
+    bad[6].profile_row = -2;
+    bad[7].profile_row = 0, bad[7].profile_height = 0;
+    bad[8].sun_altitude_deg = 0;
+    for (int i = 0; i < 9; i++) {
+        char err[256] = "";
+        unsigned char *img = (unsigned char *)1;
+        int iw = -7, ih = -7;
+        CHECK(t, render_rgb(h, 4, 3, &bad[i], &img, &iw, &ih, err, sizeof err) == -1);
+        CHECK(t, img == NULL);
+        CHECK(t, strncmp(err, "render: ", 8) == 0);
+        if (i == 0 || i == 1)
+            CHECK(t, strstr(err, "zoom") != NULL);
+        if (i >= 2 && i <= 4)
+            CHECK(t, strstr(err, "crop") != NULL);
+        if (i == 5 || i == 6)
+            CHECK(t, strstr(err, "profile_row") != NULL);
+        if (i == 7)
+            CHECK(t, strstr(err, "profile_height") != NULL);
+    }
+    char err[256] = "";
+    unsigned char *img = NULL;
+    int iw, ih;
+    CHECK(t, render_rgb(h, 0, 3, NULL, &img, &iw, &ih, err, sizeof err) == -1);
+    /* NULL options are the defaults */
+    CHECK(t, render_rgb(h, 4, 3, NULL, &img, &iw, &ih, err, sizeof err) == 0);
+    CHECK(t, iw == 4 && ih == 3);
+    free(img);
+}
+
+static void test_png_text_and_atomic(test_ctx *t)
+{
+    char dir[64], path[128], part[140], err[256] = "";
+    if (make_tmpdir(t, dir) != 0)
+        return;
+    snprintf(path, sizeof path, "%s/t.png", dir);
+    snprintf(part, sizeof part, "%s.part", path);
+    unsigned char rgb[5 * 3 * 3];
+    for (size_t i = 0; i < sizeof rgb; i++)
+        rgb[i] = (unsigned char)(i * 17);
+    const char *keys[] = {"Software", "parameters"};
+    const char *vals[] = {"ripples test", "model=sca W=5 H=3 delta=4.5"};
+    CHECK(t, png_write_rgb_file(path, rgb, 5, 3, 2, keys, vals, err, sizeof err) == 0);
+    CHECK(t, !fs_exists(part));
+    char v[128];
+    CHECK(t, png_read_text(path, "Software", v, sizeof v) == 0 && strcmp(v, vals[0]) == 0);
+    CHECK(t, png_read_text(path, "parameters", v, sizeof v) == 0 && strcmp(v, vals[1]) == 0);
+    CHECK(t, png_read_text(path, "absent", v, sizeof v) == -1);
+    unsigned char *dec = NULL;
+    int w = 0, h = 0;
+    CHECK(t, png_read_rgb(path, &dec, &w, &h, err, sizeof err) == 0);
+    CHECK(t, w == 5 && h == 3 && dec && memcmp(dec, rgb, sizeof rgb) == 0);
+    free(dec);
+    remove(path);
+    /* bad key: refused before any file exists */
+    const char *badk[] = {""};
+    CHECK(t, png_write_rgb_file(path, rgb, 5, 3, 1, badk, vals, err, sizeof err) == -1);
+    CHECK(t, strstr(err, "text key") != NULL);
+    CHECK(t, !fs_exists(path) && !fs_exists(part));
+    CHECK(t, png_write_rgb_file(path, rgb, 0, 3, 0, NULL, NULL, err, sizeof err) == -1);
+    CHECK(t, !fs_exists(path) && !fs_exists(part));
+    /* unwritable directory: -1, message names the path, nothing left */
+    char bad[160];
+    snprintf(bad, sizeof bad, "%s/no/such/dir/x.png", dir);
+    err[0] = '\0';
+    CHECK(t, png_write_rgb_file(bad, rgb, 5, 3, 0, NULL, NULL, err, sizeof err) == -1);
+    CHECK(t, strstr(err, "no/such/dir") != NULL);
+    /* a full disk mid-stream, if /dev/full exists: the afile error surfaces */
+    if (fs_exists("/dev/full")) {
+        unsigned char *big = malloc(300 * 300 * 3);
+        if (big) {
+            for (size_t i = 0; i < 300 * 300 * 3; i++)
+                big[i] = (unsigned char)(i * 2654435761u >> 13);
+            /* afile writes <path>.part; point it at /dev/full via a symlink */
+            char lpath[160], lpart[170];
+            snprintf(lpath, sizeof lpath, "%s/full.png", dir);
+            snprintf(lpart, sizeof lpart, "%s.part", lpath);
+            if (symlink("/dev/full", lpart) == 0) {
+                err[0] = '\0';
+                int rc = png_write_rgb_file(lpath, big, 300, 300, 0, NULL, NULL, err, sizeof err);
+                CHECK(t, rc == -1);
+                CHECK(t, strstr(err, "No space") != NULL); /* ENOSPC via afile */
+                CHECK(t, !fs_exists(lpath));
+                remove(lpart);
+            }
+            free(big);
+        }
+    }
+    rmdir(dir);
+}
+
+static const test_case cases[] = {
+    {"unshaded_viridis", test_unshaded_viridis},
+    {"flat_shade", test_flat_shade},
+    {"ramp_facing", test_ramp_facing},
+    {"matches_gdal_formula", test_matches_gdal_formula},
+    {"zoom_replication", test_zoom_replication},
+    {"crop_wraps", test_crop_wraps},
+    {"profile_panel", test_profile_panel},
+    {"bad_options", test_bad_options},
+    {"png_text_and_atomic", test_png_text_and_atomic},
+};
+
+int main(int argc, char **argv)
+{
+    return test_run_all(cases, sizeof cases / sizeof *cases, argc > 1 ? argv[1] : NULL);
+}
