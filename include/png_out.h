@@ -45,4 +45,13 @@ int png_read_rgb(const char *path, unsigned char **rgb, int *W, int *H, char *er
  * absent or the file cannot be read. */
 int png_read_text(const char *path, const char *key, char *value, size_t n);
 
+/* Writes an 8-bit RGB image (w x h, row-major, top row first) as a PNG with
+ * ntext tEXt chunks (keys 1..79 chars; keys/values borrowed), zlib level 1,
+ * filter SUB.  The file appears atomically via <path>.part and rename; on
+ * any error (libpng's included) nothing is left behind and -1 is returned
+ * with a message in err.  Returns 0 on success. */
+int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h, int ntext,
+                       const char *const *keys, const char *const *values, char *err,
+                       size_t errlen);
+
 #endif

@@ -4,6 +4,8 @@
 #ifndef RIPPLES_RENDER_H
 #define RIPPLES_RENDER_H
 
+#include "png_out.h" /* png_write_rgb_file writes what render_rgb draws */
+
 #include <stddef.h>
 
 /* How a frame is drawn (render_opts_default gives every default).
@@ -52,14 +54,5 @@ void render_opts_default(render_opts *o);
  * *rgb NULL for invalid options.  o may be NULL (defaults). */
 int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned char **rgb,
                int *img_w, int *img_h, char *err, size_t errlen);
-
-/* Writes an 8-bit RGB image (w x h, row-major, top row first) as a PNG with
- * ntext tEXt chunks (keys 1..79 chars; keys/values borrowed), zlib level 1,
- * filter SUB.  The file appears atomically via <path>.part and rename; on
- * any error (libpng's included) nothing is left behind and -1 is returned
- * with a message in err.  Returns 0 on success. */
-int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h, int ntext,
-                       const char *const *keys, const char *const *values, char *err,
-                       size_t errlen);
 
 #endif

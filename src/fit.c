@@ -1,6 +1,7 @@
 /* fit.c - saturation and linear fits, series.csv column reader (see fit.h,
  * docs/fits.md). */
 #include "fit.h"
+#include "fsutil.h"
 
 #include <errno.h>
 #include <math.h>
@@ -254,16 +255,6 @@ int fit_linear(const double *t, const double *y, size_t n, double t_min, double 
 
 /* ---- CSV column reader --------------------------------------------------- */
 
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || errlen == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 /* Strips leading and trailing blanks (and CR/LF) in place. */
 static char *trim(char *s)
 {
@@ -316,12 +307,12 @@ int series_read_column(const char *path, const char *column, double **t, double 
     if (n)
         *n = 0;
     if (!path || !column || !t || !y || !n) {
-        set_err(err, errlen, "series_read_column: NULL argument");
+        fs_set_err(err, errlen, "series_read_column: NULL argument");
         return -1;
     }
     FILE *fp = fopen(path, "r");
     if (!fp) {
-        set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        fs_set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
     int rc = -1;
@@ -339,9 +330,9 @@ int series_read_column(const char *path, const char *column, double **t, double 
     }
     if (got < 0) {
         if (ferror(fp))
-            set_err(err, errlen, "%s: read error: %s", path, strerror(errno));
+            fs_set_err(err, errlen, "%s: read error: %s", path, strerror(errno));
         else
-            set_err(err, errlen, "%s: empty file (no header line)", path);
+            fs_set_err(err, errlen, "%s: empty file (no header line)", path);
         goto done;
     }
     for (char *s = line; *s; s++)
@@ -350,7 +341,7 @@ int series_read_column(const char *path, const char *column, double **t, double 
     nf++;
     fields = malloc(nf * sizeof *fields);
     if (!fields) {
-        set_err(err, errlen, "%s: out of memory", path);
+        fs_set_err(err, errlen, "%s: out of memory", path);
         goto done;
     }
     split(line, fields, nf);
@@ -361,11 +352,11 @@ int series_read_column(const char *path, const char *column, double **t, double 
             iy = i;
     }
     if (it == (size_t)-1) {
-        set_err(err, errlen, "%s: no column \"t\" in the header (line %zu)", path, lineno);
+        fs_set_err(err, errlen, "%s: no column \"t\" in the header (line %zu)", path, lineno);
         goto done;
     }
     if (iy == (size_t)-1) {
-        set_err(err, errlen, "%s: no column \"%s\" in the header (line %zu)", path, column,
+        fs_set_err(err, errlen, "%s: no column \"%s\" in the header (line %zu)", path, column,
                 lineno);
         goto done;
     }
@@ -377,7 +368,7 @@ int series_read_column(const char *path, const char *column, double **t, double 
             continue;
         size_t k = split(line, fields, nf);
         if (k < need) {
-            set_err(err, errlen, "%s:%zu: %zu field%s, column \"%s\" needs %zu", path, lineno,
+            fs_set_err(err, errlen, "%s:%zu: %zu field%s, column \"%s\" needs %zu", path, lineno,
                     k, k == 1 ? "" : "s", k < it + 1 ? "t" : column, need);
             goto done;
         }
@@ -391,7 +382,7 @@ int series_read_column(const char *path, const char *column, double **t, double 
             v[j] = strtod(s, &end);
             /* ERANGE underflow (denormal or 0) is accepted; overflow is not. */
             if (*s == '\0' || *end != '\0' || (errno == ERANGE && fabs(v[j]) > 1.0)) {
-                set_err(err, errlen, "%s:%zu: column \"%s\": malformed number \"%s\"", path,
+                fs_set_err(err, errlen, "%s:%zu: column \"%s\": malformed number \"%s\"", path,
                         lineno, names[j], s);
                 goto done;
             }
@@ -400,13 +391,13 @@ int series_read_column(const char *path, const char *column, double **t, double 
             size_t na = alloc ? 2 * alloc : 256;
             double *nt = realloc(ta, na * sizeof *nt);
             if (!nt) {
-                set_err(err, errlen, "%s: out of memory", path);
+                fs_set_err(err, errlen, "%s: out of memory", path);
                 goto done;
             }
             ta = nt;
             double *ny = realloc(ya, na * sizeof *ny);
             if (!ny) {
-                set_err(err, errlen, "%s: out of memory", path);
+                fs_set_err(err, errlen, "%s: out of memory", path);
                 goto done;
             }
             ya = ny;
@@ -417,7 +408,7 @@ int series_read_column(const char *path, const char *column, double **t, double 
         len++;
     }
     if (ferror(fp)) {
-        set_err(err, errlen, "%s: read error after line %zu: %s", path, lineno, strerror(errno));
+        fs_set_err(err, errlen, "%s: read error after line %zu: %s", path, lineno, strerror(errno));
         goto done;
     }
     rc = 0;

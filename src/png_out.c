@@ -84,43 +84,6 @@ static int colour_index(double v, double vmin, double range)
     return (int)t;
 }
 
-/* Emits the whole PNG; returns 0, or -1 after a libpng error (message in
- * ctx->msg).  row holds one output row (W*zoom*3 bytes). */
-static int encode(png_structp png, png_infop info, png_ctx *ctx, const double *dense, int W,
-                  int H, int zoom, double vmin, double vmax, png_textp text, int ntext,
-                  png_bytep row)
-{
-    if (setjmp(png_jmpbuf(png)))
-        return -1;
-    png_set_write_fn(png, ctx, on_write, on_flush);
-    png_set_IHDR(png, info, (png_uint_32)W * (png_uint_32)zoom, (png_uint_32)H * (png_uint_32)zoom,
-                 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-                 PNG_FILTER_TYPE_DEFAULT);
-    /* Frames are written often during a run and are big; level 1 with one
-     * fixed filter is several times faster than libpng's adaptive default
-     * and SUB already zeroes the horizontally replicated pixels. */
-    png_set_compression_level(png, 1);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-    if (ntext > 0)
-        png_set_text(png, info, text, ntext);
-    png_write_info(png, info);
-
-    double range = vmax - vmin;
-    for (int y = 0; y < H; y++) {
-        const double *src = dense + (size_t)y * (size_t)W;
-        png_bytep p = row;
-        for (int x = 0; x < W; x++) {
-            const unsigned char *rgb = viridis_rgb[colour_index(src[x], vmin, range)];
-            for (int z = 0; z < zoom; z++, p += 3)
-                memcpy(p, rgb, 3);
-        }
-        for (int z = 0; z < zoom; z++)
-            png_write_row(png, row);
-    }
-    png_write_end(png, info);
-    return 0;
-}
-
 /* Contract in png_out.h.  Inputs are validated before any file is created,
  * so a bad call never leaves even a .part file. */
 int png_write_heights(const char *path, const double *dense, int W, int H,
@@ -135,19 +98,6 @@ int png_write_heights(const char *path, const double *dense, int W, int H,
                 o->zoom);
         return -1;
     }
-    if (o->ntext < 0 || (o->ntext > 0 && (!o->text_keys || !o->text_values))) {
-        fs_set_err(err, errlen, "cannot write %s: invalid text chunk list", path);
-        return -1;
-    }
-    for (int i = 0; i < o->ntext; i++) {
-        size_t k = o->text_keys[i] ? strlen(o->text_keys[i]) : 0;
-        if (k < 1 || k > 79 || !o->text_values[i]) { /* PNG spec keyword limits */
-            fs_set_err(err, errlen, "cannot write %s: text key %d must have 1 to 79 characters and a value",
-                    path, i);
-            return -1;
-        }
-    }
-
     double vmin = o->vmin, vmax = o->vmax;
     if (!(vmin < vmax)) { /* autoscale over finite values only */
         int any = 0;
@@ -164,49 +114,28 @@ int png_write_heights(const char *path, const double *dense, int W, int H,
         if (!any)
             vmin = vmax = 0;
     }
-
-    png_bytep row = malloc((size_t)W * (size_t)o->zoom * 3);
-    png_textp text = o->ntext > 0 ? calloc((size_t)o->ntext, sizeof *text) : NULL;
-    if (!row || (o->ntext > 0 && !text)) {
-        free(row);
-        free(text);
+    const int iw = W * o->zoom, ih = H * o->zoom;
+    unsigned char *rgb = malloc((size_t)iw * (size_t)ih * 3);
+    if (!rgb) {
         fs_set_err(err, errlen, "cannot write %s: out of memory", path);
         return -1;
     }
-    for (int i = 0; i < o->ntext; i++) {
-        /* libpng copies the strings; the casts only satisfy its API. */
-        text[i].compression = PNG_TEXT_COMPRESSION_NONE;
-        text[i].key = (png_charp)o->text_keys[i];
-        text[i].text = (png_charp)o->text_values[i];
-        text[i].text_length = strlen(o->text_values[i]);
+    const double range = vmax - vmin;
+    for (int y = 0; y < H; y++) {
+        unsigned char *p = rgb + (size_t)y * o->zoom * (size_t)iw * 3;
+        for (int x = 0; x < W; x++) {
+            const unsigned char *c = viridis_rgb[colour_index(dense[(size_t)y * W + x], vmin, range)];
+            for (int z = 0; z < o->zoom; z++, p += 3)
+                memcpy(p, c, 3);
+        }
+        for (int z = 1; z < o->zoom; z++)  /* replicate the row zoom times */
+            memcpy(rgb + ((size_t)y * o->zoom + z) * (size_t)iw * 3,
+                   rgb + (size_t)y * o->zoom * (size_t)iw * 3, (size_t)iw * 3);
     }
-
-    afile a;
-    if (afile_open(&a, path, err, errlen) != 0) {
-        free(row);
-        free(text);
-        return -1;
-    }
-    png_ctx ctx = {.a = &a};
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, on_error, on_warning);
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    int rc = -1;
-    if (!png || !info)
-        snprintf(ctx.msg, sizeof ctx.msg, "libpng: out of memory");
-    else
-        rc = encode(png, info, &ctx, dense, W, H, o->zoom, vmin, vmax, text, o->ntext, row);
-    png_destroy_write_struct(&png, &info);
-    free(row);
-    free(text);
-    if (rc != 0) {
-        if (ctx.io_failed)
-            fs_set_err(err, errlen, "%s", ctx.msg);
-        else
-            fs_set_err(err, errlen, "cannot write %s: %s", path, ctx.msg);
-        afile_abort(&a);
-        return -1;
-    }
-    return afile_commit(&a, err, errlen);
+    const int rc = png_write_rgb_file(path, rgb, iw, ih, o->ntext, o->text_keys, o->text_values,
+                                      err, errlen);
+    free(rgb);
+    return rc;
 }
 
 /* Opens path and checks the PNG signature, then creates the read structs.
@@ -359,4 +288,83 @@ int png_read_text(const char *path, const char *key, char *value, size_t n)
     fclose(ctx.f);
     free(ctx.scratch);
     return rc == 1 ? 0 : -1;
+}
+
+/* Encodes an 8-bit RGB image (zlib level 1, SUB filter: speed over size) into
+ * ctx's afile; the setjmp lives here so the caller owns every resource. */
+static int encode_rgb(png_structp png, png_infop info, png_ctx *ctx, const unsigned char *rgb,
+                      int w, int h, png_textp text, int ntext)
+{
+    if (setjmp(png_jmpbuf(png)))
+        return -1;
+    png_set_write_fn(png, ctx, on_write, on_flush);
+    png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_compression_level(png, 1);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    if (ntext > 0)
+        png_set_text(png, info, text, ntext);
+    png_write_info(png, info);
+    for (int y = 0; y < h; y++) /* libpng does not modify the row */
+        png_write_row(png, (png_const_bytep)(rgb + (size_t)y * (size_t)w * 3));
+    png_write_end(png, info);
+    return 0;
+}
+
+int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h, int ntext,
+                       const char *const *keys, const char *const *values, char *err,
+                       size_t errlen)
+{
+    if (!rgb || w < 1 || h < 1 || w > PNG_OUT_MAX_SIDE || h > PNG_OUT_MAX_SIDE) {
+        fs_set_err(err, errlen, "cannot write %s: invalid image size %d x %d", path, w, h);
+        return -1;
+    }
+    if (ntext < 0 || (ntext > 0 && (!keys || !values))) {
+        fs_set_err(err, errlen, "cannot write %s: invalid text chunk list", path);
+        return -1;
+    }
+    for (int i = 0; i < ntext; i++) {
+        size_t k = keys[i] ? strlen(keys[i]) : 0;
+        if (k < 1 || k > 79 || !values[i]) {
+            fs_set_err(err, errlen,
+                       "cannot write %s: text key %d must have 1 to 79 characters and a value",
+                       path, i);
+            return -1;
+        }
+    }
+    png_textp text = ntext > 0 ? calloc((size_t)ntext, sizeof *text) : NULL;
+    if (ntext > 0 && !text) {
+        fs_set_err(err, errlen, "cannot write %s: out of memory", path);
+        return -1;
+    }
+    for (int i = 0; i < ntext; i++) {
+        text[i].compression = PNG_TEXT_COMPRESSION_NONE;
+        text[i].key = (png_charp)keys[i]; /* libpng copies; casts for its API */
+        text[i].text = (png_charp)values[i];
+        text[i].text_length = strlen(values[i]);
+    }
+    afile a;
+    if (afile_open(&a, path, err, errlen) != 0) {
+        free(text);
+        return -1;
+    }
+    png_ctx ctx = {.a = &a};
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, on_error, on_warning);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    int rc = -1;
+    if (!png || !info)
+        snprintf(ctx.msg, sizeof ctx.msg, "libpng: out of memory");
+    else
+        rc = encode_rgb(png, info, &ctx, rgb, w, h, text, ntext);
+    png_destroy_write_struct(&png, &info);
+    free(text);
+    if (rc != 0) {
+        if (ctx.io_failed)
+            fs_set_err(err, errlen, "%s", ctx.msg);
+        else
+            fs_set_err(err, errlen, "cannot write %s: %s", path, ctx.msg);
+        afile_abort(&a);
+        return -1;
+    }
+    return afile_commit(&a, err, errlen);
 }

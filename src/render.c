@@ -1,15 +1,9 @@
 /* render.c - shaded, zoomed, cropped RGB frames with a profile panel, and an
- * RGB PNG writer (libpng).  Contract in render.h; picture in docs/frames.md.
- *
- * The libpng callbacks (on_error, on_warning, on_write, on_flush) and the
- * setjmp-in-a-helper pattern are copied from png_out.c: every resource is
- * owned by the caller of the helper that calls setjmp, so nothing that must
- * be freed is a local of a function setjmp returns into twice. */
+ * images are written by png_write_rgb_file (png_out.h).  Contract in render.h;
+ * picture in docs/frames.md. */
 #include "render.h"
 
 #include <math.h>
-#include <png.h>
-#include <setjmp.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -264,119 +258,4 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
     *img_w = iw;
     *img_h = ih;
     return 0;
-}
-
-/* ---- PNG writer ---------------------------------------------------------- */
-
-typedef struct {
-    afile *a;
-    int io_failed;
-    char msg[256];
-} rgb_png_ctx;
-
-/* Copied from png_out.c: keep the message and unwind to the setjmp. */
-static void on_error(png_structp png, png_const_charp m)
-{
-    rgb_png_ctx *c = png_get_error_ptr(png);
-    if (!c->io_failed)
-        snprintf(c->msg, sizeof c->msg, "libpng: %s", m);
-    png_longjmp(png, 1);
-}
-
-static void on_warning(png_structp png, png_const_charp m)
-{
-    (void)png;
-    (void)m;
-}
-
-/* Copied from png_out.c: bytes go through afile (path + strerror errors). */
-static void on_write(png_structp png, png_bytep buf, size_t n)
-{
-    rgb_png_ctx *c = png_get_io_ptr(png);
-    if (afile_write(c->a, buf, n, c->msg, sizeof c->msg) != 0) {
-        c->io_failed = 1;
-        png_error(png, "write failed");
-    }
-}
-
-static void on_flush(png_structp png)
-{
-    (void)png;
-}
-
-static int encode_rgb(png_structp png, png_infop info, rgb_png_ctx *ctx, const unsigned char *rgb,
-                      int w, int h, png_textp text, int ntext)
-{
-    if (setjmp(png_jmpbuf(png)))
-        return -1;
-    png_set_write_fn(png, ctx, on_write, on_flush);
-    png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
-                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_set_compression_level(png, 1);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-    if (ntext > 0)
-        png_set_text(png, info, text, ntext);
-    png_write_info(png, info);
-    for (int y = 0; y < h; y++) /* libpng does not modify the row */
-        png_write_row(png, (png_const_bytep)(rgb + (size_t)y * (size_t)w * 3));
-    png_write_end(png, info);
-    return 0;
-}
-
-int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h, int ntext,
-                       const char *const *keys, const char *const *values, char *err,
-                       size_t errlen)
-{
-    if (!rgb || w < 1 || h < 1 || w > RENDER_MAX_SIDE || h > RENDER_MAX_SIDE) {
-        fs_set_err(err, errlen, "cannot write %s: invalid image size %d x %d", path, w, h);
-        return -1;
-    }
-    if (ntext < 0 || (ntext > 0 && (!keys || !values))) {
-        fs_set_err(err, errlen, "cannot write %s: invalid text chunk list", path);
-        return -1;
-    }
-    for (int i = 0; i < ntext; i++) {
-        size_t k = keys[i] ? strlen(keys[i]) : 0;
-        if (k < 1 || k > 79 || !values[i]) {
-            fs_set_err(err, errlen,
-                       "cannot write %s: text key %d must have 1 to 79 characters and a value",
-                       path, i);
-            return -1;
-        }
-    }
-    png_textp text = ntext > 0 ? calloc((size_t)ntext, sizeof *text) : NULL;
-    if (ntext > 0 && !text) {
-        fs_set_err(err, errlen, "cannot write %s: out of memory", path);
-        return -1;
-    }
-    for (int i = 0; i < ntext; i++) {
-        text[i].compression = PNG_TEXT_COMPRESSION_NONE;
-        text[i].key = (png_charp)keys[i]; /* libpng copies; casts for its API */
-        text[i].text = (png_charp)values[i];
-        text[i].text_length = strlen(values[i]);
-    }
-    afile a;
-    if (afile_open(&a, path, err, errlen) != 0) {
-        free(text);
-        return -1;
-    }
-    rgb_png_ctx ctx = {.a = &a};
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, on_error, on_warning);
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    int rc = -1;
-    if (!png || !info)
-        snprintf(ctx.msg, sizeof ctx.msg, "libpng: out of memory");
-    else
-        rc = encode_rgb(png, info, &ctx, rgb, w, h, text, ntext);
-    png_destroy_write_struct(&png, &info);
-    free(text);
-    if (rc != 0) {
-        if (ctx.io_failed)
-            fs_set_err(err, errlen, "%s", ctx.msg);
-        else
-            fs_set_err(err, errlen, "cannot write %s: %s", path, ctx.msg);
-        afile_abort(&a);
-        return -1;
-    }
-    return afile_commit(&a, err, errlen);
 }
