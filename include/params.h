@@ -31,6 +31,9 @@ typedef struct {
     /* outputs */
     uint64_t series_every; /* iterations between series rows; 0: iters/500 */
     int frames;            /* PNG frames evenly spaced in time; 0: none */
+    uint64_t frame_every;  /* iterations between frames (overrides frames); 0: off */
+    int frame_log;         /* 1: the frames are log-spaced in time */
+    double vmin, vmax;     /* fixed colour scale of the frames; vmin >= vmax: per frame */
     int zoom;              /* integer pixel zoom of frames; 0: auto */
     int shade;             /* hillshade the frames (0/1) */
     char init[RIPPLES_PATH_MAX]; /* .npy to start from; "" for noise */

@@ -51,6 +51,14 @@ static const config_key KEYS[] = {
      "iterations between rows of series.csv; 0: iters/500"},
     {"frames", KT_INT, OFF(frames), "10", 0, 1000000, 0, 0, "",
      "PNG frames evenly spaced in time, from t = 0 to the end; 0: none"},
+    {"frame_every", KT_U64, OFF(frame_every), "0", 0, 9.2e18, 0, 0, "iterations",
+     "a frame every this many iterations, from t = 0 (replaces frames); 0: off"},
+    {"frame_log", KT_INT, OFF(frame_log), "0", 0, 1, 0, 0, "0|1",
+     "1: space the frames logarithmically in time, from 1 MCS to the end (plus t = 0)"},
+    {"vmin", KT_DOUBLE, OFF(vmin), "0", -1e12, 1e12, 0, 0, "height units",
+     "colour scale of the frames from vmin to vmax, the same for every frame; vmin >= vmax: each frame's own range"},
+    {"vmax", KT_DOUBLE, OFF(vmax), "0", -1e12, 1e12, 0, 0, "height units",
+     "see vmin"},
     {"zoom", KT_INT, OFF(zoom), "0", 0, 64, 0, 0, "pixels/cell",
      "integer zoom of the frames; 0: auto (about 600 pixels across)"},
     {"shade", KT_INT, OFF(shade), "1", 0, 1, 0, 0, "0|1",
@@ -293,6 +301,12 @@ int config_load_file(ripples_params *p, const char *path, char *err, size_t errl
 
 int params_validate(const ripples_params *p, char *err, size_t errlen)
 {
+    if (p->frame_every > 0 && p->iters / p->frame_every >= 100000) {
+        snprintf(err, errlen, "frame_every = %llu would write %llu frames over %llu iterations; "
+                 "the limit is 100000 (raise frame_every)", (unsigned long long)p->frame_every,
+                 (unsigned long long)(p->iters / p->frame_every + 1), (unsigned long long)p->iters);
+        return -1;
+    }
     if (p->scheme == SCHEME_COLOURED) {
         int nb, m;
         uint64_t pl;

@@ -2,6 +2,7 @@
 #include "run.h"
 
 #include <errno.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -53,6 +54,8 @@ void run_resolve(ripples_params *p)
     }
     if (p->series_every == 0)
         p->series_every = p->iters / 500 > 0 ? p->iters / 500 : 1;
+    if (p->frame_every > 0)  /* t = 0, every, 2 every, ..., and the end */
+        p->frames = (int)(p->iters / p->frame_every + 1 + (p->iters % p->frame_every != 0));
     if (p->zoom == 0) {
         int big = p->W > p->H ? p->W : p->H;
         p->zoom = 600 / big > 1 ? 600 / big : 1;
@@ -195,6 +198,8 @@ static int write_frame(outputs *o, const sim *s)
     render_opts_default(&ro);
     ro.zoom = o->p->zoom;
     ro.shade = o->p->shade;
+    ro.vmin = o->p->vmin;
+    ro.vmax = o->p->vmax;
     unsigned char *rgb = NULL;
     int iw, ih;
     int rc = render_rgb(o->dense, s->L.W, s->L.H, &ro, &rgb, &iw, &ih, o->err, sizeof o->err);
@@ -215,12 +220,25 @@ static int write_npy(outputs *o, const sim *s, const char *name)
     return npy_write(path, o->dense, s->L.H, s->L.W, o->err, sizeof o->err);
 }
 
-/* Time of frame k of n (n >= 1) in a run of `iters`: evenly spaced from 0 to
- * the end, or just the end when n == 1. */
-static uint64_t frame_time(uint64_t iters, int k, int n)
+/* Time of frame k of p->frames (>= 1): every frame_every iterations (capped at
+ * the end), log-spaced from 1 MCS to the end after t = 0 (frame_log, with 3 or
+ * more frames), else evenly spaced from 0 to the end; one frame is the end. */
+static uint64_t frame_time(const ripples_params *p, int k)
 {
+    const int n = p->frames;
+    const uint64_t iters = p->iters;
+    if (p->frame_every > 0) {
+        const u128 t = (u128)p->frame_every * (unsigned)k;
+        return t < iters ? (uint64_t)t : iters;
+    }
     if (n == 1)
         return iters;
+    if (p->frame_log && n >= 3 && k > 0) {
+        const double mcs = (double)p->W * (double)p->H;
+        const double t1 = mcs < (double)iters ? mcs : (double)iters;
+        const double t = t1 * pow((double)iters / t1, (double)(k - 1) / (n - 2));
+        return k == n - 1 || t >= (double)iters ? iters : (uint64_t)t;
+    }
     return (uint64_t)((u128)iters * (unsigned)k / (unsigned)(n - 1));
 }
 
@@ -301,7 +319,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     const uint64_t chunk = UINT64_C(1) << 18;
     double t_update = 0.0, t_output = 0.0, last_show = 0.0;
     const double t_run0 = wall_seconds();
-    uint64_t next_sample = 0, next_frame = p->frames > 0 ? frame_time(iters, 0, p->frames) : UINT64_MAX;
+    uint64_t next_sample = 0, next_frame = p->frames > 0 ? frame_time(p, 0) : UINT64_MAX;
     int rc = EXIT_OK, frames_left = p->frames;
     observables ob;
     for (;;) {
@@ -322,8 +340,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
                 break;
             }
             frames_left--;
-            next_frame = frames_left > 0 ? frame_time(iters, p->frames - frames_left, p->frames)
-                                         : UINT64_MAX;
+            next_frame = frames_left > 0 ? frame_time(p, p->frames - frames_left) : UINT64_MAX;
         }
         t_output += wall_seconds() - to0;
         if (show && (wall_seconds() - last_show > 0.2 || s.t == iters)) {

@@ -140,6 +140,13 @@ expect_fail render_no_out 2 'need FILE.npy and --out' "$R" render r1/final.npy
 [ "$(checksum c1.log)" = "$(checksum nf.log)" ] && [ "$(checksum c1.log)" = "$(checksum ns.log)" ] &&
     [ ! -e nf/frames ] && ok frames_do_not_change_run || bad frames_do_not_change_run
 
+# --- frame cadences and a fixed colour scale
+"$R" run --size 40x24 --iters 1e5 --set frame_every=30000 --quiet --out fe >/dev/null 2>&1 &&
+    [ "$(ls fe/frames | wc -l)" -eq 5 ] && ok frame_every_count || bad frame_every_count "$(ls fe/frames 2>&1)"
+"$R" run --size 40x24 --iters 1e6 --frames 6 --set frame_log=1 --set vmin=-3 --set vmax=3 --quiet --out flog >/dev/null 2>&1 &&
+    [ "$(ls flog/frames | wc -l)" -eq 6 ] && grep -q '^vmin *= -3' flog/params.ini && ok frame_log_count || bad frame_log_count
+expect_fail frame_every_limit 2 'the limit is 100000' "$R" run --set frame_every=1 --out x
+
 # --- the benchmark harness: a tiny run verifies 1 vs 2 threads and writes its CSV
 "$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --csv b/bench.csv >bench.log 2>&1
 rc=$?
