@@ -5,6 +5,7 @@
 #   make check-fast           the tests once, without the sanitizer pass
 #   make check-tsan           the parallel tests under ThreadSanitizer
 #   make bench                the benchmark harness (ripples bench)
+#   make video RUN=DIR        a run's frames as a video (needs ffmpeg)
 # Knobs: CC, OPT (-O2), OPENMP (1), SANITIZE (address,undefined | thread), BUILD (build dir).
 
 CC       ?= gcc
@@ -34,7 +35,7 @@ OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
 HDR  := $(wildcard include/*.h)
 TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_analysis $(BUILD)/test_fit $(BUILD)/test_render
 
-.PHONY: all check check-fast check-tsan san-tests tsan-tests bench clean tests FORCE
+.PHONY: all check check-fast check-tsan san-tests tsan-tests bench video clean tests FORCE
 
 all: ripples
 
@@ -82,6 +83,11 @@ check-tsan: tsan-tests
 
 bench: ripples
 	./ripples bench
+
+# make video RUN=runs/default: the run's frames as an H.264 video (tools/video.sh)
+video:
+	@test -n "$(RUN)" || { echo "usage: make video RUN=RUNDIR" >&2; exit 2; }
+	sh tools/video.sh $(RUN)
 
 clean:
 	rm -rf build build-san build-tsan ripples

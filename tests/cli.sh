@@ -4,6 +4,7 @@
 # message and a non-zero exit, and leave earlier results alone).
 set -u
 R=$(realpath "${1:-./ripples}")
+HERE=$(cd "$(dirname "$0")" && pwd)
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 cd "$T" || exit 1
@@ -146,6 +147,16 @@ expect_fail render_no_out 2 'need FILE.npy and --out' "$R" render r1/final.npy
 "$R" run --size 40x24 --iters 1e6 --frames 6 --set frame_log=1 --set vmin=-3 --set vmax=3 --quiet --out flog >/dev/null 2>&1 &&
     [ "$(ls flog/frames | wc -l)" -eq 6 ] && grep -q '^vmin *= -3' flog/params.ini && ok frame_log_count || bad frame_log_count
 expect_fail frame_every_limit 2 'the limit is 100000' "$R" run --set frame_every=1 --out x
+
+# --- the video recipe: a clear message without frames or ffmpeg, a video with it
+VIDEO=$HERE/../tools/video.sh
+expect_fail video_no_frames 2 'no frames in nf/frames' sh "$VIDEO" nf
+expect_fail video_no_ffmpeg 3 'apt-get install ffmpeg' env PATH=/nonexistent /bin/sh "$VIDEO" r1
+if command -v ffmpeg >/dev/null 2>&1; then
+    sh "$VIDEO" r1 r1.mp4 >/dev/null 2>&1 && [ -s r1.mp4 ] && ok video_written || bad video_written
+else
+    echo "skip video_written (ffmpeg not installed)"
+fi
 
 # --- the benchmark harness: a tiny run verifies 1 vs 2 threads and writes its CSV
 "$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --csv b/bench.csv >bench.log 2>&1

@@ -1,0 +1,26 @@
+#!/bin/sh
+# tools/video.sh RUNDIR [OUT.mp4] [FPS] - turns a run's frames into a video.
+# H.264, yuv420p (plays everywhere), dimensions rounded down to even numbers
+# (yuv420p needs them), crf 18 (visually lossless: crests stay crisp),
+# nearest-neighbour scaling so the cells stay sharp.
+set -eu
+if [ $# -lt 1 ]; then
+    echo "usage: tools/video.sh RUNDIR [OUT.mp4] [FPS]   (also: make video RUN=RUNDIR)" >&2
+    exit 2
+fi
+run=$1
+out=${2:-$run/ripples.mp4}
+fps=${3:-10}
+if [ ! -e "$run/frames/frame_000000.png" ]; then
+    echo "video: no frames in $run/frames (run with --frames N)" >&2
+    exit 2
+fi
+if ! command -v ffmpeg >/dev/null 2>&1; then
+    echo "video: ffmpeg is not installed; on Debian: sudo apt-get install ffmpeg" >&2
+    exit 3
+fi
+ffmpeg -loglevel error -y -framerate "$fps" -i "$run/frames/frame_%06d.png" \
+    -vf "scale=trunc(iw/2)*2:trunc(ih/2)*2:flags=neighbor" \
+    -c:v libx264 -pix_fmt yuv420p -crf 18 "$out.part.mp4"
+mv -f "$out.part.mp4" "$out"
+echo "video: wrote $out"
