@@ -3,6 +3,21 @@
 #ifndef RIPPLES_ANALYZE_H
 #define RIPPLES_ANALYZE_H
 
+#include <stdio.h>
+
+/* Writes the measurements of the W x H lattice h (row-major) to f as
+ * "name = value" lines: wavelength, density, crests, sigma, relief, ...
+ * (docs/observables.md).  prominence < 0 picks half the rms roughness.
+ * Returns 0, or -1 when out of memory. */
+int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prominence);
+
+/* Fits the hmax column of the series CSV at `series` over t in [t_from, t_to]
+ * with a - b exp(-t/c) and a straight line (fit.h) and writes the results to
+ * f as "name = value" lines (nan when a fit fails).  Returns 0, or -1 with a
+ * message in err when the series cannot be read. */
+int analyze_write_fits(FILE *f, const char *series, double t_from, double t_to, char *err,
+                       size_t errlen);
+
 /* Runs the subcommand on argv[0..argc) (the words after "analyze").  Returns
  * the exit status: 0, or 2 for bad options or an unreadable/malformed file. */
 int analyze_main(int argc, char **argv);

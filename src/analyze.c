@@ -28,35 +28,60 @@ static void usage(FILE *f)
             "                   rms roughness, which ignores cell-scale noise)\n");
 }
 
-/* Fits h_max(t) of a run's series over [t_from, t_to] and prints the results;
- * a fit that does not converge is printed as nan with fit_converged = 0.
- * Returns 0, or 2 if the series cannot be read. */
-static int print_fits(const char *series, double t_from, double t_to)
+int analyze_write_fits(FILE *f, const char *series, double t_from, double t_to, char *err,
+                       size_t errlen)
 {
     double *t = NULL, *y = NULL;
     size_t n = 0;
-    char err[2048];
-    if (series_read_column(series, "hmax", &t, &y, &n, err, sizeof err) != 0) {
-        fprintf(stderr, "ripples analyze: %s\n", err);
-        return 2;
-    }
+    if (series_read_column(series, "hmax", &t, &y, &n, err, errlen) != 0)
+        return -1;
     fit_result r;
     const int ok = fit_saturation(t, y, n, t_from, t_to, &r) == 0;
-    printf("fit_window = %.6g %.6g\nfit_points = %zu\nfit_converged = %d\n", t_from,
-           t_to < 1e299 ? t_to : (n ? t[n - 1] : 0.0), r.n, ok);
+    fprintf(f, "fit_window = %.6g %.6g\nfit_points = %zu\nfit_converged = %d\n", t_from,
+            t_to < 1e299 ? t_to : (n ? t[n - 1] : 0.0), r.n, ok);
     if (ok)
-        printf("fit_a = %.6g\nfit_a_se = %.3g\nfit_b = %.6g\nfit_b_se = %.3g\nfit_c = %.6g\n"
-               "fit_c_se = %.3g\nfit_rms = %.4g\n", r.a, r.sa, r.b, r.sb, r.c, r.sc, r.rms);
+        fprintf(f, "fit_a = %.6g\nfit_a_se = %.3g\nfit_b = %.6g\nfit_b_se = %.3g\nfit_c = %.6g\n"
+                "fit_c_se = %.3g\nfit_rms = %.4g\n", r.a, r.sa, r.b, r.sb, r.c, r.sc, r.rms);
     else
-        printf("fit_a = nan\nfit_b = nan\nfit_c = nan\n");
+        fprintf(f, "fit_a = nan\nfit_b = nan\nfit_c = nan\n");
     double sl, ic, ssl, sic, rms;
     if (fit_linear(t, y, n, t_from, t_to, &sl, &ic, &ssl, &sic, &rms) == 0)
-        printf("linear_slope = %.6g\nlinear_slope_se = %.3g\nlinear_intercept = %.6g\n"
-               "linear_intercept_se = %.3g\nlinear_rms = %.4g\n", sl, ssl, ic, sic, rms);
+        fprintf(f, "linear_slope = %.6g\nlinear_slope_se = %.3g\nlinear_intercept = %.6g\n"
+                "linear_intercept_se = %.3g\nlinear_rms = %.4g\n", sl, ssl, ic, sic, rms);
     else
-        printf("linear_slope = nan\n");
+        fprintf(f, "linear_slope = nan\n");
     free(t);
     free(y);
+    return 0;
+}
+
+int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom)
+{
+    lattice L;
+    if (lattice_init(&L, W, H) != 0)
+        return -1;
+    lattice_import(&L, h);
+    observables o;
+    observe(&L, &o);
+    if (prom < 0)
+        prom = 0.5 * o.rough;
+    double k = 0, smean = 0, ssd = 0;
+    int nrip = 0;
+    const double lambda = analysis_wavelength(h, W, H, &k);
+    const double density = analysis_crest_density(h, W, H, prom);
+    const int sig = analysis_sigma(h, W, H, prom, &smean, &ssd, &nrip);
+    fprintf(f, "W = %d\nH = %d\n", W, H);
+    fprintf(f, "wavelength = %.6g\nwavenumber = %.6g\n", lambda, k);
+    fprintf(f, "density = %.6g\ncrests = %.6g\n", density, density * W);
+    fprintf(f, "prominence = %.6g\n", prom);
+    if (sig == 0)
+        fprintf(f, "sigma = %.6g\nsigma_sd = %.6g\nripples = %d\n", smean, ssd, nrip);
+    else
+        fprintf(f, "sigma = nan\nsigma_sd = nan\nripples = 0\n");
+    fprintf(f, "relief = %.6g\nhmax = %.6g\nhmin = %.6g\nrough = %.6g\nmass = %.17g\n",
+            o.relief, o.hmax, o.hmin, o.rough, o.mass);
+    fprintf(f, "max_bond_slope = %.6g\n", max_bond_slope(&L));
+    lattice_free(&L);
     return 0;
 }
 
@@ -111,35 +136,15 @@ int analyze_main(int argc, char **argv)
         fprintf(stderr, "ripples analyze: %s\n", err);
         return 2;
     }
-    lattice L;
-    if (lattice_init(&L, W, H) != 0) {
+    printf("file = %s\n", npy);
+    int rc = 0;
+    if (analyze_write_lattice(stdout, h, W, H, prom) != 0) {
         fprintf(stderr, "ripples analyze: out of memory for a %d x %d lattice\n", W, H);
-        free(h);
-        return 2;
+        rc = 2;
+    } else if (is_dir && analyze_write_fits(stdout, series, t_from, t_to, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples analyze: %s\n", err);
+        rc = 2;
     }
-    lattice_import(&L, h);
-    observables o;
-    observe(&L, &o);
-    if (prom < 0)
-        prom = 0.5 * o.rough;
-    double k = 0, smean = 0, ssd = 0;
-    int nrip = 0;
-    const double lambda = analysis_wavelength(h, W, H, &k);
-    const double density = analysis_crest_density(h, W, H, prom);
-    const int sig = analysis_sigma(h, W, H, prom, &smean, &ssd, &nrip);
-
-    printf("file = %s\nW = %d\nH = %d\n", npy, W, H);
-    printf("wavelength = %.6g\nwavenumber = %.6g\n", lambda, k);
-    printf("density = %.6g\ncrests = %.6g\n", density, density * W);
-    printf("prominence = %.6g\n", prom);
-    if (sig == 0)
-        printf("sigma = %.6g\nsigma_sd = %.6g\nripples = %d\n", smean, ssd, nrip);
-    else
-        printf("sigma = nan\nsigma_sd = nan\nripples = 0\n");
-    printf("relief = %.6g\nhmax = %.6g\nhmin = %.6g\nrough = %.6g\nmass = %.17g\n", o.relief,
-           o.hmax, o.hmin, o.rough, o.mass);
-    printf("max_bond_slope = %.6g\n", max_bond_slope(&L));
-    lattice_free(&L);
     free(h);
-    return is_dir ? print_fits(series, t_from, t_to) : 0;
+    return rc;
 }

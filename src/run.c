@@ -13,6 +13,7 @@
 #include <omp.h>
 #endif
 
+#include "analyze.h"
 #include "config.h"
 #include "fsutil.h"
 #include "npy.h"
@@ -220,6 +221,35 @@ static int write_npy(outputs *o, const sim *s, const char *name)
     return npy_write(path, o->dense, s->L.H, s->L.W, o->err, sizeof o->err);
 }
 
+/* Writes summary.ini: the run's totals and rate, the end-of-run measurements
+ * of the lattice (o->dense holds it after write_npy) and the fits of the whole
+ * h_max series (series.csv must be committed).  Returns 0 or -1 + o->err. */
+static int write_summary(outputs *o, const sim *s, double t_update)
+{
+    char path[RIPPLES_PATH_MAX + 32], series[RIPPLES_PATH_MAX + 32];
+    join(path, sizeof path, o->stage, "summary.ini");
+    join(series, sizeof series, o->stage, "series.csv");
+    afile a;
+    if (afile_open(&a, path, o->err, sizeof o->err) != 0)
+        return -1;
+    fprintf(a.f, "# ripples %s: end-of-run measurements (docs/observables.md) and fits of\n"
+            "# h_max(t) over the whole series (docs/fits.md)\n", RIPPLES_VERSION);
+    fprintf(a.f, "t = %llu\nmcs = %.6g\ntopples = %llu\ntopples_per_iter = %.6g\n",
+            (unsigned long long)s->t, (double)s->t / ((double)s->L.W * s->L.H),
+            (unsigned long long)s->topples, s->t ? (double)s->topples / (double)s->t : 0.0);
+    fprintf(a.f, "update_seconds = %.6g\nrate = %.6g\nchecksum = %016llx\n", t_update,
+            t_update > 0 ? (double)s->t / t_update : 0.0,
+            (unsigned long long)lattice_checksum(&s->L));
+    if (analyze_write_lattice(a.f, o->dense, s->L.W, s->L.H, -1.0) != 0 ||
+        analyze_write_fits(a.f, series, 0.0, 1e300, o->err, sizeof o->err) != 0) {
+        if (!o->err[0])
+            snprintf(o->err, sizeof o->err, "out of memory for the summary");
+        afile_abort(&a);
+        return -1;
+    }
+    return afile_commit(&a, o->err, sizeof o->err);
+}
+
 /* Time of frame k of p->frames (>= 1): every frame_every iterations (capped at
  * the end), log-spaced from 1 MCS to the end after t = 0 (frame_log, with 3 or
  * more frames), else evenly spaced from 0 to the end; one frame is the end. */
@@ -374,7 +404,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     const double to0 = wall_seconds();
     if (rc == EXIT_OK) {
         if (write_npy(&o, &s, "final.npy") != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
-            commit_stage(&o, ro) != 0) {
+            write_summary(&o, &s, t_update) != 0 || commit_stage(&o, ro) != 0) {
             fprintf(stderr, "ripples: %s\n", o.err);
             rc = EXIT_FAIL;
         }
@@ -406,7 +436,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob.relief, ob.hmax,
                ob.hmin, ob.mass);
         printf("checksum        %016llx\n", (unsigned long long)lattice_checksum(&s.L));
-        printf("outputs         %s/{params.ini,series.csv,final.npy%s}\n", ro->out,
+        printf("outputs         %s/{params.ini,series.csv,summary.ini,final.npy%s}\n", ro->out,
                p->frames > 0 ? ",frames/" : "");
     }
     free(o.dense);

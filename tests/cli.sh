@@ -42,6 +42,8 @@ for f in r1/params.ini r1/series.csv r1/final.npy r1/frames/frame_000000.png r1/
     [ -s "$f" ] || { bad "output_$f"; continue; }
 done
 [ -s r1/frames/frame_000002.png ] && [ ! -e r1/frames/frame_000003.png ] && ok frames_count || bad frames_count
+grep -q '^wavelength = ' r1/summary.ini && grep -q '^fit_converged = ' r1/summary.ini &&
+    grep -q '^t = 200000$' r1/summary.ini && ok summary_ini || bad summary_ini "$(cat r1/summary.ini 2>&1 | head)"
 [ ! -e r1.part ] && ! ls r1 | grep -q '\.part$' && ok no_part_files || bad no_part_files
 head -n 1 r1/series.csv | grep -q '^t,mcs,hmax,hmin,relief,mean,mass,rough,topples' && ok series_header || bad series_header
 last_t=$(tail -n 1 r1/series.csv | cut -d, -f1)
