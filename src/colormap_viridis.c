@@ -7,6 +7,8 @@
  */
 #include "colormap.h"
 
+#include <math.h>
+
 const unsigned char viridis_rgb[256][3] = {
     { 68,   1,  84}, { 68,   2,  85}, { 68,   3,  87}, { 69,   5,  88},
     { 69,   6,  90}, { 69,   8,  91}, { 70,   9,  92}, { 70,  11,  94},
@@ -73,3 +75,33 @@ const unsigned char viridis_rgb[256][3] = {
     {236, 228,  26}, {238, 229,  27}, {241, 229,  28}, {243, 229,  30},
     {246, 230,  31}, {248, 230,  33}, {250, 230,  34}, {253, 231,  36},
 };
+
+void colour_range(const double *v, size_t n, double *vmin, double *vmax)
+{
+    if (*vmin < *vmax)
+        return;
+    int any = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(v[i]))
+            continue;
+        if (!any || v[i] < *vmin)
+            *vmin = v[i];
+        if (!any || v[i] > *vmax)
+            *vmax = v[i];
+        any = 1;
+    }
+    if (!any)
+        *vmin = *vmax = 0;
+}
+
+int colour_index(double v, double vmin, double range)
+{
+    if (!(range > 0))
+        return 0;
+    double t = (v - vmin) / range * 255 + 0.5;
+    if (!(t > 0))
+        return 0;
+    if (t >= 255)
+        return 255;
+    return (int)t;
+}

@@ -70,20 +70,6 @@ static void on_flush(png_structp png)
     (void)png;
 }
 
-/* The contract's colour index.  Written with negated comparisons so NaN
- * lands on 0 instead of reaching an undefined (int) conversion. */
-static int colour_index(double v, double vmin, double range)
-{
-    if (!(range > 0))
-        return 0;
-    double t = (v - vmin) / range * 255 + 0.5;
-    if (!(t > 0))
-        return 0;
-    if (t >= 255)
-        return 255;
-    return (int)t;
-}
-
 /* Contract in png_out.h.  Inputs are validated before any file is created,
  * so a bad call never leaves even a .part file. */
 int png_write_heights(const char *path, const double *dense, int W, int H,
@@ -99,21 +85,7 @@ int png_write_heights(const char *path, const double *dense, int W, int H,
         return -1;
     }
     double vmin = o->vmin, vmax = o->vmax;
-    if (!(vmin < vmax)) { /* autoscale over finite values only */
-        int any = 0;
-        for (size_t i = 0; i < (size_t)W * (size_t)H; i++) {
-            double v = dense[i];
-            if (!isfinite(v))
-                continue;
-            if (!any || v < vmin)
-                vmin = v;
-            if (!any || v > vmax)
-                vmax = v;
-            any = 1;
-        }
-        if (!any)
-            vmin = vmax = 0;
-    }
+    colour_range(dense, (size_t)W * (size_t)H, &vmin, &vmax);
     const int iw = W * o->zoom, ih = H * o->zoom;
     unsigned char *rgb = malloc((size_t)iw * (size_t)ih * 3);
     if (!rgb) {

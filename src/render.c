@@ -35,19 +35,6 @@ void render_opts_default(render_opts *o)
     o->profile_height = 96;
 }
 
-/* The png_out.c colour index; negated comparisons send NaN to 0. */
-static int colour_index(double v, double vmin, double range)
-{
-    if (!(range > 0))
-        return 0;
-    double t = (v - vmin) / range * 255 + 0.5;
-    if (!(t > 0))
-        return 0;
-    if (t >= 255)
-        return 255;
-    return (int)t;
-}
-
 static int wrap(int i, int n)
 {
     i %= n;
@@ -171,22 +158,8 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
     }
     const int iw = (int)iwl, ih = (int)ihl;
 
-    double vmin = o->vmin, vmax = o->vmax;
-    if (!(vmin < vmax)) { /* autoscale over finite values of the whole lattice */
-        int any = 0;
-        for (size_t i = 0; i < (size_t)W * (size_t)H; i++) {
-            double v = h[i];
-            if (!isfinite(v))
-                continue;
-            if (!any || v < vmin)
-                vmin = v;
-            if (!any || v > vmax)
-                vmax = v;
-            any = 1;
-        }
-        if (!any)
-            vmin = vmax = 0;
-    }
+    double vmin = o->vmin, vmax = o->vmax;  /* autoscale: the whole lattice, even when cropped */
+    colour_range(h, (size_t)W * (size_t)H, &vmin, &vmax);
     const double range = vmax - vmin;
 
     unsigned char *img = malloc((size_t)iw * (size_t)ih * 3);
