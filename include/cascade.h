@@ -47,15 +47,21 @@ typedef struct {
 int worklist_init(worklist *w, size_t sites);
 void worklist_free(worklist *w);
 
+/* Queues the site with flat index i and code (y << 16 | x) unless it is
+ * queued already (the cascade's own form: it has both at hand). */
+static inline void worklist_push_code(worklist *w, uint8_t *flags, ptrdiff_t i, uint32_t code)
+{
+    if (flags[i] & FLAG_QUEUED)
+        return;
+    flags[i] |= FLAG_QUEUED;
+    w->ring[(w->head + w->count) & (w->cap - 1)] = code;
+    w->count++;
+}
+
 /* Queues site (x, y) unless it is queued already. */
 static inline void worklist_push(worklist *w, const lattice *L, int x, int y)
 {
-    uint8_t *f = &L->flags[(ptrdiff_t)y * L->stride + x];
-    if (*f & FLAG_QUEUED)
-        return;
-    *f |= FLAG_QUEUED;
-    w->ring[(w->head + w->count) & (w->cap - 1)] = (uint32_t)y << 16 | (uint32_t)x;
-    w->count++;
+    worklist_push_code(w, L->flags, (ptrdiff_t)y * L->stride + x, (uint32_t)y << 16 | (uint32_t)x);
 }
 
 /* Runs the cascade until the worklist is empty.  Adds the number of topples to

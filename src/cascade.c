@@ -30,16 +30,6 @@ void worklist_free(worklist *w)
     w->cap = w->count = w->ndefer = w->defer_cap = 0;
 }
 
-/* Queues the site with flat index i and code (y << 16 | x) unless queued. */
-static inline void push_code(worklist *w, uint8_t *flags, ptrdiff_t i, uint32_t code)
-{
-    if (flags[i] & FLAG_QUEUED)
-        return;
-    flags[i] |= FLAG_QUEUED;
-    w->ring[(w->head + w->count) & (w->cap - 1)] = code;
-    w->count++;
-}
-
 static void defer_site(worklist *w, uint8_t *flags, ptrdiff_t i, uint32_t code)
 {
     if (flags[i] & FLAG_DEFERRED)
@@ -79,10 +69,10 @@ static void drain(worklist *w, const lattice *L)
             }                                                                  \
             h[j_] = hn;                                                        \
             if (!requeued) {                                                   \
-                push_code(w, flags, i, code);                                  \
+                worklist_push_code(w, flags, i, code);                                  \
                 requeued = 1;                                                  \
             }                                                                  \
-            push_code(w, flags, j_, (CODE_J));                                 \
+            worklist_push_code(w, flags, j_, (CODE_J));                                 \
             n++;                                                               \
         }                                                                      \
     } while (0)
