@@ -14,7 +14,9 @@
 
 #include "params.h"
 
-typedef enum { KT_INT, KT_U64, KT_DOUBLE, KT_MODEL, KT_SCHEME, KT_STR } key_type;
+/* KT_ENUM: an int field holding the index of one of the '|'-separated names
+ * in `unit` ("run|frame": 0 for run, 1 for frame). */
+typedef enum { KT_INT, KT_U64, KT_DOUBLE, KT_MODEL, KT_SCHEME, KT_STR, KT_ENUM } key_type;
 
 typedef struct {
     const char *name;

@@ -13,6 +13,7 @@
 
 typedef enum { MODEL_NO = 0, MODEL_SCA = 1 } model_kind;
 typedef enum { SCHEME_SERIAL = 0, SCHEME_COLOURED = 1 } scheme_kind;
+enum { FRAME_SCALE_RUN = 0, FRAME_SCALE_FRAME = 1 };
 
 typedef struct {
     /* model (../shared/MODEL.md) */
@@ -33,9 +34,16 @@ typedef struct {
     int frames;            /* PNG frames evenly spaced in time; 0: none */
     uint64_t frame_every;  /* iterations between frames (overrides frames); 0: off */
     int frame_log;         /* 1: the frames are log-spaced in time */
-    double vmin, vmax;     /* fixed colour scale of the frames; vmin >= vmax: per frame */
+    int frame_scale;       /* FRAME_SCALE_RUN or FRAME_SCALE_FRAME (vmin < vmax overrides) */
+    double vmin, vmax;     /* fixed colour scale of the frames; vmin >= vmax: frame_scale */
     int zoom;              /* integer pixel zoom of frames; 0: auto */
     int shade;             /* hillshade the frames (0/1) */
+    /* merge capture (docs/frames.md) */
+    int capture;           /* bursts at most; 0: off */
+    uint64_t capture_every;/* iterations between checks and between burst frames; 0: 1 MCS */
+    uint64_t capture_from; /* no burst begins before this iteration */
+    int capture_before, capture_after; /* frames before / after the detected merge */
+    int capture_rows;      /* rows per watched band; 0: auto */
     char init[RIPPLES_PATH_MAX]; /* .npy to start from; "" for noise */
 } ripples_params;
 

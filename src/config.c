@@ -55,14 +55,30 @@ static const config_key KEYS[] = {
      "a frame every this many iterations, from t = 0 (replaces frames); 0: off"},
     {"frame_log", KT_INT, OFF(frame_log), "0", 0, 1, 0, 0, "0|1",
      "1: space the frames logarithmically in time, from 1 MCS to the end (plus t = 0)"},
+    {"frame_scale", KT_ENUM, OFF(frame_scale), "run", 0, 0, 0, 0, "run|frame",
+     "colour scale of the frames: run: one scale from the lowest to the highest height of all frames "
+     "(frames are drawn when the run ends); frame: each frame its own range (drawn at once)"},
     {"vmin", KT_DOUBLE, OFF(vmin), "0", -1e12, 1e12, 0, 0, "height units",
-     "colour scale of the frames from vmin to vmax, the same for every frame; vmin >= vmax: each frame's own range"},
+     "vmin < vmax: a fixed colour scale from vmin to vmax for every frame (overrides frame_scale)"},
     {"vmax", KT_DOUBLE, OFF(vmax), "0", -1e12, 1e12, 0, 0, "height units",
      "see vmin"},
     {"zoom", KT_INT, OFF(zoom), "0", 0, 64, 0, 0, "pixels/cell",
      "integer zoom of the frames; 0: auto (about 600 pixels across)"},
     {"shade", KT_INT, OFF(shade), "1", 0, 1, 0, 0, "0|1",
      "hillshade the frames, light from upwind (docs/frames.md); 0: plain colour map"},
+    {"capture", KT_INT, OFF(capture), "0", 0, 10000, 0, 0, "bursts",
+     "merge capture: up to this many bursts of frames around ripple merges (docs/frames.md); 0: off"},
+    {"capture_every", KT_U64, OFF(capture_every), "0", 0, 9.2e18, 0, 0, "iterations",
+     "merge capture: iterations between checks of the ripple count, also the frame spacing "
+     "of a burst; 0: 1 MCS"},
+    {"capture_from", KT_U64, OFF(capture_from), "0", 0, 9.2e18, 0, 0, "iterations",
+     "merge capture: no burst begins before this iteration (skip the early coarsening of noise)"},
+    {"capture_before", KT_INT, OFF(capture_before), "4", 0, 64, 0, 0, "frames",
+     "merge capture: frames kept from before the merge was seen (a ring of snapshots)"},
+    {"capture_after", KT_INT, OFF(capture_after), "4", 0, 1000, 0, 0, "frames",
+     "merge capture: frames written after the merge was seen"},
+    {"capture_rows", KT_INT, OFF(capture_rows), "0", 0, 65535, 0, 0, "rows",
+     "merge capture: height of the row bands whose ripple count is watched; 0: 16 (or H if smaller)"},
     {"init", KT_STR, OFF(init), "", 0, 0, 0, 0, "FILE.npy",
      "start from these heights (float64, shape (H, W)) instead of noise; sets W and H"},
 };
@@ -94,7 +110,7 @@ void params_defaults(ripples_params *p)
 
 static void range_text(const config_key *k, char *buf, size_t n)
 {
-    if (k->type == KT_MODEL || k->type == KT_SCHEME || k->type == KT_STR) {
+    if (k->type == KT_MODEL || k->type == KT_SCHEME || k->type == KT_STR || k->type == KT_ENUM) {
         snprintf(buf, n, "%s", k->unit);
         return;
     }
@@ -104,6 +120,38 @@ static void range_text(const config_key *k, char *buf, size_t n)
     }
     snprintf(buf, n, "%c%.10g, %.10g%c", k->min_open ? '(' : '[', k->min, k->max,
              k->max_open ? ')' : ']');
+}
+
+/* Index of `value` among the '|'-separated names of `names`, or -1. */
+static int enum_index(const char *names, const char *value)
+{
+    const size_t len = strlen(value);
+    int idx = 0;
+    for (const char *c = names;; idx++) {
+        const char *bar = strchr(c, '|');
+        const size_t n = bar ? (size_t)(bar - c) : strlen(c);
+        if (n == len && strncmp(c, value, n) == 0)
+            return idx;
+        if (!bar)
+            return -1;
+        c = bar + 1;
+    }
+}
+
+/* Writes name number `idx` of the '|'-separated `names` to buf ("?" if none). */
+static void enum_name(const char *names, int idx, char *buf, size_t n)
+{
+    const char *c = names;
+    for (int i = 0; i < idx && c; i++) {
+        c = strchr(c, '|');
+        c = c ? c + 1 : NULL;
+    }
+    if (!c) {
+        snprintf(buf, n, "?");
+        return;
+    }
+    const char *bar = strchr(c, '|');
+    snprintf(buf, n, "%.*s", (int)(bar ? (size_t)(bar - c) : strlen(c)), c);
 }
 
 /* Parses a number written as an integer or in floating notation; 0 or -1. */
@@ -178,6 +226,13 @@ int config_set(ripples_params *p, const char *name, const char *value, char *err
         else
             goto bad_choice;
         return 0;
+    case KT_ENUM: {
+        const int idx = enum_index(k->unit, value);
+        if (idx < 0)
+            goto bad_choice;
+        *(int *)field = idx;
+        return 0;
+    }
     case KT_STR:
         if (strlen(value) >= RIPPLES_PATH_MAX) {
             snprintf(err, errlen, "%s: value is longer than %d characters", name, RIPPLES_PATH_MAX - 1);
@@ -338,6 +393,9 @@ void config_format(const ripples_params *p, const config_key *k, char *buf, size
         break;
     case KT_STR:
         snprintf(buf, n, "%s", field);
+        break;
+    case KT_ENUM:
+        enum_name(k->unit, *(const int *)field, buf, n);
         break;
     case KT_INT:
         snprintf(buf, n, "%d", *(const int *)field);

@@ -14,11 +14,12 @@
 #endif
 
 #include "analyze.h"
+#include "capture.h"
 #include "config.h"
+#include "frames.h"
 #include "fsutil.h"
 #include "npy.h"
 #include "observe.h"
-#include "render.h"
 #include "scheme.h"
 #include "timer.h"
 #include "version.h"
@@ -57,6 +58,10 @@ void run_resolve(ripples_params *p)
         p->series_every = p->iters / 500 > 0 ? p->iters / 500 : 1;
     if (p->frame_every > 0)  /* t = 0, every, 2 every, ..., and the end */
         p->frames = (int)(p->iters / p->frame_every + 1 + (p->iters % p->frame_every != 0));
+    if (p->capture_every == 0)
+        p->capture_every = (uint64_t)p->W * (uint64_t)p->H;
+    if (p->capture_rows == 0)
+        p->capture_rows = p->H < 16 ? p->H : 16;
     if (p->zoom == 0) {
         int big = p->W > p->H ? p->W : p->H;
         p->zoom = 600 / big > 1 ? 600 / big : 1;
@@ -70,9 +75,27 @@ typedef struct {
     afile series;
     double *dense;                     /* W*H scratch for frames and .npy */
     int frame_index;
+    framer fr;
+    /* merge capture */
+    merge_detector md;
+    snap_ring ring;
+    afile merges;                      /* merges.csv */
+    int bursts;                        /* bursts begun */
+    int burst_left;                    /* frames still to write after the merge; 0: no burst */
+    int burst_frames, burst_band, burst_before, burst_after;
+    uint64_t burst_t;                  /* iteration at which the merge was seen */
     uint64_t last_topples, last_t;
     char err[4 * RIPPLES_PATH_MAX];
 } outputs;
+
+/* Frees what the outputs hold (files already committed or closed). */
+static void free_outputs(outputs *o)
+{
+    free(o->dense);
+    framer_free(&o->fr);
+    merge_detector_free(&o->md);
+    snap_ring_free(&o->ring);
+}
 
 static int join(char *buf, size_t n, const char *dir, const char *name)
 {
@@ -105,12 +128,13 @@ static int open_stage(outputs *o, const run_opts *ro)
     if (fs_mkdir_parents(o->stage, o->err, sizeof o->err) != 0 ||
         fs_mkdir(o->stage, o->err, sizeof o->err) != 0)
         return -1;
-    if (o->p->frames > 0) {
-        char fr[RIPPLES_PATH_MAX + 16];
-        join(fr, sizeof fr, o->stage, "frames");
-        if (fs_mkdir(fr, o->err, sizeof o->err) != 0)
-            return -1;
-    }
+    char sub[RIPPLES_PATH_MAX + 16];
+    if (o->p->frames > 0 && (join(sub, sizeof sub, o->stage, "frames") != 0 ||
+                             fs_mkdir(sub, o->err, sizeof o->err) != 0))
+        return -1;
+    if (o->p->capture > 0 && (join(sub, sizeof sub, o->stage, "merges") != 0 ||
+                              fs_mkdir(sub, o->err, sizeof o->err) != 0))
+        return -1;
     return 0;
 }
 
@@ -179,37 +203,102 @@ static void series_row(outputs *o, const sim *s, const observables *ob)
 
 static int write_frame(outputs *o, const sim *s)
 {
-    char name[64], path[RIPPLES_PATH_MAX + 96];
+    char name[64];
     snprintf(name, sizeof name, "frames/frame_%06d.png", o->frame_index);
-    join(path, sizeof path, o->stage, name);
     lattice_export(&s->L, o->dense);
-    char tbuf[32], mcs[32], seed[32], params[512];
-    snprintf(tbuf, sizeof tbuf, "%llu", (unsigned long long)s->t);
-    snprintf(mcs, sizeof mcs, "%.3f", (double)s->t / ((double)s->L.W * s->L.H));
-    snprintf(seed, sizeof seed, "%llu", (unsigned long long)o->p->seed);
-    snprintf(params, sizeof params,
-             "model=%s W=%d H=%d delta=%.6g eps=%.6g D=%.6g theta_r=%.6g q0=%.6g tau=%.3g "
-             "scheme=%s", o->p->model == MODEL_NO ? "no" : "sca", o->p->W, o->p->H, o->p->delta,
-             o->p->eps, o->p->D, o->p->theta_r, o->p->q0, o->p->tau,
-             o->p->scheme == SCHEME_SERIAL ? "serial" : "coloured");
-    const char *keys[] = {"Software", "iteration", "mcs", "seed", "model", "parameters"};
-    const char *vals[] = {"ripples " RIPPLES_VERSION, tbuf, mcs, seed,
-                          o->p->model == MODEL_NO ? "no" : "sca", params};
-    render_opts ro;
-    render_opts_default(&ro);
-    ro.zoom = o->p->zoom;
-    ro.shade = o->p->shade;
-    ro.vmin = o->p->vmin;
-    ro.vmax = o->p->vmax;
-    unsigned char *rgb = NULL;
-    int iw, ih;
-    int rc = render_rgb(o->dense, s->L.W, s->L.H, &ro, &rgb, &iw, &ih, o->err, sizeof o->err);
-    if (rc == 0)
-        rc = png_write_rgb_file(path, rgb, iw, ih, 6, keys, vals, o->err, sizeof o->err);
-    free(rgb);
-    if (rc != 0)
+    if (framer_add(&o->fr, name, o->dense, s->t, -1, o->err, sizeof o->err) != 0)
         return -1;
     o->frame_index++;
+    return 0;
+}
+
+/* ---- merge capture (docs/frames.md): bursts of frames around merges ---- */
+
+static int open_capture(outputs *o)
+{
+    const ripples_params *p = o->p;
+    char path[RIPPLES_PATH_MAX + 32];
+    if (p->capture == 0)
+        return 0;
+    if (merge_detector_init(&o->md, p->W, p->H, p->capture_rows) != 0 ||
+        snap_ring_init(&o->ring, p->capture_before, (size_t)p->W * (size_t)p->H) != 0) {
+        snprintf(o->err, sizeof o->err, "out of memory for merge capture (a ring of %d lattices)",
+                 p->capture_before);
+        return -1;
+    }
+    join(path, sizeof path, o->stage, "merges.csv");
+    if (afile_open(&o->merges, path, o->err, sizeof o->err) != 0)
+        return -1;
+    fprintf(o->merges.f, "merge,t,band,row0,row1,count_before,count_after,frames,folder\n");
+    return 0;
+}
+
+/* Writes frame number burst_frames of the current burst from heights h. */
+static int burst_frame(outputs *o, const double *h, uint64_t t)
+{
+    char name[96];
+    const int mid = o->burst_band * o->p->capture_rows + o->p->capture_rows / 2;
+    snprintf(name, sizeof name, "merges/merge_%03d/frame_%03d.png", o->bursts, o->burst_frames);
+    if (framer_add(&o->fr, name, h, t, mid, o->err, sizeof o->err) != 0)
+        return -1;
+    o->burst_frames++;
+    return 0;
+}
+
+/* Logs the finished (or, at the end of the run, cut short) burst. */
+static void burst_end(outputs *o)
+{
+    const int r0 = o->burst_band * o->p->capture_rows;
+    const int r1 = o->burst_band == o->md.nbands - 1 ? o->p->H : r0 + o->p->capture_rows;
+    fprintf(o->merges.f, "%d,%llu,%d,%d,%d,%d,%d,%d,merges/merge_%03d\n", o->bursts,
+            (unsigned long long)o->burst_t, o->burst_band, r0, r1, o->burst_before,
+            o->burst_after, o->burst_frames, o->bursts);
+    fflush(o->merges.f);
+    o->burst_left = 0;
+}
+
+/* One check of the ripple counts at the current state: continues a burst,
+ * begins one on a drop (the ring's snapshots, then this state), or keeps this
+ * state in the ring.  Returns 0, or -1 with o->err. */
+static int capture_check(outputs *o, const sim *s, const observables *ob)
+{
+    lattice_export(&s->L, o->dense);
+    int before = 0, after = 0;
+    /* half the rms roughness: analyze's default, above cell-scale noise */
+    const int band = merge_detector_update(&o->md, o->dense, 0.5 * ob->rough, &before, &after);
+    if (o->burst_left > 0) {
+        if (burst_frame(o, o->dense, s->t) != 0)
+            return -1;
+        if (--o->burst_left == 0)
+            burst_end(o);
+        return 0;
+    }
+    if (band < 0 || o->bursts >= o->p->capture || s->t < o->p->capture_from) {
+        snap_ring_push(&o->ring, o->dense, s->t);
+        return 0;
+    }
+    char dir[RIPPLES_PATH_MAX + 64];
+    snprintf(dir, sizeof dir, "%s/merges/merge_%03d", o->stage, o->bursts + 1);
+    if (fs_mkdir(dir, o->err, sizeof o->err) != 0)
+        return -1;
+    o->bursts++;
+    o->burst_frames = 0;
+    o->burst_band = band;
+    o->burst_before = before;
+    o->burst_after = after;
+    o->burst_t = s->t;
+    for (int k = 0; k < o->ring.n; k++) {
+        uint64_t t;
+        const double *h = snap_ring_get(&o->ring, k, &t);
+        if (burst_frame(o, h, t) != 0)
+            return -1;
+    }
+    snap_ring_clear(&o->ring);
+    if (burst_frame(o, o->dense, s->t) != 0)
+        return -1;
+    o->burst_left = o->p->capture_after;
+    if (o->burst_left == 0)
+        burst_end(o);
     return 0;
 }
 
@@ -327,9 +416,10 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         return EXIT_FAIL;
     }
     o.dense = malloc((size_t)p->W * (size_t)p->H * sizeof(double));
-    if (!o.dense || write_params(&o) != 0 || open_series(&o) != 0) {
+    if (!o.dense || write_params(&o) != 0 || open_series(&o) != 0 ||
+        framer_init(&o.fr, p, o.stage, o.err, sizeof o.err) != 0 || open_capture(&o) != 0) {
         fprintf(stderr, "ripples: %s\n", o.dense ? o.err : "out of memory");
-        free(o.dense);
+        free_outputs(&o);
         sim_free(&s);
         return EXIT_FAIL;
     }
@@ -350,6 +440,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     double t_update = 0.0, t_output = 0.0, last_show = 0.0;
     const double t_run0 = wall_seconds();
     uint64_t next_sample = 0, next_frame = p->frames > 0 ? frame_time(p, 0) : UINT64_MAX;
+    uint64_t next_capture = p->capture > 0 ? 0 : UINT64_MAX;
     int rc = EXIT_OK, frames_left = p->frames;
     observables ob;
     for (;;) {
@@ -372,6 +463,12 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
             frames_left--;
             next_frame = frames_left > 0 ? frame_time(p, p->frames - frames_left) : UINT64_MAX;
         }
+        if (rc == EXIT_OK && s.t >= next_capture) {
+            observe(&s.L, &ob);
+            if (capture_check(&o, &s, &ob) != 0)
+                rc = EXIT_FAIL;
+            next_capture = (s.t / p->capture_every + 1) * p->capture_every;
+        }
         t_output += wall_seconds() - to0;
         if (show && (wall_seconds() - last_show > 0.2 || s.t == iters)) {
             progress(t_run0, s.t, iters, s.t == iters);
@@ -387,6 +484,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         uint64_t stop = s.t + chunk;
         stop = stop < next_sample ? stop : next_sample;
         stop = stop < next_frame ? stop : next_frame;
+        stop = stop < next_capture ? stop : next_capture;
         const double tu0 = wall_seconds();
         if (sim_advance(&s, stop, iters) != 0)
             rc = EXIT_BLOWUP;
@@ -402,8 +500,16 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
 
     /* ---- phase 4: results ---- */
     const double to0 = wall_seconds();
+    if (o.burst_left > 0)
+        burst_end(&o);  /* cut short by the end of the run */
+    /* stored frames are drawn whatever happened: no frame taken is lost */
+    if (framer_finish(&o.fr, o.err, sizeof o.err) != 0 && rc != EXIT_FAIL) {
+        fprintf(stderr, "ripples: %s\n", o.err);
+        rc = EXIT_FAIL;
+    }
     if (rc == EXIT_OK) {
         if (write_npy(&o, &s, "final.npy") != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
+            (p->capture > 0 && afile_commit(&o.merges, o.err, sizeof o.err) != 0) ||
             write_summary(&o, &s, t_update) != 0 || commit_stage(&o, ro) != 0) {
             fprintf(stderr, "ripples: %s\n", o.err);
             rc = EXIT_FAIL;
@@ -415,6 +521,9 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
             fprintf(stderr, "ripples: the lattice at iteration %llu is in %s/last.npy, the series "
                     "so far in %s/series.csv.part\n", (unsigned long long)s.t, o.stage, o.stage);
         fclose(o.series.f);  /* left as series.csv.part: readable, visibly unfinished */
+        if (o.merges.f)
+            fclose(o.merges.f);
+        o.merges.f = NULL;
     }
     t_output += wall_seconds() - to0;
 
@@ -436,10 +545,13 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob.relief, ob.hmax,
                ob.hmin, ob.mass);
         printf("checksum        %016llx\n", (unsigned long long)lattice_checksum(&s.L));
-        printf("outputs         %s/{params.ini,series.csv,summary.ini,final.npy%s}\n", ro->out,
-               p->frames > 0 ? ",frames/" : "");
+        printf("outputs         %s/{params.ini,series.csv,summary.ini,final.npy%s%s}\n", ro->out,
+               p->frames > 0 ? ",frames/" : "", p->capture > 0 ? ",merges.csv,merges/" : "");
+        if (p->capture > 0)
+            printf("merge capture   %d burst%s of frames (at most %d) in %s/merges/\n", o.bursts,
+                   o.bursts == 1 ? "" : "s", p->capture, ro->out);
     }
-    free(o.dense);
+    free_outputs(&o);
     sim_free(&s);
     return rc;
 }

@@ -1,0 +1,158 @@
+/* frames.c - the run's frame writer (contract in frames.h). */
+#include "frames.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "version.h"
+
+struct pending_frame {
+    char relpath[96];
+    uint64_t t;
+    int profile_row;
+};
+
+int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, size_t errlen)
+{
+    memset(f, 0, sizeof *f);
+    f->p = p;
+    f->W = p->W;
+    f->H = p->H;
+    snprintf(f->dir, sizeof f->dir, "%s", dir);
+    render_opts_default(&f->ro);
+    f->ro.zoom = p->zoom;
+    f->ro.shade = p->shade;
+    f->ro.vmin = p->vmin;
+    f->ro.vmax = p->vmax;
+    f->deferred = !(p->vmin < p->vmax) && p->frame_scale == FRAME_SCALE_RUN;
+    f->lo = HUGE_VAL;
+    f->hi = -HUGE_VAL;
+    snprintf(f->params, sizeof f->params,
+             "model=%s W=%d H=%d delta=%.6g eps=%.6g D=%.6g theta_r=%.6g q0=%.6g tau=%.3g "
+             "scheme=%s", p->model == MODEL_NO ? "no" : "sca", p->W, p->H, p->delta, p->eps, p->D,
+             p->theta_r, p->q0, p->tau, p->scheme == SCHEME_SERIAL ? "serial" : "coloured");
+    if (!f->deferred)
+        return 0;
+    const size_t n = (size_t)p->W * (size_t)p->H;
+    f->row = malloc(n * sizeof *f->row);
+    f->back = malloc(n * sizeof *f->back);
+    snprintf(f->store_path, sizeof f->store_path, "%s/.frames.raw", dir);
+    f->store = f->row && f->back ? fopen(f->store_path, "w+b") : NULL;
+    if (!f->store) {
+        snprintf(err, errlen, "%s: %s", f->row && f->back ? f->store_path : "frames",
+                 f->row && f->back ? strerror(errno) : "out of memory");
+        framer_free(f);
+        return -1;
+    }
+    return 0;
+}
+
+/* Renders h with range [vmin, vmax] (vmin >= vmax: the frame's own) and
+ * writes it as dir/relpath with the run's text chunks. */
+static int draw(framer *f, const char *relpath, const double *h, uint64_t t, int profile_row,
+                double vmin, double vmax, char *err, size_t errlen)
+{
+    char path[RIPPLES_PATH_MAX + 128], tbuf[32], mcs[32], seed[32];
+    snprintf(path, sizeof path, "%s/%s", f->dir, relpath);
+    snprintf(tbuf, sizeof tbuf, "%llu", (unsigned long long)t);
+    snprintf(mcs, sizeof mcs, "%.3f", (double)t / ((double)f->W * f->H));
+    snprintf(seed, sizeof seed, "%llu", (unsigned long long)f->p->seed);
+    const char *model = f->p->model == MODEL_NO ? "no" : "sca";
+    const char *keys[] = {"Software", "iteration", "mcs", "seed", "model", "parameters"};
+    const char *vals[] = {"ripples " RIPPLES_VERSION, tbuf, mcs, seed, model, f->params};
+    render_opts ro = f->ro;
+    ro.vmin = vmin;
+    ro.vmax = vmax;
+    ro.profile_row = profile_row;
+    unsigned char *rgb = NULL;
+    int iw, ih;
+    int rc = render_rgb(h, f->W, f->H, &ro, &rgb, &iw, &ih, err, errlen);
+    if (rc == 0)
+        rc = png_write_rgb_file(path, rgb, iw, ih, 6, keys, vals, err, errlen);
+    free(rgb);
+    if (rc == 0)
+        f->written++;
+    return rc;
+}
+
+int framer_add(framer *f, const char *relpath, const double *h, uint64_t t, int profile_row,
+               char *err, size_t errlen)
+{
+    if (strlen(relpath) >= sizeof f->pend[0].relpath) {
+        snprintf(err, errlen, "frame name %s is too long", relpath);
+        return -1;
+    }
+    if (!f->deferred)
+        return draw(f, relpath, h, t, profile_row, f->ro.vmin, f->ro.vmax, err, errlen);
+    if (f->npend == f->cap) {
+        const size_t cap = f->cap ? 2 * f->cap : 16;
+        struct pending_frame *np = realloc(f->pend, cap * sizeof *np);
+        if (!np) {
+            snprintf(err, errlen, "out of memory for the frame list");
+            return -1;
+        }
+        f->pend = np;
+        f->cap = cap;
+    }
+    const size_t n = (size_t)f->W * (size_t)f->H;
+    for (size_t i = 0; i < n; i++) {
+        f->row[i] = (float)h[i];
+        if (isfinite(h[i])) {
+            f->lo = h[i] < f->lo ? h[i] : f->lo;
+            f->hi = h[i] > f->hi ? h[i] : f->hi;
+        }
+    }
+    if (fwrite(f->row, sizeof *f->row, n, f->store) != n) {
+        snprintf(err, errlen, "%s: %s", f->store_path, strerror(errno));
+        return -1;
+    }
+    struct pending_frame *pf = &f->pend[f->npend++];
+    snprintf(pf->relpath, sizeof pf->relpath, "%s", relpath);
+    pf->t = t;
+    pf->profile_row = profile_row;
+    return 0;
+}
+
+int framer_finish(framer *f, char *err, size_t errlen)
+{
+    if (!f->deferred || !f->store)
+        return 0;
+    const size_t n = (size_t)f->W * (size_t)f->H;
+    int rc = 0;
+    if (fflush(f->store) != 0 || fseek(f->store, 0, SEEK_SET) != 0) {
+        snprintf(err, errlen, "%s: %s", f->store_path, strerror(errno));
+        rc = -1;
+    }
+    /* a flat run (lo == hi) falls back to render's own range, which copes */
+    const double lo = f->lo < f->hi ? f->lo : 0.0, hi = f->lo < f->hi ? f->hi : 0.0;
+    for (size_t k = 0; rc == 0 && k < f->npend; k++) {
+        if (fread(f->row, sizeof *f->row, n, f->store) != n) {
+            snprintf(err, errlen, "%s: short read of frame %zu", f->store_path, k);
+            rc = -1;
+            break;
+        }
+        for (size_t i = 0; i < n; i++)
+            f->back[i] = f->row[i];
+        rc = draw(f, f->pend[k].relpath, f->back, f->pend[k].t, f->pend[k].profile_row, lo, hi,
+                  err, errlen);
+    }
+    fclose(f->store);
+    f->store = NULL;
+    remove(f->store_path);
+    f->npend = 0;
+    return rc;
+}
+
+void framer_free(framer *f)
+{
+    if (f->store) {
+        fclose(f->store);
+        remove(f->store_path);
+    }
+    free(f->pend);
+    free(f->row);
+    free(f->back);
+    memset(f, 0, sizeof *f);
+}

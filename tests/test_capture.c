@@ -1,0 +1,265 @@
+/* test_capture.c - merge capture (capture.c) and the run's frame writer
+ * (frames.c): the detector on surfaces with known crest counts, the snapshot
+ * ring, a real merge on a constructed two-ripple lattice triggering a burst,
+ * and the run-wide colour scale.  Runs work in mkdtemp folders under /tmp. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "capture.h"
+#include "config.h"
+#include "fsutil.h"
+#include "harness.h"
+#include "png_out.h"
+#include "run.h"
+
+static const double PI = 3.14159265358979323846;
+
+/* W x H rows of `n` cosine crests along x, amplitude a, plus an independent
+ * uniform noise of amplitude `noise` from a fixed LCG. */
+static void waves(double *h, int W, int H, int n, double a, double noise, unsigned seed)
+{
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            seed = seed * 1103515245u + 12345u;
+            const double u = (double)(seed >> 8) / 16777216.0;
+            h[y * W + x] = a * cos(2 * PI * n * x / W) + noise * (u - 0.5);
+        }
+}
+
+static void test_detector_counts(test_ctx *t)
+{
+    enum { W = 60, H = 32 };
+    double *h = malloc(sizeof(double) * W * H);
+    merge_detector d;
+    CHECK(t, merge_detector_init(&d, W, H, 16) == 0);
+    CHECK(t, d.nbands == 2);
+    int before = -7, after = -7;
+    waves(h, W, H, 4, 1.0, 0.2, 1);
+    CHECK(t, merge_detector_update(&d, h, 0.3, &before, &after) == -1); /* first call */
+    CHECK(t, d.count[0] == 4 && d.count[1] == 4);
+    waves(h, W, H, 4, 1.0, 0.2, 2); /* same ripples, other noise: no event */
+    CHECK(t, merge_detector_update(&d, h, 0.3, &before, &after) == -1);
+    /* band 1 loses a crest: 3 crests in its rows only */
+    double *h3 = malloc(sizeof(double) * W * H);
+    waves(h3, W, H, 3, 1.0, 0.2, 3);
+    memcpy(h + 16 * W, h3 + 16 * W, sizeof(double) * W * 16);
+    CHECK(t, merge_detector_update(&d, h, 0.3, &before, &after) == 1);
+    CHECK(t, before == 4 && after == 3);
+    /* a rise is not a merge */
+    waves(h, W, H, 5, 1.0, 0.2, 4);
+    CHECK(t, merge_detector_update(&d, h, 0.3, &before, &after) == -1);
+    /* two of 16 rows of band 0 lose a crest: the median keeps 5 */
+    memcpy(h, h3, sizeof(double) * W * 2);
+    CHECK(t, merge_detector_update(&d, h, 0.3, &before, &after) == -1);
+    merge_detector_free(&d);
+    CHECK(t, merge_detector_init(&d, 2, H, 16) == -1);
+    CHECK(t, merge_detector_init(&d, W, H, H + 1) == -1);
+    free(h);
+    free(h3);
+}
+
+static void test_ring(test_ctx *t)
+{
+    snap_ring r;
+    CHECK(t, snap_ring_init(&r, 3, 2) == 0);
+    double v[2];
+    for (int k = 0; k < 5; k++) {
+        v[0] = k;
+        v[1] = -k;
+        snap_ring_push(&r, v, (uint64_t)(10 * k));
+    }
+    CHECK(t, r.n == 3);
+    for (int k = 0; k < 3; k++) { /* oldest first: 2, 3, 4 */
+        uint64_t tt = 0;
+        const double *s = snap_ring_get(&r, k, &tt);
+        CHECK(t, s[0] == k + 2 && s[1] == -(k + 2) && tt == (uint64_t)(10 * (k + 2)));
+    }
+    snap_ring_clear(&r);
+    CHECK(t, r.n == 0);
+    snap_ring_free(&r);
+    CHECK(t, snap_ring_init(&r, 0, 4) == 0); /* an empty ring takes pushes */
+    snap_ring_push(&r, v, 1);
+    CHECK(t, r.n == 0);
+    snap_ring_free(&r);
+}
+
+/* Runs the parameters p (resolved and validated here) into dir/name. */
+static int run_into(test_ctx *t, ripples_params *p, const double *init, const char *dir,
+                    const char *name)
+{
+    char err[512];
+    run_resolve(p);
+    if (params_validate(p, err, sizeof err) != 0) {
+        fprintf(stderr, "  %s\n", err);
+        CHECK(t, 0);
+        return -1;
+    }
+    run_opts ro;
+    memset(&ro, 0, sizeof ro);
+    snprintf(ro.out, sizeof ro.out, "%s/%s", dir, name);
+    ro.quiet = 1;
+    const int rc = run_simulation(p, init, &ro);
+    CHECK(t, rc == EXIT_OK);
+    return rc;
+}
+
+/* Reads "checksum = X" from dir/name/summary.ini into buf (17 bytes). */
+static void summary_checksum(const char *dir, const char *name, char *buf)
+{
+    char path[RIPPLES_PATH_MAX], line[256];
+    snprintf(path, sizeof path, "%s/%s/summary.ini", dir, name);
+    buf[0] = '\0';
+    FILE *f = fopen(path, "r");
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "checksum = %16s", buf) == 1)
+            break;
+    if (f)
+        fclose(f);
+}
+
+/* The constructed scene: two triangular ripples (crests 1.0 at x = 12 and 0.5
+ * at x = 4, stoss slope 0.25, lee slope 0.7) on a 16 x 8 lattice, whose
+ * period is about the natural wavelength of one ripple at q0 = 0.1: the pair
+ * merges within ~400 iterations and stays one ripple (checked by hand with
+ * `ripples analyze` at 1e3 .. 2.6e5 iterations). */
+static void two_ripples(double *h, int W, int H)
+{
+    const double x0[2] = {12, 4}, a[2] = {1.0, 0.5};
+    for (int x = 0; x < W; x++) {
+        double z = 0;
+        for (int k = 0; k < 2; k++) {
+            double d = fmod(x - x0[k] + 1.5 * W, (double)W) - 0.5 * W;
+            double v = d < 0 ? a[k] + 0.25 * d : a[k] - 0.7 * d;
+            z = v > z ? v : z;
+        }
+        for (int y = 0; y < H; y++)
+            h[y * W + x] = z;
+    }
+}
+
+static void test_merge_burst(test_ctx *t)
+{
+    enum { W = 16, H = 8 };
+    char dir[] = "/tmp/ripples_capture_XXXXXX";
+    CHECK(t, mkdtemp(dir) != NULL);
+    double h[W * H];
+    two_ripples(h, W, H);
+    ripples_params p;
+    params_defaults(&p);
+    p.W = W;
+    p.H = H;
+    p.q0 = 0.1;
+    p.iters = 20000;
+    p.frames = 0;
+    p.capture = 2;
+    p.capture_rows = 8;
+    p.capture_before = 3;
+    p.capture_after = 3;
+    p.threads = 2;
+    if (run_into(t, &p, h, dir, "cap") != 0)
+        return;
+    char path[RIPPLES_PATH_MAX + 64], line[256];
+    snprintf(path, sizeof path, "%s/cap/merges.csv", dir);
+    FILE *f = fopen(path, "r");
+    CHECK(t, f != NULL);
+    int rows = 0, ev = 0, band = -1, r0 = -1, r1 = -1, before = -1, after = -1, nframes = -1;
+    unsigned long long tm = 0;
+    while (f && fgets(line, sizeof line, f))
+        if (rows++ == 1)
+            ev = sscanf(line, "%*d,%llu,%d,%d,%d,%d,%d,%d", &tm, &band, &r0, &r1, &before,
+                        &after, &nframes);
+    if (f)
+        fclose(f);
+    CHECK(t, rows >= 2 && ev == 7);
+    CHECK(t, before == 2 && after == 1 && band == 0 && r0 == 0 && r1 == 8);
+    /* the ring's 3 snapshots, the state where the drop was seen, 3 after */
+    CHECK(t, tm > 0 && tm <= 2000 && nframes == 7);
+    for (int k = 0; k < 8; k++) {
+        snprintf(path, sizeof path, "%s/cap/merges/merge_001/frame_%03d.png", dir, k);
+        unsigned char *rgb = NULL;
+        int w = 0, hh = 0;
+        char err[256], it[32] = "";
+        const int ok = png_read_rgb(path, &rgb, &w, &hh, err, sizeof err) == 0;
+        CHECK(t, ok == (k < nframes));
+        if (ok)
+            CHECK(t, png_read_text(path, "iteration", it, sizeof it) == 0 && it[0]);
+        free(rgb);
+    }
+    /* watching for merges does not change the simulation */
+    p.capture = 0;
+    if (run_into(t, &p, h, dir, "nocap") == 0) {
+        char a[32], b[32];
+        summary_checksum(dir, "cap", a);
+        summary_checksum(dir, "nocap", b);
+        CHECK(t, a[0] && strcmp(a, b) == 0);
+    }
+    fs_remove_tree(dir);
+}
+
+/* frame_scale=run draws t = 0 (noise of 0.01) with the range of the grown
+ * ripples: a near-uniform mid-scale frame; frame_scale=frame stretches the
+ * noise over the whole colour map.  The scratch file is gone afterwards. */
+static void test_run_scale(test_ctx *t)
+{
+    char dir[] = "/tmp/ripples_capture_XXXXXX";
+    CHECK(t, mkdtemp(dir) != NULL);
+    ripples_params p;
+    params_defaults(&p);
+    p.W = 32;
+    p.H = 32;
+    p.iters = 200000;
+    p.frames = 3;
+    p.shade = 0;
+    p.threads = 1;
+    ripples_params q = p;
+    q.frame_scale = FRAME_SCALE_FRAME;
+    if (run_into(t, &p, NULL, dir, "run") != 0 || run_into(t, &q, NULL, dir, "frame") != 0)
+        return;
+    char path[RIPPLES_PATH_MAX + 64];
+    snprintf(path, sizeof path, "%s/run/.frames.raw", dir);
+    CHECK(t, access(path, F_OK) != 0);
+    for (int k = 0; k < 3; k++) {
+        snprintf(path, sizeof path, "%s/run/frames/frame_%06d.png", dir, k);
+        CHECK(t, access(path, F_OK) == 0);
+    }
+    /* per-pixel spread of the first frame: tiny under the run's scale */
+    char err[256];
+    unsigned char *a = NULL, *b = NULL;
+    int w, h, w2, h2;
+    snprintf(path, sizeof path, "%s/run/frames/frame_000000.png", dir);
+    const int oka = png_read_rgb(path, &a, &w, &h, err, sizeof err) == 0;
+    snprintf(path, sizeof path, "%s/frame/frames/frame_000000.png", dir);
+    const int okb = png_read_rgb(path, &b, &w2, &h2, err, sizeof err) == 0;
+    CHECK(t, oka && okb);
+    if (oka && okb) {
+        int lo_a = 255, hi_a = 0, lo_b = 255, hi_b = 0;
+        for (long i = 0; i < (long)w * h; i++) {
+            lo_a = a[3 * i + 1] < lo_a ? a[3 * i + 1] : lo_a;
+            hi_a = a[3 * i + 1] > hi_a ? a[3 * i + 1] : hi_a;
+        }
+        for (long i = 0; i < (long)w2 * h2; i++) {
+            lo_b = b[3 * i + 1] < lo_b ? b[3 * i + 1] : lo_b;
+            hi_b = b[3 * i + 1] > hi_b ? b[3 * i + 1] : hi_b;
+        }
+        CHECK(t, hi_a - lo_a <= 6);   /* 0.01 of noise in a relief of several units */
+        CHECK(t, hi_b - lo_b >= 150); /* viridis green spans 0 .. 231 */
+    }
+    free(a);
+    free(b);
+    fs_remove_tree(dir);
+}
+
+static const test_case cases[] = {
+    {"detector_counts", test_detector_counts},
+    {"ring", test_ring},
+    {"merge_burst", test_merge_burst},
+    {"run_scale", test_run_scale},
+};
+
+int main(int argc, char **argv)
+{
+    return test_run_all(cases, sizeof cases / sizeof *cases, argc > 1 ? argv[1] : NULL);
+}
