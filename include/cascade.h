@@ -22,6 +22,7 @@
 #define RIPPLES_CASCADE_H
 
 #include <stddef.h>
+#include <math.h>
 #include <stdint.h>
 
 #include "lattice.h"
@@ -40,7 +41,58 @@ typedef struct {
     uint32_t *defer;
     size_t ndefer, defer_cap;
     const uint8_t *rows_ok;
+    double moved;          /* sand moved by the last cascade_run (summed over its topples) */
 } worklist;
+
+/* Avalanche statistics: one record per iteration's cascade (docs/observables.md).
+ *   size[k]   cascades of n topples with 2^k <= n < 2^(k+1) (k = 0 .. AVAL_BINS-1,
+ *             the last bin also counting larger ones);
+ *   sand[k]   cascades that moved m height units with
+ *             2^(k + AVAL_SAND_MIN_EXP) <= m < 2^(k + 1 + AVAL_SAND_MIN_EXP) (ends clamped);
+ *   quiet     iterations whose cascade toppled nothing;
+ *   cascades  iterations with at least one topple; sum_size, max_size, sum_sand
+ *             over them (the coloured scheme records the part of a cascade
+ *             done inside its band; what a deferral hands to the serial
+ *             completion after the phase is in no record).
+ * Counts add up exactly whatever the order of the records, so the coloured
+ * scheme's per-band statistics sum to a thread-count independent total. */
+#define AVAL_BINS 40
+#define AVAL_SAND_MIN_EXP (-20)
+typedef struct {
+    uint64_t size[AVAL_BINS], sand[AVAL_BINS];
+    uint64_t quiet, cascades, sum_size, max_size;
+    double sum_sand;
+} aval_stats;
+
+/* Records one cascade of n topples that moved `sand` height units. */
+static inline void aval_record(aval_stats *a, uint64_t n, double sand)
+{
+    if (n == 0) {
+        a->quiet++;
+        return;
+    }
+#ifdef __GNUC__
+    int k = 63 - __builtin_clzll(n);
+    k = k < AVAL_BINS ? k : AVAL_BINS - 1;
+#else
+    int k = 0;
+    while (k < AVAL_BINS - 1 && (n >> (k + 1)) != 0)
+        k++;
+#endif
+    a->size[k]++;
+    int e;
+    (void)frexp(sand, &e); /* sand = f 2^e, 1/2 <= f < 1: sand in [2^(e-1), 2^e) */
+    int ks = sand > 0 ? e - 1 - AVAL_SAND_MIN_EXP : 0;
+    ks = ks < 0 ? 0 : (ks >= AVAL_BINS ? AVAL_BINS - 1 : ks);
+    a->sand[ks]++;
+    a->cascades++;
+    a->sum_size += n;
+    a->max_size = n > a->max_size ? n : a->max_size;
+    a->sum_sand += sand;
+}
+
+/* Adds the counts of b to a. */
+void aval_add(aval_stats *a, const aval_stats *b);
 
 /* Allocates a worklist for cascades over at most `sites` sites (with a deferred
  * list of the same size).  Returns 0, or -1 when out of memory. */

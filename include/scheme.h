@@ -36,6 +36,7 @@ typedef struct {
     uint64_t relax_topples;/* topples of the initial relaxation */
     uint64_t deferred;     /* coloured: deferred sites completed after phases */
     uint64_t phase;        /* coloured: phases done */
+    aval_stats aval;       /* SCA: the cascades of the iterations (cascade.h) */
     char err[256];         /* the reason of the last failure */
 } sim;
 

@@ -15,6 +15,7 @@ int worklist_init(worklist *w, size_t sites)
     w->head = w->count = w->ndefer = 0;
     w->defer_cap = sites;
     w->rows_ok = NULL;
+    w->moved = 0.0;
     if (!w->ring || !w->defer) {
         worklist_free(w);
         return -1;
@@ -68,6 +69,7 @@ static void drain(worklist *w, const lattice *L)
                 hn -= m;                                                       \
             }                                                                  \
             h[j_] = hn;                                                        \
+            moved += m;                                                        \
             if (!requeued) {                                                   \
                 worklist_push_code(w, flags, i, code);                                  \
                 requeued = 1;                                                  \
@@ -85,6 +87,7 @@ int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *
     double *const h = L->h;
     uint8_t *const flags = L->flags;
     uint64_t n = 0;
+    double moved = 0.0;
     while (w->count) {
         const uint32_t code = w->ring[w->head];
         w->head = (w->head + 1) & (w->cap - 1);
@@ -112,11 +115,26 @@ int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *
         if (n > c->max_topples) {
             drain(w, L);
             *topples += n;
+            w->moved = moved;
             return -1;
         }
     }
     *topples += n;
+    w->moved = moved;
     return 0;
+}
+
+void aval_add(aval_stats *a, const aval_stats *b)
+{
+    for (int k = 0; k < AVAL_BINS; k++) {
+        a->size[k] += b->size[k];
+        a->sand[k] += b->sand[k];
+    }
+    a->quiet += b->quiet;
+    a->cascades += b->cascades;
+    a->sum_size += b->sum_size;
+    a->max_size = b->max_size > a->max_size ? b->max_size : a->max_size;
+    a->sum_sand += b->sum_sand;
 }
 
 int cascade_relax_all(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *topples)

@@ -329,6 +329,14 @@ static int write_summary(outputs *o, const sim *s, double t_update)
     fprintf(a.f, "update_seconds = %.6g\nrate = %.6g\nchecksum = %016llx\n", t_update,
             t_update > 0 ? (double)s->t / t_update : 0.0,
             (unsigned long long)lattice_checksum(&s->L));
+    const aval_stats *av = &s->aval;
+    if (o->p->model == MODEL_SCA)
+        fprintf(a.f, "avalanches = %llu\nquiet_iterations = %llu\nmean_avalanche_size = %.6g\n"
+                "max_avalanche_size = %llu\nmean_avalanche_sand = %.6g\n",
+                (unsigned long long)av->cascades, (unsigned long long)av->quiet,
+                av->cascades ? (double)av->sum_size / (double)av->cascades : 0.0,
+                (unsigned long long)av->max_size,
+                av->cascades ? av->sum_sand / (double)av->cascades : 0.0);
     if (analyze_write_lattice(a.f, o->dense, s->L.W, s->L.H, -1.0) != 0 ||
         analyze_write_fits(a.f, series, 0.0, 1e300, o->err, sizeof o->err) != 0) {
         if (!o->err[0])
@@ -336,6 +344,24 @@ static int write_summary(outputs *o, const sim *s, double t_update)
         afile_abort(&a);
         return -1;
     }
+    return afile_commit(&a, o->err, sizeof o->err);
+}
+
+/* Writes avalanches.csv (SCA): the histograms of aval_stats, one row per
+ * power-of-two bin, of cascade sizes in topples and of sand moved. */
+static int write_avalanches(outputs *o, const sim *s)
+{
+    char path[RIPPLES_PATH_MAX + 32];
+    join(path, sizeof path, o->stage, "avalanches.csv");
+    afile a;
+    if (afile_open(&a, path, o->err, sizeof o->err) != 0)
+        return -1;
+    fprintf(a.f, "bin,topples_from,topples_to,cascades,sand_from,sand_to,cascades_by_sand\n");
+    for (int k = 0; k < AVAL_BINS; k++)
+        fprintf(a.f, "%d,%.17g,%.17g,%llu,%.6g,%.6g,%llu\n", k, ldexp(1.0, k),
+                k == AVAL_BINS - 1 ? HUGE_VAL : ldexp(1.0, k + 1),
+                (unsigned long long)s->aval.size[k], ldexp(1.0, k + AVAL_SAND_MIN_EXP),
+                ldexp(1.0, k + 1 + AVAL_SAND_MIN_EXP), (unsigned long long)s->aval.sand[k]);
     return afile_commit(&a, o->err, sizeof o->err);
 }
 
@@ -510,6 +536,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     if (rc == EXIT_OK) {
         if (write_npy(&o, &s, "final.npy") != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
             (p->capture > 0 && afile_commit(&o.merges, o.err, sizeof o.err) != 0) ||
+            (p->model == MODEL_SCA && write_avalanches(&o, &s) != 0) ||
             write_summary(&o, &s, t_update) != 0 || commit_stage(&o, ro) != 0) {
             fprintf(stderr, "ripples: %s\n", o.err);
             rc = EXIT_FAIL;

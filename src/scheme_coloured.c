@@ -49,6 +49,7 @@ struct coloured {
     uint32_t **defer;        /* [nb] deferred sites of each band */
     size_t *ndefer;          /* [nb] */
     uint64_t *topples;       /* [nb] topples of the current phase */
+    aval_stats *aval;        /* [nb] cascades of the current phase */
     int *failed;             /* [nb] 1 if a cascade blew up */
     padded_worklist *twl;    /* [nthreads] per-thread worklists */
     uint8_t **rows_ok;       /* [nthreads][H] per-thread window masks, own lines */
@@ -109,11 +110,12 @@ int coloured_init(sim *s)
     C->defer = calloc((size_t)nb, sizeof *C->defer);
     C->ndefer = calloc((size_t)nb, sizeof *C->ndefer);
     C->topples = calloc((size_t)nb, sizeof *C->topples);
+    C->aval = calloc((size_t)nb, sizeof *C->aval);
     C->failed = calloc((size_t)nb, sizeof *C->failed);
     C->twl = calloc_lines((size_t)C->nthreads * sizeof *C->twl);
     C->rows_ok = calloc((size_t)C->nthreads, sizeof *C->rows_ok);
     if (!C->lo || !C->rows || !C->len || !C->budget || !C->defer || !C->ndefer ||
-        !C->topples || !C->failed || !C->twl || !C->rows_ok)
+        !C->topples || !C->aval || !C->failed || !C->twl || !C->rows_ok)
         goto oom;
     const double mean_rows = (double)p->H / nb;
     int max_rows = 0;
@@ -162,6 +164,7 @@ void coloured_free(sim *s)
     free(C->defer);
     free(C->ndefer);
     free(C->topples);
+    free(C->aval);
     free(C->failed);
     free(C->twl);
     free(C->rows_ok);
@@ -214,7 +217,10 @@ static void run_band(const sim *s, struct coloured *C, int b, uint64_t phase, in
         model_update(L, c, x, y, &ts);
         for (int i = 0; i < ts.n; i++)
             worklist_push(w, L, ts.x[i], ts.y[i]);
-        if (cascade_run(w, L, c, &topples) != 0) {
+        const uint64_t n0 = topples;
+        const int failed = cascade_run(w, L, c, &topples) != 0;
+        aval_record(&C->aval[b], topples - n0, w->moved);
+        if (failed) {
             C->failed[b] = 1;
             break;
         }
@@ -282,6 +288,8 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
         int failed = 0;
         for (int b = colour; b < C->nb; b += 2) {
             s->topples += C->topples[b];
+            aval_add(&s->aval, &C->aval[b]);
+            memset(&C->aval[b], 0, sizeof C->aval[b]);
             failed |= C->failed[b];
             C->failed[b] = 0;
             for (size_t i = 0; i < C->ndefer[b]; i++) {

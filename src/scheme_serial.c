@@ -34,7 +34,10 @@ int serial_advance(sim *s, uint64_t t_stop)
                          (int)rng_below32((uint32_t)bits, H), &ts);
             for (int i = 0; i < ts.n; i++)
                 worklist_push(w, L, ts.x[i], ts.y[i]);
-            if (cascade_run(w, L, c, &s->topples) != 0) {
+            const uint64_t n0 = s->topples;
+            const int failed = cascade_run(w, L, c, &s->topples) != 0;
+            aval_record(&s->aval, s->topples - n0, w->moved);
+            if (failed) {
                 snprintf(s->err, sizeof s->err,
                          "avalanche cascade at iteration %llu exceeded max_topples = %llu",
                          (unsigned long long)t, (unsigned long long)c->max_topples);

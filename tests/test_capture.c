@@ -14,6 +14,7 @@
 #include "harness.h"
 #include "png_out.h"
 #include "run.h"
+#include "scheme.h"
 
 static const double PI = 3.14159265358979323846;
 
@@ -252,7 +253,63 @@ static void test_run_scale(test_ctx *t)
     fs_remove_tree(dir);
 }
 
+static void test_aval_bins(test_ctx *t)
+{
+    aval_stats a;
+    memset(&a, 0, sizeof a);
+    aval_record(&a, 0, 0.0);
+    aval_record(&a, 1, 0.75);    /* size bin 0; sand in [2^-1, 2^0): bin 19 */
+    aval_record(&a, 3, 1.0);     /* bin 1; sand in [1, 2): bin 20 */
+    aval_record(&a, 1024, 1e-9); /* bin 10; sand below 2^-20: clamped to bin 0 */
+    CHECK(t, a.quiet == 1 && a.cascades == 3 && a.sum_size == 1028 && a.max_size == 1024);
+    CHECK(t, a.size[0] == 1 && a.size[1] == 1 && a.size[10] == 1);
+    CHECK(t, a.sand[19] == 1 && a.sand[20] == 1 && a.sand[0] == 1);
+    CHECK_NEAR(t, a.sum_sand, 1.75 + 1e-9, 1e-15);
+    aval_stats b = a;
+    aval_add(&b, &a);
+    CHECK(t, b.cascades == 6 && b.size[10] == 2 && b.max_size == 1024);
+}
+
+/* Runs SCA on 48 x 48 for n iterations with the given scheme and threads and
+ * returns its avalanche statistics and topples. */
+static int sca_aval(scheme_kind scheme, int threads, uint64_t n, aval_stats *a, uint64_t *topples)
+{
+    ripples_params p;
+    params_defaults(&p);
+    p.W = p.H = 48;
+    p.scheme = scheme;
+    p.threads = threads;
+    p.iters = n;
+    run_resolve(&p);
+    sim s;
+    if (sim_init(&s, &p, NULL) != 0)
+        return -1;
+    const int rc = sim_advance(&s, n, n);
+    *a = s.aval;
+    *topples = s.topples;
+    sim_free(&s);
+    return rc;
+}
+
+/* Every iteration gives one record; serially the records hold every topple;
+ * the coloured scheme's totals do not depend on the thread count. */
+static void test_aval_run(test_ctx *t)
+{
+    const uint64_t n = 100000;
+    aval_stats a, b, c;
+    uint64_t ta, tb, tc;
+    CHECK(t, sca_aval(SCHEME_SERIAL, 1, n, &a, &ta) == 0);
+    CHECK(t, a.quiet + a.cascades == n && a.sum_size == ta && a.cascades > n / 2);
+    CHECK(t, sca_aval(SCHEME_COLOURED, 1, n, &b, &tb) == 0);
+    CHECK(t, sca_aval(SCHEME_COLOURED, 2, n, &c, &tc) == 0);
+    CHECK(t, b.quiet + b.cascades == n && b.sum_size <= tb && tb == tc);
+    CHECK(t, memcmp(b.size, c.size, sizeof b.size) == 0 && memcmp(b.sand, c.sand, sizeof b.sand) == 0);
+    CHECK(t, b.sum_sand == c.sum_sand && b.max_size == c.max_size);
+}
+
 static const test_case cases[] = {
+    {"aval_bins", test_aval_bins},
+    {"aval_run", test_aval_run},
     {"detector_counts", test_detector_counts},
     {"ring", test_ring},
     {"merge_burst", test_merge_burst},
