@@ -356,6 +356,11 @@ int config_load_file(ripples_params *p, const char *path, char *err, size_t errl
 
 int params_validate(const ripples_params *p, char *err, size_t errlen)
 {
+    if (p->capture > 0 && p->capture_rows > p->H) {
+        snprintf(err, errlen, "capture_rows = %d is more than the lattice's H = %d rows; "
+                 "use capture_rows <= %d (0: automatic)", p->capture_rows, p->H, p->H);
+        return -1;
+    }
     if (p->frame_every > 0 && p->iters / p->frame_every >= 100000) {
         snprintf(err, errlen, "frame_every = %llu would write %llu frames over %llu iterations; "
                  "the limit is 100000 (raise frame_every)", (unsigned long long)p->frame_every,

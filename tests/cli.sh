@@ -150,6 +150,24 @@ expect_fail render_no_out 2 'need FILE.npy and --out' "$R" render r1/final.npy
     [ "$(ls flog/frames | wc -l)" -eq 6 ] && grep -q '^vmin *= -3' flog/params.ini && ok frame_log_count || bad frame_log_count
 expect_fail frame_every_limit 2 'the limit is 100000' "$R" run --set frame_every=1 --out x
 
+# --- merge capture and the colour scale of a sequence
+expect_fail capture_rows_too_big 2 'capture_rows = 50 is more than .*H = 24' \
+    "$R" run $SMALL --set capture=1 --set capture_rows=50 --out cap_bad
+expect_fail frame_scale_bad 2 "frame_scale = 'auto' is not one of run\|frame" \
+    "$R" run $SMALL --set frame_scale=auto --out scale_bad
+[ ! -e cap_bad ] && [ ! -e scale_bad ] && ok capture_bad_no_folder || bad capture_bad_no_folder
+if "$R" run $SMALL --model sca --set capture=2 --set capture_every=960 --out cap >cap.log 2>&1 &&
+    head -n 1 cap/merges.csv | grep -q '^merge,t,band,row0,row1,count_before,count_after,frames,folder$'; then
+    ok capture_run; else bad capture_run "$(cat cap.log)"; fi
+[ "$(checksum cap.log)" = "$(checksum r1.log)" ] && ok capture_does_not_change_run ||
+    bad capture_does_not_change_run "$(checksum cap.log) vs $(checksum r1.log)"
+n=$(tail -n +2 cap/merges.csv | wc -l)
+[ "$n" -le 2 ] && [ "$(ls -d cap/merges/merge_* 2>/dev/null | wc -l)" -eq "$n" ] && ok capture_folders ||
+    bad capture_folders "$n rows, $(ls cap/merges)"
+[ ! -e cap/.frames.raw ] && [ ! -e cap.part ] && ok frames_scratch_removed || bad frames_scratch_removed
+[ "$(awk -F, 'NR > 1 { s += $4 } END { print s }' r1/avalanches.csv)" -gt 0 ] &&
+    grep -q '^mean_avalanche_size = ' r1/summary.ini && ok avalanche_outputs || bad avalanche_outputs
+
 # --- the video recipe: a clear message without frames or ffmpeg, a video with it
 VIDEO=$HERE/../tools/video.sh
 expect_fail video_no_frames 2 'no frames in nf/frames' sh "$VIDEO" nf
