@@ -12,11 +12,19 @@
 #ifndef RIPPLES_BENCH_H
 #define RIPPLES_BENCH_H
 
+#include <stddef.h>
+
 /* Runs `ripples bench` with the options after the subcommand (argc/argv exclude
  * "ripples bench").  Prints the banner, table and verification on stdout,
  * errors on stderr, writes the CSV.  Returns 0 when every case ran and every
  * verification passed, 1 on a runtime failure or an INVALID verification, 2 on
  * bad options. */
 int bench_main(int argc, char **argv);
+
+/* The output costs (bench_frames.c): a 150 x 150 frame drawn at once and with
+ * the run-wide scale, a merge-capture check, and their share of the default
+ * run at sca_rate iterations per second.  Prints a block on stdout.  Returns
+ * 0, or -1 with a message in err. */
+int bench_frames(int repeats, double sca_rate, char *err, size_t n);
 
 #endif

@@ -851,6 +851,15 @@ int bench_main(int argc, char **argv)
     /* ---- phase 4: verification ---- */
     const int invalid = print_verification(cases, ncases);
 
+    /* ---- phase 5: what frames cost against the SCA update rate ---- */
+    const bench_case *sca = find_case(cases, ncases, MODEL_SCA, 150, 150, SCHEME_COLOURED, 2);
+    if (!sca)
+        printf("=== frames: not measured (needs the SCA 150x150 case) ===\n");
+    else if (bench_frames(20, sca->med, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples bench: frames: %s\n", err);
+        rc = EXIT_FAIL;
+    }
+
     if (write_csv(&o, &env, cases, ncases, err, sizeof err) != 0) {
         fprintf(stderr, "ripples bench: %s\n", err);
         rc = EXIT_FAIL;

@@ -181,7 +181,7 @@ fi
 # --- the benchmark harness: a tiny run verifies 1 vs 2 threads and writes its CSV
 "$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --csv b/bench.csv >bench.log 2>&1
 rc=$?
-[ $rc -eq 0 ] && [ "$(grep -c '(valid)' bench.log)" -eq 2 ] && ! grep -q INVALID bench.log &&
+[ $rc -eq 0 ] && grep -q "^=== frames" bench.log && [ "$(grep -c '(valid)' bench.log)" -eq 2 ] && ! grep -q INVALID bench.log &&
     [ "$(grep -vc '^#' b/bench.csv)" -eq 7 ] && ok bench_verifies || bad bench_verifies "exit $rc: $(tail -5 bench.log)"
 expect_fail bench_bad_option 2 'bogus' "$R" bench --bogus
 
