@@ -39,16 +39,19 @@ typedef struct {
  *               rms roughness of h
  *   gate        a crest links to crests of the next row with |dx| <= gate
  *               (nearest first), default 2
- *   join_gate   a free end still links to a crest of the next row within this
- *               distance (a shallow Y whose branch fades out before it
- *               touches the trunk), default 4; 0 switches it off
+ *   join_gate   a free end still links to the nearest crest of the next row
+ *               within this distance when the saddle between them is
+ *               shallower than the prominence (a shallow Y whose branch
+ *               fades out before it touches the trunk), default 6; <= gate
+ *               switches it off
  *   bridge      1: a line broken for one row (end in row y, start in row
  *               y + 2 within `gate`) is bridged, default 1
- *   min_branch  branches with a free end, and isolated lines, shorter than
- *               this many rows are pruned as noise, default 3 */
+ *   min_branch  branches with a free end, isolated lines, and bubbles (a
+ *               branch between two junctions that reconnect without it)
+ *               shorter than this many rows are pruned as noise, default 3 */
 typedef struct {
     double prominence;
-    int gate, join_gate, bridge, min_branch;
+    int gate, join_gate, bridge, min_branch, ysmooth;
 } crests_opts;
 
 /* Measurements of one snapshot.  Manifest: defects holds ndefects entries
@@ -172,16 +175,23 @@ void tracker_free(defect_tracker *t);
 /* ---- ripple speed -------------------------------------------------------- */
 
 /* Drift along x of h2 relative to h1 (> 0: downwind, h2(x) ~ h1(x - shift)).
- * The row-wise circular cross-correlations of the mean-removed rows are
- * summed over rows (GSL real FFT) and the shift maximising the sum is taken,
- * refined to sub-cell by a parabola through the peak and its neighbours.
- * The shift is the minimum image in (-W/2, W/2]; a drift of more than half a
- * wavelength between the snapshots is ambiguous and comes back aliased (take
- * snapshots closer in time).  *quality (may be NULL) is the peak correlation
- * normalised by the rows' norms, in [-1, 1]: near 1 when h2 is a shifted h1.
- * Needs W >= 3, H >= 1.  Returns 0, or -1 (bad arguments, a flat input, no
+ * The row-wise circular cross-correlations c(s) = sum_x a(x) b(x + s) of the
+ * mean-removed rows are summed over rows (GSL real FFT), and the s of largest
+ * sum with |s| <= max_shift (minimum image) is refined to sub-cell by a
+ * parabola through it and its neighbours.  A ripple pattern of wavelength
+ * lambda correlates almost as well with itself shifted by lambda, so a drift
+ * of more than lambda / 2 between snapshots is ambiguous: pattern_shift
+ * searches |s| <= lambda / 2 with lambda the dominant wavelength of the
+ * summed cross-spectrum (W / k at its largest |C_k|, k >= 1); snapshots must
+ * be close enough in time that the pattern drifts less than that.
+ * pattern_shift_max takes the window itself (max_shift >= W / 2: the whole
+ * row).  *quality (may be NULL) is the peak correlation normalised by the
+ * rows' norms, in [-1, 1]: near 1 when h2 is a shifted h1.  Needs W >= 3,
+ * H >= 1, max_shift >= 1.  Returns 0, or -1 (bad arguments, a flat input, no
  * memory; *shift is then 0).  Speed = shift / (t2 - t1). */
 int pattern_shift(const double *h1, const double *h2, int W, int H, double *shift,
                   double *quality);
+int pattern_shift_max(const double *h1, const double *h2, int W, int H, double max_shift,
+                      double *shift, double *quality);
 
 #endif

@@ -1,0 +1,956 @@
+/* crests.c - crest lines, kinks and antikinks, defect tracking, pattern
+ * drift (see crests.h; definitions in docs/observables.md). */
+#include "crests.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_fft_halfcomplex.h>
+#include <gsl/gsl_fft_real.h>
+
+#include "analysis.h"
+
+/* x reduced into [0, n) for any int x. */
+static int wrap(int x, int n)
+{
+    x %= n;
+    return x < 0 ? x + n : x;
+}
+
+/* The minimum image of a periodic difference d, in (-n/2, n/2]. */
+static int mimg(int d, int n)
+{
+    d = wrap(d, n);
+    return 2 * d > n ? d - n : d;
+}
+
+/* ---- the crest graph ------------------------------------------------------
+ * Nodes are the crest cells of every row, edges link a node of row y (ea) to
+ * one of row y + dy (eb, dy = 1, or 2 for a bridged gap), periodic in y.
+ * Manifest (nn nodes, ne edges of cap_e):
+ *   nx, ny [nn]       cell of each node; rows are contiguous and sorted by x:
+ *   row0 [H + 1]      nodes of row y are row0[y] .. row0[y + 1] - 1
+ *   alive [nn]        0 once pruned
+ *   up, dn [nn]       alive edges arriving from the row above (eb == node)
+ *                     and leaving to the row below (ea == node)
+ *   ea, eb, edy, ealive [cap_e]
+ *   adj0 [nn + 1], adj [2 ne]   incident edges of each node (CSR; built once
+ *                     linking is done, pruning only clears ealive)
+ *   seglen [cap_e]    length of the branch each edge belongs to */
+typedef struct {
+    int W, H, nn, ne, cap_e;
+    int *nx, *ny, *row0, *alive, *up, *dn;
+    int *ea, *eb, *edy, *ealive, *adj0, *adj, *seglen;
+} graph;
+
+static void graph_free(graph *g)
+{
+    free(g->nx);
+    free(g->ny);
+    free(g->row0);
+    free(g->alive);
+    free(g->up);
+    free(g->dn);
+    free(g->ea);
+    free(g->eb);
+    free(g->edy);
+    free(g->ealive);
+    free(g->adj0);
+    free(g->adj);
+    free(g->seglen);
+}
+
+/* Adds the edge a -> b over dy rows; returns 0 or -1 (no memory). */
+static int add_edge(graph *g, int a, int b, int dy)
+{
+    if (g->ne == g->cap_e) {
+        int cap = g->cap_e ? 2 * g->cap_e : 64;
+        int *p[4] = {g->ea, g->eb, g->edy, g->ealive};
+        for (int i = 0; i < 4; i++) {
+            int *q = realloc(p[i], (size_t)cap * sizeof *q);
+            if (!q)
+                return -1;
+            p[i] = q;
+        }
+        g->ea = p[0], g->eb = p[1], g->edy = p[2], g->ealive = p[3];
+        g->cap_e = cap;
+    }
+    g->ea[g->ne] = a, g->eb[g->ne] = b, g->edy[g->ne] = dy, g->ealive[g->ne] = 1;
+    g->ne++;
+    g->dn[a]++;
+    g->up[b]++;
+    return 0;
+}
+
+/* The node of row y nearest in x to column x with |dx| in [lo, hi] (periodic),
+ * skipping nodes for which need_free says the side is taken: need_free = 1
+ * accepts only nodes with up == 0, 2 only dn == 0, 0 any.  The first on
+ * ties; -1 when none. */
+static int nearest(const graph *g, int y, int x, int lo, int hi, int need_free)
+{
+    int best = -1, bd = 0;
+    for (int i = g->row0[y]; i < g->row0[y + 1]; i++) {
+        if ((need_free == 1 && g->up[i]) || (need_free == 2 && g->dn[i]))
+            continue;
+        int d = abs(mimg(g->nx[i] - x, g->W));
+        if (d >= lo && d <= hi && (best < 0 || d < bd))
+            best = i, bd = d;
+    }
+    return best;
+}
+
+/* Per-row crests (analysis_crests_row) into the nodes of g.  0 or -1. */
+static int find_crests(graph *g, const double *h, double prom)
+{
+    const int W = g->W, H = g->H;
+    int *xs = malloc((size_t)W * sizeof *xs);
+    g->row0 = malloc((size_t)(H + 1) * sizeof *g->row0);
+    int cap = 0, rc = 0;
+    if (!xs || !g->row0) {
+        rc = -1;
+        goto done;
+    }
+    for (int y = 0; y < H; y++) {
+        g->row0[y] = g->nn;
+        int n = analysis_crests_row(h + (size_t)y * (size_t)W, W, prom, xs, W);
+        if (n < 0) {
+            rc = -1;
+            goto done;
+        }
+        n = n > W ? W : n;
+        if (g->nn + n > cap) {
+            int nc = 2 * (g->nn + n) + 16;
+            int *a = realloc(g->nx, (size_t)nc * sizeof *a);
+            if (a)
+                g->nx = a;
+            int *b = realloc(g->ny, (size_t)nc * sizeof *b);
+            if (b)
+                g->ny = b;
+            if (!a || !b) {
+                rc = -1;
+                goto done;
+            }
+            cap = nc;
+        }
+        for (int i = 0; i < n; i++)
+            g->nx[g->nn + i] = xs[i], g->ny[g->nn + i] = y;
+        g->nn += n;
+    }
+    g->row0[H] = g->nn;
+    const size_t nn = (size_t)g->nn + 1;
+    g->alive = malloc(nn * sizeof *g->alive);
+    g->up = calloc(nn, sizeof *g->up);
+    g->dn = calloc(nn, sizeof *g->dn);
+    if (!g->alive || !g->up || !g->dn)
+        rc = -1;
+    else
+        for (int i = 0; i < g->nn; i++)
+            g->alive[i] = 1;
+done:
+    free(xs);
+    return rc;
+}
+
+/* Smoothed height (the [1 2 1] / 4 kernel of analysis_crests_row) at (x, y). */
+static double smooth_at(const double *h, int W, int x, int y)
+{
+    const double *r = h + (size_t)y * (size_t)W;
+    return 0.25 * (r[wrap(x - 1, W)] + 2.0 * r[wrap(x, W)] + r[wrap(x + 1, W)]);
+}
+
+/* The join test: does the free end a of row y reach the crest b of row y1
+ * (the row after or before) over a saddle less than twice the prominence
+ * deep?  The smoothed row y1 must stay >= (smoothed height of a) - 2 prom on
+ * every cell from a's column to b's (minimum image).  A branch ends, by the
+ * crest rule, where its saddle with the trunk gets shallower than prom, so
+ * the test needs that slack over prom; a true crest end dies down into the
+ * trough (relief >> prom) and fails it. */
+static int joins(const graph *g, const double *h, double prom, int a, int b, int y1)
+{
+    const int W = g->W, d = mimg(g->nx[b] - g->nx[a], W), step = d > 0 ? 1 : -1;
+    const double lo = smooth_at(h, W, g->nx[a], g->ny[a]) - 2.0 * prom;
+    for (int i = 0; i != d + step; i += step)
+        if (smooth_at(h, W, g->nx[a] + i, y1) < lo)
+            return 0;
+    return 1;
+}
+
+/* The crest of row y1 nearest to the free end a with gate < |dx| <= join_gate
+ * that passes the join test; -1 if none. */
+static int join_target(const graph *g, const double *h, const crests_opts *o, double prom,
+                       int a, int y1)
+{
+    int best = -1, bd = 0;
+    for (int i = g->row0[y1]; i < g->row0[y1 + 1]; i++) {
+        int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
+        if (d > o->gate && d <= o->join_gate && (best < 0 || d < bd) && joins(g, h, prom, a, i, y1))
+            best = i, bd = d;
+    }
+    return best;
+}
+
+/* Links the crests (docs/observables.md, "Crest lines"): nearest-neighbour
+ * links both ways within gate, then one-row bridges between facing free
+ * ends, then joins of remaining free ends (join_target); finally the CSR
+ * adjacency.  0 or -1 (no memory). */
+static int link_crests(graph *g, const double *h, const crests_opts *o, double prom)
+{
+    const int H = g->H;
+    int *dnear = malloc(((size_t)g->nn + 1) * sizeof *dnear);
+    if (!dnear)
+        return -1;
+    for (int y = 0; y < H; y++) {
+        const int y1 = wrap(y + 1, H);
+        for (int a = g->row0[y]; a < g->row0[y + 1]; a++) {
+            dnear[a] = nearest(g, y1, g->nx[a], 0, o->gate, 0);
+            if (dnear[a] >= 0 && add_edge(g, a, dnear[a], 1) != 0)
+                goto fail;
+        }
+        for (int b = g->row0[y1]; b < g->row0[y1 + 1]; b++) {
+            int a = nearest(g, y, g->nx[b], 0, o->gate, 0);
+            if (a >= 0 && dnear[a] != b && add_edge(g, a, b, 1) != 0)
+                goto fail;
+        }
+    }
+    /* a crest missing from a row or two (noise, or a saddle just under the
+     * prominence), or jumping sideways, would cut its line in two with two
+     * false antikinks: a free end is bridged to the nearest free start up to
+     * `bridge` rows further on, within join_gate (cost |dx| + rows) */
+    for (int a = 0; o->bridge > 0 && H >= 2 * o->bridge + 4 && a < g->nn; a++) {
+        if (g->dn[a])
+            continue;
+        int best = -1, bdy = 0, bc = 0;
+        for (int dy = 1; dy <= o->bridge + 1; dy++) {
+            const int y2 = wrap(g->ny[a] + dy, H);
+            for (int i = g->row0[y2]; i < g->row0[y2 + 1]; i++) {
+                const int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
+                if (!g->up[i] && d <= o->join_gate && (best < 0 || d + dy < bc))
+                    best = i, bdy = dy, bc = d + dy;
+            }
+        }
+        if (best >= 0 && add_edge(g, a, best, bdy) != 0)
+            goto fail;
+    }
+    /* a branch meeting its trunk at a shallow angle loses its prominence a
+     * few cells before it touches: that end is a kink, not an antikink */
+    for (int a = 0; o->join_gate > o->gate && a < g->nn; a++) {
+        if (!g->dn[a]) {
+            int b = join_target(g, h, o, prom, a, wrap(g->ny[a] + 1, H));
+            if (b >= 0 && add_edge(g, a, b, 1) != 0)
+                goto fail;
+        }
+        if (!g->up[a]) {
+            int b = join_target(g, h, o, prom, a, wrap(g->ny[a] - 1, H));
+            if (b >= 0 && add_edge(g, b, a, 1) != 0)
+                goto fail;
+        }
+    }
+    free(dnear);
+    g->adj0 = calloc((size_t)g->nn + 2, sizeof *g->adj0);
+    g->adj = malloc(2 * ((size_t)g->ne + 1) * sizeof *g->adj);
+    g->seglen = malloc(((size_t)g->ne + 1) * sizeof *g->seglen);
+    if (!g->adj0 || !g->adj || !g->seglen)
+        return -1;
+    for (int e = 0; e < g->ne; e++)
+        g->adj0[g->ea[e] + 2]++, g->adj0[g->eb[e] + 2]++;
+    for (int i = 0; i < g->nn; i++)
+        g->adj0[i + 2] += g->adj0[i + 1];
+    for (int e = 0; e < g->ne; e++) /* adj0[i + 1] is the fill cursor of node i */
+        g->adj[g->adj0[g->ea[e] + 1]++] = e, g->adj[g->adj0[g->eb[e] + 1]++] = e;
+    return 0;
+fail:
+    free(dnear);
+    return -1;
+}
+
+/* A node with one link up and one down: the inside of a branch. */
+static int regular(const graph *g, int n)
+{
+    return g->up[n] == 1 && g->dn[n] == 1;
+}
+
+/* A node where lines meet: two or more links on one side. */
+static int junction(const graph *g, int n)
+{
+    return g->up[n] >= 2 || g->dn[n] >= 2;
+}
+
+/* The alive edge of n other than `from` (-1: the first alive edge). */
+static int other_edge(const graph *g, int n, int from)
+{
+    for (int k = g->adj0[n]; k < g->adj0[n + 1]; k++) {
+        int e = g->adj[k];
+        if (e != from && g->ealive[e])
+            return e;
+    }
+    return -1;
+}
+
+static void kill_edge(graph *g, int e)
+{
+    g->ealive[e] = 0;
+    g->dn[g->ea[e]]--;
+    g->up[g->eb[e]]--;
+}
+
+/* Walks from node n along its edge e through plain nodes; returns the first
+ * node that is not plain (n itself for a loop) and the rows walked in *len. */
+static int branch_end(const graph *g, int n, int e, int *len)
+{
+    int cur = n;
+    *len = 0;
+    for (;;) {
+        *len += g->edy[e];
+        cur = g->ea[e] == cur ? g->eb[e] : g->ea[e];
+        if (cur == n || !regular(g, cur))
+            return cur;
+        e = other_edge(g, cur, e);
+    }
+}
+
+/* Kills the edges and the plain nodes of the branch from n along e to end
+ * (n and end themselves stay alive). */
+static void remove_branch(graph *g, int n, int e, int end)
+{
+    int m = n;
+    for (;;) {
+        const int next = g->ea[e] == m ? g->eb[e] : g->ea[e];
+        const int en = next != end ? other_edge(g, next, e) : -1;
+        kill_edge(g, e);
+        if (m != n)
+            g->alive[m] = 0;
+        if (next == end)
+            return;
+        m = next, e = en;
+    }
+}
+
+/* Are nodes a and b connected by alive edges within `depth` steps?  stamp,
+ * queue, dist: scratch of nn ints; stamp entries equal to `mark` are taken
+ * as visited. */
+static int near_connected(const graph *g, int a, int b, int depth, int *stamp, int mark,
+                          int *queue, int *dist)
+{
+    int head = 0, tail = 0;
+    queue[tail++] = a, stamp[a] = mark, dist[a] = 0;
+    while (head < tail) {
+        const int u = queue[head++];
+        if (u == b)
+            return 1;
+        if (dist[u] >= depth)
+            continue;
+        for (int k = g->adj0[u]; k < g->adj0[u + 1]; k++) {
+            const int e = g->adj[k];
+            const int v = g->ea[e] == u ? g->eb[e] : g->ea[e];
+            if (g->ealive[e] && stamp[v] != mark)
+                stamp[v] = mark, dist[v] = dist[u] + 1, queue[tail++] = v;
+        }
+    }
+    return 0;
+}
+
+/* Prunes, until none is left: branches with a free end and isolated lines
+ * shorter than min_branch rows (noise crests), and branches between two
+ * junctions shorter than min_branch whose junctions stay connected within a
+ * few rows without them (bubbles: a crest that flips between two close
+ * maxima, or a double-peaked crest).  A pruned spur can leave its junction a
+ * plain node, or a new free end, hence the repetition.  0, or -1 (no memory). */
+static int prune(graph *g, int min_branch)
+{
+    int *stamp = calloc((size_t)g->nn + 1, sizeof *stamp);
+    int *queue = malloc(((size_t)g->nn + 1) * sizeof *queue);
+    int *dist = malloc(((size_t)g->nn + 1) * sizeof *dist);
+    int *saved = malloc(((size_t)min_branch + 1) * sizeof *saved);
+    if (!stamp || !queue || !dist || !saved) {
+        free(stamp), free(queue), free(dist), free(saved);
+        return -1;
+    }
+    int changed = 1, mark = 0;
+    while (changed) {
+        changed = 0;
+        for (int n = 0; n < g->nn; n++) {
+            if (!g->alive[n] || regular(g, n))
+                continue;
+            if (g->up[n] + g->dn[n] == 0) {
+                if (min_branch > 1)
+                    g->alive[n] = 0, changed = 1;
+                continue;
+            }
+            if (g->up[n] + g->dn[n] == 1) { /* a free end */
+                const int e = other_edge(g, n, -1);
+                int len;
+                const int end = branch_end(g, n, e, &len);
+                const int both_free = g->up[end] + g->dn[end] == 1;
+                if (len + both_free >= min_branch)
+                    continue;
+                remove_branch(g, n, e, end);
+                g->alive[n] = 0;
+                if (both_free)
+                    g->alive[end] = 0;
+                changed = 1;
+                continue;
+            }
+            int cut = 0;
+            for (int k = g->adj0[n]; k < g->adj0[n + 1] && !cut; k++) {
+                const int e = g->adj[k];
+                if (!g->ealive[e])
+                    continue;
+                int len;
+                const int end = branch_end(g, n, e, &len);
+                if (!junction(g, end) || len - 1 >= min_branch)
+                    continue;
+                /* try without it: the edges off, then back on if needed (it
+                 * has len <= min_branch edges) */
+                int ne = 0, m = n, f = e;
+                for (;;) {
+                    saved[ne++] = f;
+                    g->ealive[f] = 0;
+                    m = g->ea[f] == m ? g->eb[f] : g->ea[f];
+                    if (m == end)
+                        break;
+                    f = other_edge(g, m, f);
+                }
+                const int bubble = end == n || near_connected(g, n, end, len + 2 * min_branch + 2,
+                                                              stamp, ++mark, queue, dist);
+                for (int i = 0; i < ne; i++)
+                    g->ealive[saved[i]] = 1;
+                if (bubble) {
+                    remove_branch(g, n, e, end);
+                    changed = cut = 1;
+                }
+            }
+        }
+    }
+    free(stamp), free(queue), free(dist), free(saved);
+    return 0;
+}
+
+/* Least-squares accumulator of x against y along a branch. */
+typedef struct {
+    double n, sy, sx, syy, sxy;
+} lsq;
+
+static void lsq_add(lsq *s, double x, double y)
+{
+    s->n += 1, s->sy += y, s->sx += x, s->syy += y * y, s->sxy += x * y;
+}
+
+/* Walks the branch that starts at node n along edge e (through plain nodes)
+ * and marks its edges visited; records its length (rows: crest cells plus
+ * bridged rows, junction ends excluded) in seglen of every edge, and folds
+ * the slope dx/dy of its cells (unwrapped) into the orientation sums.
+ * Returns the length. */
+static int walk_branch(graph *g, int n, int e, char *seen, double *wsum, double *asum,
+                       double *aasum)
+{
+    lsq s = {0};
+    int cur = n, sumdy = 0, first = e, xu = g->nx[n], yu = 0;
+    lsq_add(&s, xu, yu);
+    for (;;) {
+        seen[e] = 1;
+        sumdy += g->edy[e];
+        const int down = g->ea[e] == cur;
+        const int next = down ? g->eb[e] : g->ea[e];
+        xu += mimg(g->nx[next] - g->nx[cur], g->W);
+        yu += down ? g->edy[e] : -g->edy[e];
+        cur = next;
+        if (cur == n || !regular(g, cur))
+            break;
+        lsq_add(&s, xu, yu);
+        e = other_edge(g, cur, e);
+    }
+    if (cur != n)
+        lsq_add(&s, xu, yu);
+    int len = sumdy + 1 - junction(g, n) - junction(g, cur);
+    if (cur == n)
+        len = regular(g, n) ? sumdy : sumdy - 1; /* a closed loop, or one off a junction */
+    /* mark the lengths: walk again (cheap, the branch is short) */
+    cur = n, e = first;
+    for (;;) {
+        g->seglen[e] = len;
+        cur = g->ea[e] == cur ? g->eb[e] : g->ea[e];
+        if (cur == n || !regular(g, cur))
+            break;
+        e = other_edge(g, cur, e);
+    }
+    const double var = s.syy - s.sy * s.sy / s.n;
+    if (s.n >= 3 && var > 0) {
+        const double slope = (s.sxy - s.sx * s.sy / s.n) / var;
+        const double ang = atan(slope) * (180.0 / 3.14159265358979323846);
+        *wsum += s.n, *asum += s.n * ang, *aasum += s.n * ang * ang;
+    }
+    return len;
+}
+
+/* Union-find root with path halving. */
+static int root(int *p, int i)
+{
+    while (p[i] != i)
+        i = p[i] = p[p[i]];
+    return i;
+}
+
+static int defect_cmp(const void *pa, const void *pb)
+{
+    const crest_defect *a = pa, *b = pb;
+    if (a->kind != b->kind)
+        return a->kind < b->kind ? -1 : 1;
+    if (a->y != b->y)
+        return a->y < b->y ? -1 : 1;
+    return (a->x > b->x) - (a->x < b->x);
+}
+
+/* Branch, line and defect statistics of the pruned graph into r.  0 / -1. */
+static int summarise(graph *g, crests_result *r)
+{
+    char *seen = calloc((size_t)g->ne + 1, 1);
+    int *par = malloc(((size_t)g->nn + 1) * sizeof *par);
+    int *clen = calloc((size_t)g->nn + 1, sizeof *clen);
+    int rc = -1;
+    if (!seen || !par || !clen)
+        goto done;
+    double wsum = 0, asum = 0, aasum = 0, blen = 0;
+    for (int n = 0; n < g->nn; n++) {
+        if (!g->alive[n] || regular(g, n))
+            continue;
+        if (g->up[n] + g->dn[n] == 0) { /* a lone crest cell (min_branch 1) */
+            r->nbranches++, blen += 1;
+            continue;
+        }
+        for (int k = g->adj0[n]; k < g->adj0[n + 1]; k++) {
+            int e = g->adj[k];
+            if (g->ealive[e] && !seen[e])
+                r->nbranches++, blen += walk_branch(g, n, e, seen, &wsum, &asum, &aasum);
+        }
+    }
+    for (int e = 0; e < g->ne; e++) /* what is left: closed defect-free loops */
+        if (g->ealive[e] && !seen[e])
+            r->nbranches++, blen += walk_branch(g, g->ea[e], e, seen, &wsum, &asum, &aasum);
+    r->mean_branch = r->nbranches ? blen / r->nbranches : 0.0;
+    if (wsum > 0) {
+        r->orientation = asum / wsum;
+        const double v = aasum / wsum - r->orientation * r->orientation;
+        r->orientation_sd = v > 0 ? sqrt(v) : 0.0;
+    }
+    /* lines: connected components; length = crest cells + bridged rows */
+    for (int n = 0; n < g->nn; n++)
+        par[n] = n;
+    for (int e = 0; e < g->ne; e++)
+        if (g->ealive[e]) {
+            int a = root(par, g->ea[e]), b = root(par, g->eb[e]);
+            if (a != b)
+                par[a] = b;
+        }
+    for (int e = 0; e < g->ne; e++)
+        if (g->ealive[e])
+            clen[root(par, g->ea[e])] += g->edy[e] - 1;
+    for (int n = 0; n < g->nn; n++)
+        if (g->alive[n]) {
+            int c = root(par, n);
+            clen[c]++;
+            r->ncrests++;
+        }
+    double llen = 0;
+    for (int n = 0; n < g->nn; n++)
+        if (g->alive[n] && par[n] == n) {
+            /* one line per H rows of length: a defect-free loop advances a
+             * multiple of H rows, one closed crest per winding (crests tilted
+             * on a torus join up into one helix, defects or not) */
+            int k = clen[n] / g->H;
+            k = k < 1 ? 1 : k;
+            r->nlines += k, llen += clen[n];
+        }
+    r->mean_length = r->nlines ? llen / r->nlines : 0.0;
+    /* defects */
+    int nd = 0;
+    for (int n = 0; n < g->nn; n++)
+        if (g->alive[n]) {
+            nd += (g->up[n] == 0) + (g->dn[n] == 0);
+            nd += (g->up[n] > 1 ? g->up[n] - 1 : 0) + (g->dn[n] > 1 ? g->dn[n] - 1 : 0);
+        }
+    r->defects = malloc(((size_t)nd + 1) * sizeof *r->defects);
+    if (!r->defects)
+        goto done;
+    for (int n = 0; n < g->nn; n++) {
+        if (!g->alive[n])
+            continue;
+        /* shortest branch on each side of n */
+        int minup = 1, mindn = 1, fu = 1, fd = 1;
+        for (int k = g->adj0[n]; k < g->adj0[n + 1]; k++) {
+            int e = g->adj[k];
+            if (!g->ealive[e])
+                continue;
+            int *m = g->eb[e] == n ? &minup : &mindn, *f = g->eb[e] == n ? &fu : &fd;
+            if (*f || g->seglen[e] < *m)
+                *m = g->seglen[e], *f = 0;
+        }
+        const int sides[2][2] = {{g->up[n], mindn}, {g->dn[n], minup}};
+        for (int s = 0; s < 2; s++) {
+            /* no link on this side: a free end; the branch is on the other */
+            if (sides[s][0] == 0)
+                r->defects[r->ndefects++] =
+                    (crest_defect){DEFECT_ANTIKINK, g->nx[n], g->ny[n], sides[s][1]};
+            for (int j = 1; j < sides[s][0]; j++)
+                r->defects[r->ndefects++] =
+                    (crest_defect){DEFECT_KINK, g->nx[n], g->ny[n], s ? mindn : minup};
+        }
+    }
+    qsort(r->defects, (size_t)r->ndefects, sizeof *r->defects, defect_cmp);
+    for (int i = 0; i < r->ndefects; i++)
+        r->defects[i].kind == DEFECT_KINK ? r->nkinks++ : r->nantikinks++;
+    r->defect_density = r->ndefects / ((double)g->W * (double)g->H);
+    rc = 0;
+done:
+    free(seen);
+    free(par);
+    free(clen);
+    return rc;
+}
+
+crests_opts crests_opts_default(void)
+{
+    return (crests_opts){-1.0, 2, 6, 2, 5, 2};
+}
+
+/* Half the rms roughness: the default prominence of `ripples analyze`. */
+static double half_rough(const double *h, size_t n)
+{
+    double m = 0, ss = 0;
+    for (size_t i = 0; i < n; i++)
+        m += h[i];
+    m /= (double)n;
+    for (size_t i = 0; i < n; i++)
+        ss += (h[i] - m) * (h[i] - m);
+    return 0.5 * sqrt(ss / (double)n);
+}
+
+/* A copy of h smoothed `passes` times along y with the periodic [1 2 1] / 4
+ * kernel; NULL when out of memory. */
+static double *smooth_y(const double *h, int W, int H, int passes)
+{
+    const size_t n = (size_t)W * (size_t)H;
+    double *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b);
+    if (!a || !b) {
+        free(a), free(b);
+        return NULL;
+    }
+    memcpy(a, h, n * sizeof *a);
+    for (int p = 0; p < passes; p++) {
+        for (int y = 0; y < H; y++) {
+            const double *u = a + (size_t)wrap(y - 1, H) * W, *c = a + (size_t)y * W;
+            const double *d = a + (size_t)wrap(y + 1, H) * W;
+            double *o = b + (size_t)y * W;
+            for (int x = 0; x < W; x++)
+                o[x] = 0.25 * (u[x] + 2.0 * c[x] + d[x]);
+        }
+        double *t = a;
+        a = b, b = t;
+    }
+    free(b);
+    return a;
+}
+
+int crests_measure_opts(const double *h, int W, int H, const crests_opts *opt, crests_result *r)
+{
+    if (!r)
+        return -1;
+    memset(r, 0, sizeof *r);
+    const crests_opts o = opt ? *opt : crests_opts_default();
+    if (!h || W < 3 || H < 3 || o.gate < 0 || o.join_gate < 0 || o.min_branch < 1 ||
+        o.ysmooth < 0)
+        return -1;
+    r->W = W, r->H = H;
+    r->prominence = o.prominence >= 0 ? o.prominence : half_rough(h, (size_t)W * (size_t)H);
+    graph g = {0};
+    g.W = W, g.H = H;
+    int rc = -1;
+    double *hs = NULL;
+    if (o.ysmooth > 0) {
+        hs = smooth_y(h, W, H, o.ysmooth);
+        if (!hs)
+            return -1;
+        h = hs;
+    }
+    if (find_crests(&g, h, r->prominence) == 0 && link_crests(&g, h, &o, r->prominence) == 0) {
+        rc = prune(&g, o.min_branch) == 0 ? summarise(&g, r) : -1;
+    }
+    graph_free(&g);
+    free(hs);
+    if (rc != 0) {
+        crests_result_free(r);
+        return -1;
+    }
+    return 0;
+}
+
+int crests_measure(const double *h, int W, int H, double prominence, crests_result *r)
+{
+    crests_opts o = crests_opts_default();
+    o.prominence = prominence;
+    return crests_measure_opts(h, W, H, &o, r);
+}
+
+void crests_result_free(crests_result *r)
+{
+    if (!r)
+        return;
+    free(r->defects);
+    memset(r, 0, sizeof *r);
+}
+
+/* ---- defect tracking ------------------------------------------------------ */
+
+tracker_opts tracker_opts_default(void)
+{
+    return (tracker_opts){4.0, 2.0, 3.0};
+}
+
+int tracker_init(defect_tracker *t, int W, int H, const tracker_opts *o)
+{
+    if (!t)
+        return -1;
+    memset(t, 0, sizeof *t);
+    const tracker_opts op = o ? *o : tracker_opts_default();
+    if (W < 1 || H < 1 || !(op.ahead >= 0) || !(op.back >= 0) || !(op.side >= 0))
+        return -1;
+    t->W = W, t->H = H, t->opts = op;
+    return 0;
+}
+
+/* A candidate match: track index (into active), defect index, squared distance. */
+typedef struct {
+    int a, d;
+    double d2;
+} match;
+
+static int match_cmp(const void *pa, const void *pb)
+{
+    const match *a = pa, *b = pb;
+    if (a->d2 != b->d2)
+        return a->d2 < b->d2 ? -1 : 1;
+    if (a->a != b->a)
+        return a->a < b->a ? -1 : 1;
+    return (a->d > b->d) - (a->d < b->d);
+}
+
+int tracker_update(defect_tracker *t, const crests_result *r, double time)
+{
+    if (!t || !r || r->W != t->W || r->H != t->H || r->ndefects < 0 ||
+        (r->ndefects > 0 && !r->defects) || !isfinite(time) || (t->nsnap > 0 && !(time > t->t_last)))
+        return -1;
+    const int na = t->nactive, nd = r->ndefects;
+    /* every allocation first, so that a failure leaves the tracker as it was */
+    size_t npairs = 0;
+    for (int i = 0; i < na; i++)
+        for (int j = 0; j < nd; j++)
+            npairs += t->tracks[t->active[i]].kind == r->defects[j].kind;
+    match *m = malloc((npairs + 1) * sizeof *m);
+    int *dtrack = malloc(((size_t)nd + 1) * sizeof *dtrack);
+    char *amatched = calloc((size_t)na + 1, 1);
+    int rc = -1;
+    if (!m || !dtrack || !amatched)
+        goto done;
+    if (t->ntracks + nd > t->cap_tracks) {
+        int cap = 2 * (t->ntracks + nd) + 16;
+        defect_track *p = realloc(t->tracks, (size_t)cap * sizeof *p);
+        if (!p)
+            goto done;
+        t->tracks = p, t->cap_tracks = cap;
+    }
+    if (nd > t->cap_active) {
+        int *p = realloc(t->active, (size_t)nd * 2 * sizeof *p);
+        if (!p)
+            goto done;
+        t->active = p, t->cap_active = 2 * nd;
+    }
+    size_t np = 0;
+    for (int i = 0; i < na; i++) {
+        const defect_track *k = &t->tracks[t->active[i]];
+        for (int j = 0; j < nd; j++) {
+            const crest_defect *d = &r->defects[j];
+            if (d->kind != k->kind)
+                continue;
+            const int dx = mimg(d->x - k->x, t->W), dy = mimg(d->y - k->y, t->H);
+            if (dx >= -t->opts.back && dx <= t->opts.ahead && abs(dy) <= t->opts.side)
+                m[np++] = (match){i, j, (double)dx * dx + (double)dy * dy};
+        }
+    }
+    qsort(m, np, sizeof *m, match_cmp);
+    for (int j = 0; j < nd; j++)
+        dtrack[j] = -1;
+    for (size_t q = 0; q < np; q++)
+        if (!amatched[m[q].a] && dtrack[m[q].d] < 0)
+            amatched[m[q].a] = 1, dtrack[m[q].d] = t->active[m[q].a];
+    for (int i = 0; i < na; i++)
+        if (!amatched[i]) {
+            defect_track *k = &t->tracks[t->active[i]];
+            k->alive = 0, k->t_death = time;
+        }
+    for (int j = 0; j < nd; j++) {
+        const crest_defect *d = &r->defects[j];
+        if (dtrack[j] < 0) {
+            dtrack[j] = t->ntracks++;
+            t->tracks[dtrack[j]] = (defect_track){d->kind, time, NAN, d->x, d->y, d->branch,
+                                                  d->x, d->y, t->nsnap > 0, 1};
+        }
+        defect_track *k = &t->tracks[dtrack[j]];
+        k->x = d->x, k->y = d->y;
+        t->active[j] = dtrack[j];
+    }
+    t->nactive = nd;
+    t->nsnap++;
+    t->t_last = time;
+    rc = 0;
+done:
+    free(m);
+    free(dtrack);
+    free(amatched);
+    return rc;
+}
+
+int tracker_report(const defect_tracker *t, tracker_stats *s)
+{
+    if (!t || !s)
+        return -1;
+    memset(s, 0, sizeof *s);
+    s->snapshots = t->nsnap, s->tracks = t->ntracks, s->alive = t->nactive;
+    double sum = 0;
+    for (int i = 0; i < t->ntracks; i++) {
+        const defect_track *k = &t->tracks[i];
+        s->births += k->born_seen;
+        s->deaths += !k->alive;
+        if (k->born_seen && !k->alive) {
+            const double life = k->t_death - k->t_birth;
+            s->complete++, sum += life;
+            s->max_life = life > s->max_life ? life : s->max_life;
+        }
+    }
+    s->mean_life = s->complete ? sum / s->complete : 0.0;
+    return 0;
+}
+
+int tracker_life_histogram(const defect_tracker *t, double bin, int *counts, int nbins)
+{
+    if (!t || !counts || !(bin > 0) || nbins < 1)
+        return -1;
+    memset(counts, 0, (size_t)nbins * sizeof *counts);
+    int n = 0;
+    for (int i = 0; i < t->ntracks; i++) {
+        const defect_track *k = &t->tracks[i];
+        if (!k->born_seen || k->alive)
+            continue;
+        const double b = floor((k->t_death - k->t_birth) / bin);
+        counts[b >= nbins - 1 ? nbins - 1 : (int)b]++;
+        n++;
+    }
+    return n;
+}
+
+void tracker_free(defect_tracker *t)
+{
+    if (!t)
+        return;
+    free(t->tracks);
+    free(t->active);
+    memset(t, 0, sizeof *t);
+}
+
+/* ---- pattern drift -------------------------------------------------------- */
+
+/* Both entry points; max_shift < 0: half the dominant wavelength. */
+static int shift_core(const double *h1, const double *h2, int W, int H, double max_shift,
+                      double *shift, double *quality)
+{
+    if (shift)
+        *shift = 0.0;
+    if (quality)
+        *quality = 0.0;
+    if (!h1 || !h2 || !shift || W < 3 || H < 1 || !(max_shift < 0 || max_shift >= 1))
+        return -1;
+    double *a = malloc((size_t)W * sizeof *a), *b = malloc((size_t)W * sizeof *b);
+    double *c = calloc((size_t)W, sizeof *c);
+    gsl_fft_real_wavetable *wt = gsl_fft_real_wavetable_alloc((size_t)W);
+    gsl_fft_halfcomplex_wavetable *hwt = gsl_fft_halfcomplex_wavetable_alloc((size_t)W);
+    gsl_fft_real_workspace *ws = gsl_fft_real_workspace_alloc((size_t)W);
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+    int rc = -1;
+    double n1 = 0, n2 = 0;
+    if (!a || !b || !c || !wt || !hwt || !ws)
+        goto done;
+    for (int y = 0; y < H; y++) {
+        const double *r1 = h1 + (size_t)y * (size_t)W, *r2 = h2 + (size_t)y * (size_t)W;
+        double m1 = 0, m2 = 0;
+        for (int x = 0; x < W; x++)
+            m1 += r1[x], m2 += r2[x];
+        m1 /= W, m2 /= W;
+        for (int x = 0; x < W; x++) {
+            a[x] = r1[x] - m1, b[x] = r2[x] - m2;
+            n1 += a[x] * a[x], n2 += b[x] * b[x];
+        }
+        if (gsl_fft_real_transform(a, 1, (size_t)W, wt, ws) != GSL_SUCCESS ||
+            gsl_fft_real_transform(b, 1, (size_t)W, wt, ws) != GSL_SUCCESS)
+            goto done;
+        /* conj(A_k) B_k in GSL's half-complex layout (see analysis.c) */
+        c[0] += a[0] * b[0];
+        for (int k = 1; 2 * k < W; k++) {
+            const double ar = a[2 * k - 1], ai = a[2 * k], br = b[2 * k - 1], bi = b[2 * k];
+            c[2 * k - 1] += ar * br + ai * bi;
+            c[2 * k] += ar * bi - ai * br;
+        }
+        if (W % 2 == 0)
+            c[W - 1] += a[W - 1] * b[W - 1];
+    }
+    if (!(n1 > 1e-300 && n2 > 1e-300))
+        goto done;
+    if (max_shift < 0) { /* half the wavelength of the largest |C_k| */
+        int k0 = 1;
+        double p0 = -1;
+        for (int k = 1; 2 * k <= W; k++) {
+            const double p = 2 * k == W ? fabs(c[W - 1]) : hypot(c[2 * k - 1], c[2 * k]);
+            if (p > p0)
+                p0 = p, k0 = k;
+        }
+        max_shift = 0.5 * W / k0;
+        max_shift = max_shift < 1 ? 1 : max_shift;
+    }
+    /* c(s) = sum over rows and x of a(x) b(x + s) (GSL's inverse divides by W) */
+    if (gsl_fft_halfcomplex_inverse(c, 1, (size_t)W, hwt, ws) != GSL_SUCCESS)
+        goto done;
+    int s0 = 0;
+    for (int s = 1; s < W; s++)
+        if (abs(mimg(s, W)) <= max_shift && c[s] > c[s0])
+            s0 = s;
+    const double cm = c[wrap(s0 - 1, W)], cc = c[s0], cp = c[wrap(s0 + 1, W)];
+    const double den = cm - 2.0 * cc + cp;
+    double d = den < 0 ? 0.5 * (cm - cp) / den : 0.0;
+    d = d > 0.5 ? 0.5 : d < -0.5 ? -0.5 : d;
+    *shift = mimg(s0, W) + d;
+    if (quality) { /* the parabola's vertex value */
+        const double q = (cc - 0.25 * (cm - cp) * d) / sqrt(n1 * n2);
+        *quality = q > 1 ? 1 : q;
+    }
+    rc = 0;
+done:
+    gsl_set_error_handler(old);
+    gsl_fft_real_workspace_free(ws);
+    gsl_fft_halfcomplex_wavetable_free(hwt);
+    gsl_fft_real_wavetable_free(wt);
+    free(a);
+    free(b);
+    free(c);
+    return rc;
+}
+
+int pattern_shift(const double *h1, const double *h2, int W, int H, double *shift,
+                  double *quality)
+{
+    return shift_core(h1, h2, W, H, -1.0, shift, quality);
+}
+
+int pattern_shift_max(const double *h1, const double *h2, int W, int H, double max_shift,
+                      double *shift, double *quality)
+{
+    return shift_core(h1, h2, W, H, max_shift < 0 ? 0 : max_shift, shift, quality);
+}
