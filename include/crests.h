@@ -113,12 +113,16 @@ typedef struct {
     int born_seen, alive;
 } defect_track;
 
-/* Match window of the tracker, cells: a defect at (x, y) may become the
- * defect at (x + dx, y + dy) of the next snapshot (minimum-image dx, dy)
- * when -back <= dx <= ahead and |dy| <= side.  Defaults: ahead 4, back 2,
- * side 3 (asymmetric because ripples drift downwind, +x). */
+/* Match window of the tracker, cells: a defect at (x, y) seen at time t may
+ * become the defect at (x + dx, y + dy) of the next snapshot, at t' (minimum
+ * image dx, dy), when -back <= dx - drift (t' - t) <= ahead and |dy| <= side;
+ * the pairs are ranked by (dx - drift (t' - t))^2 + dy^2.  drift is the
+ * expected pattern speed in cells per time unit (pattern_shift / dt; the
+ * caller may update t->opts.drift between snapshots).  Defaults: ahead 3,
+ * back 3, side 3, drift 0 (docs/observables.md: the paper-default SCA
+ * pattern drifts about 1.7 cells per 2.5e4 iterations, towards -x). */
 typedef struct {
-    double ahead, back, side;
+    double ahead, back, side, drift;
 } tracker_opts;
 
 /* Tracker state; treat as read-only.  Manifest: tracks holds ntracks
@@ -148,7 +152,7 @@ typedef struct {
 tracker_opts tracker_opts_default(void);
 
 /* Starts an empty tracker for a W x H lattice with match window o (NULL:
- * defaults).  Needs W, H >= 1 and ahead, back, side >= 0.  Returns 0, or -1
+ * defaults).  Needs W, H >= 1, ahead, back, side >= 0 and drift finite.  Returns 0, or -1
  * (bad arguments; *t is then zeroed and safe to free). */
 int tracker_init(defect_tracker *t, int W, int H, const tracker_opts *o);
 

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "analysis.h"
+#include "crests.h"
 #include "fit.h"
 #include "lattice.h"
 #include "npy.h"
@@ -82,6 +83,21 @@ int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom)
             o.relief, o.hmax, o.hmin, o.rough, o.mass);
     fprintf(f, "max_bond_slope = %.6g\n", max_bond_slope(&L));
     lattice_free(&L);
+    /* crest lines and defects (crests.h), with the same prominence */
+    crests_result cr;
+    if (W < 3 || H < 3) /* too small to trace lines: say so, do not fail */
+        fprintf(f, "crest_lines = nan\ncrest_length = nan\norientation = nan\nkinks = nan\n"
+                "antikinks = nan\ndefect_density = nan\n");
+    else if (crests_measure(h, W, H, prom, &cr) != 0)
+        return -1;
+    else {
+        fprintf(f, "crest_lines = %d\ncrest_length = %.6g\ncrest_branches = %d\n"
+                "branch_length = %.6g\norientation = %.6g\norientation_sd = %.6g\n"
+                "kinks = %d\nantikinks = %d\ndefect_density = %.6g\n",
+                cr.nlines, cr.mean_length, cr.nbranches, cr.mean_branch, cr.orientation,
+                cr.orientation_sd, cr.nkinks, cr.nantikinks, cr.defect_density);
+        crests_result_free(&cr);
+    }
     return 0;
 }
 

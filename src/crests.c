@@ -704,7 +704,7 @@ void crests_result_free(crests_result *r)
 
 tracker_opts tracker_opts_default(void)
 {
-    return (tracker_opts){4.0, 2.0, 3.0};
+    return (tracker_opts){3.0, 3.0, 3.0, 0.0};
 }
 
 int tracker_init(defect_tracker *t, int W, int H, const tracker_opts *o)
@@ -713,7 +713,8 @@ int tracker_init(defect_tracker *t, int W, int H, const tracker_opts *o)
         return -1;
     memset(t, 0, sizeof *t);
     const tracker_opts op = o ? *o : tracker_opts_default();
-    if (W < 1 || H < 1 || !(op.ahead >= 0) || !(op.back >= 0) || !(op.side >= 0))
+    if (W < 1 || H < 1 || !(op.ahead >= 0) || !(op.back >= 0) || !(op.side >= 0) ||
+        !isfinite(op.drift))
         return -1;
     t->W = W, t->H = H, t->opts = op;
     return 0;
@@ -766,15 +767,17 @@ int tracker_update(defect_tracker *t, const crests_result *r, double time)
         t->active = p, t->cap_active = 2 * nd;
     }
     size_t np = 0;
+    const double pred = t->nsnap > 0 ? t->opts.drift * (time - t->t_last) : 0.0;
     for (int i = 0; i < na; i++) {
         const defect_track *k = &t->tracks[t->active[i]];
         for (int j = 0; j < nd; j++) {
             const crest_defect *d = &r->defects[j];
             if (d->kind != k->kind)
                 continue;
-            const int dx = mimg(d->x - k->x, t->W), dy = mimg(d->y - k->y, t->H);
+            const int dy = mimg(d->y - k->y, t->H);
+            const double dx = mimg(d->x - k->x, t->W) - pred;
             if (dx >= -t->opts.back && dx <= t->opts.ahead && abs(dy) <= t->opts.side)
-                m[np++] = (match){i, j, (double)dx * dx + (double)dy * dy};
+                m[np++] = (match){i, j, dx * dx + (double)dy * dy};
         }
     }
     qsort(m, np, sizeof *m, match_cmp);

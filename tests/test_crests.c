@@ -230,7 +230,7 @@ static void test_bad_args(test_ctx *t)
     crests_result_free(&r);
     crests_result_free(NULL);
     defect_tracker tr;
-    tracker_opts to = {-1, 2, 3};
+    tracker_opts to = {-1, 2, 3, 0};
     CHECK(t, tracker_init(&tr, 10, 10, &to) == -1);
     tracker_free(&tr);
     double shift = 1;
@@ -288,6 +288,20 @@ static void test_tracker(test_ctx *t)
     CHECK(t, hist[0] == 1 && hist[1] == 1 && hist[2] == 1);
     tracker_free(&tr);
     CHECK(t, tr.tracks == NULL && tr.ntracks == 0);
+    /* a kink moving 5 cells upwind per snapshot: lost by the default window
+     * (5 births), followed when the window moves with drift -0.5 per time */
+    for (int pass = 0; pass < 2; pass++) {
+        tracker_opts op = tracker_opts_default();
+        op.drift = pass ? -0.5 : 0.0;
+        CHECK(t, tracker_init(&tr, W, H, &op) == 0);
+        for (int s = 0; s < 5; s++) {
+            crest_defect d = {DEFECT_KINK, (40 - 5 * s + W) % W, 12 + s % 2, 9};
+            crests_result r = snapshot(W, H, &d, 1);
+            CHECK(t, tracker_update(&tr, &r, 10.0 * s) == 0);
+        }
+        CHECK(t, tr.ntracks == (pass ? 1 : 5));
+        tracker_free(&tr);
+    }
 }
 
 static void test_tracker_lattice(test_ctx *t)
