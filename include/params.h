@@ -38,6 +38,10 @@ typedef struct {
     double vmin, vmax;     /* fixed colour scale of the frames; vmin >= vmax: frame_scale */
     int zoom;              /* integer pixel zoom of frames; 0: auto */
     int shade;             /* hillshade the frames (0/1) */
+    /* costly observables (sampler.h) */
+    uint64_t observe_every;/* iterations between rows of observables.csv; 0: iters/50 */
+    uint64_t speed_lag;    /* drift snapshot this long before a row; 0: 1 MCS */
+    uint64_t track_every;  /* defect tracker cadence; 0: off */
     /* merge capture (docs/frames.md) */
     int capture;           /* bursts at most; 0: off */
     uint64_t capture_every;/* iterations between checks and between burst frames; 0: 1 MCS */

@@ -66,6 +66,14 @@ static const config_key KEYS[] = {
      "integer zoom of the frames; 0: auto (about 600 pixels across)"},
     {"shade", KT_INT, OFF(shade), "1", 0, 1, 0, 0, "0|1",
      "hillshade the frames, light from upwind (docs/frames.md); 0: plain colour map"},
+    {"observe_every", KT_U64, OFF(observe_every), "0", 0, 9.2e18, 0, 0, "iterations",
+     "iterations between rows of observables.csv (wavelength, crests, sigma, kinks, drift, ...); "
+     "0: iters/50"},
+    {"speed_lag", KT_U64, OFF(speed_lag), "0", 0, 9.2e18, 0, 0, "iterations",
+     "the ripple drift of an observables.csv row is measured from a snapshot this long before "
+     "it; 0: 1 MCS (at most half of observe_every)"},
+    {"track_every", KT_U64, OFF(track_every), "0", 0, 9.2e18, 0, 0, "iterations",
+     "iterations between snapshots of the defect tracker (life-times in summary.ini); 0: off"},
     {"capture", KT_INT, OFF(capture), "0", 0, 10000, 0, 0, "bursts",
      "merge capture: up to this many bursts of frames around ripple merges (docs/frames.md); 0: off"},
     {"capture_every", KT_U64, OFF(capture_every), "0", 0, 9.2e18, 0, 0, "iterations",

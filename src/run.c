@@ -20,6 +20,7 @@
 #include "fsutil.h"
 #include "npy.h"
 #include "observe.h"
+#include "sampler.h"
 #include "scheme.h"
 #include "timer.h"
 #include "version.h"
@@ -58,6 +59,8 @@ void run_resolve(ripples_params *p)
         p->series_every = p->iters / 500 > 0 ? p->iters / 500 : 1;
     if (p->frame_every > 0)  /* t = 0, every, 2 every, ..., and the end */
         p->frames = (int)(p->iters / p->frame_every + 1 + (p->iters % p->frame_every != 0));
+    if (p->observe_every == 0)
+        p->observe_every = p->iters / 50 > 0 ? p->iters / 50 : 1;
     if (p->capture_every == 0)
         p->capture_every = (uint64_t)p->W * (uint64_t)p->H;
     if (p->capture_rows == 0)
@@ -76,6 +79,7 @@ typedef struct {
     double *dense;                     /* W*H scratch for frames and .npy */
     int frame_index;
     framer fr;
+    sampler sm;                        /* observables.csv, tracking */
     /* merge capture */
     merge_detector md;
     snap_ring ring;
@@ -93,6 +97,7 @@ static void free_outputs(outputs *o)
 {
     free(o->dense);
     framer_free(&o->fr);
+    sampler_free(&o->sm);
     merge_detector_free(&o->md);
     snap_ring_free(&o->ring);
 }
@@ -337,6 +342,7 @@ static int write_summary(outputs *o, const sim *s, double t_update)
                 av->cascades ? (double)av->sum_size / (double)av->cascades : 0.0,
                 (unsigned long long)av->max_size,
                 av->cascades ? av->sum_sand / (double)av->cascades : 0.0);
+    sampler_summary(&o->sm, a.f);
     if (analyze_write_lattice(a.f, o->dense, s->L.W, s->L.H, -1.0) != 0 ||
         analyze_write_fits(a.f, series, 0.0, 1e300, o->err, sizeof o->err) != 0) {
         if (!o->err[0])
@@ -443,7 +449,8 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     }
     o.dense = malloc((size_t)p->W * (size_t)p->H * sizeof(double));
     if (!o.dense || write_params(&o) != 0 || open_series(&o) != 0 ||
-        framer_init(&o.fr, p, o.stage, o.err, sizeof o.err) != 0 || open_capture(&o) != 0) {
+        framer_init(&o.fr, p, o.stage, o.err, sizeof o.err) != 0 || open_capture(&o) != 0 ||
+        sampler_open(&o.sm, p, o.stage, o.err, sizeof o.err) != 0) {
         fprintf(stderr, "ripples: %s\n", o.dense ? o.err : "out of memory");
         free_outputs(&o);
         sim_free(&s);
@@ -489,6 +496,8 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
             frames_left--;
             next_frame = frames_left > 0 ? frame_time(p, p->frames - frames_left) : UINT64_MAX;
         }
+        if (rc == EXIT_OK && sampler_step(&o.sm, &s, o.err, sizeof o.err) != 0)
+            rc = EXIT_FAIL;
         if (rc == EXIT_OK && s.t >= next_capture) {
             observe(&s.L, &ob);
             if (capture_check(&o, &s, &ob) != 0)
@@ -511,6 +520,8 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         stop = stop < next_sample ? stop : next_sample;
         stop = stop < next_frame ? stop : next_frame;
         stop = stop < next_capture ? stop : next_capture;
+        const uint64_t next_obs = sampler_next_stop(&o.sm, s.t);
+        stop = stop < next_obs ? stop : next_obs;
         const double tu0 = wall_seconds();
         if (sim_advance(&s, stop, iters) != 0)
             rc = EXIT_BLOWUP;
@@ -536,6 +547,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     if (rc == EXIT_OK) {
         if (write_npy(&o, &s, "final.npy") != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
             (p->capture > 0 && afile_commit(&o.merges, o.err, sizeof o.err) != 0) ||
+            sampler_commit(&o.sm, o.err, sizeof o.err) != 0 ||
             (p->model == MODEL_SCA && write_avalanches(&o, &s) != 0) ||
             write_summary(&o, &s, t_update) != 0 || commit_stage(&o, ro) != 0) {
             fprintf(stderr, "ripples: %s\n", o.err);
@@ -572,7 +584,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob.relief, ob.hmax,
                ob.hmin, ob.mass);
         printf("checksum        %016llx\n", (unsigned long long)lattice_checksum(&s.L));
-        printf("outputs         %s/{params.ini,series.csv,summary.ini,final.npy%s%s}\n", ro->out,
+        printf("outputs         %s/{params.ini,series.csv,observables.csv,summary.ini,final.npy%s%s}\n", ro->out,
                p->frames > 0 ? ",frames/" : "", p->capture > 0 ? ",merges.csv,merges/" : "");
         if (p->capture > 0)
             printf("merge capture   %d burst%s of frames (at most %d) in %s/merges/\n", o.bursts,

@@ -168,6 +168,22 @@ n=$(tail -n +2 cap/merges.csv | wc -l)
 [ "$(awk -F, 'NR > 1 { s += $4 } END { print s }' r1/avalanches.csv)" -gt 0 ] &&
     grep -q '^mean_avalanche_size = ' r1/summary.ini && ok avalanche_outputs || bad avalanche_outputs
 
+# --- costly observables at their own cadence: observables.csv, drift, tracking
+[ "$(head -n 1 r1/observables.csv)" = "t,mcs,prominence,wavelength,density,crests,sigma,crest_lines,crest_length,orientation,kinks,antikinks,defect_density,drift_from,drift,speed" ] &&
+    [ "$(tail -n +2 r1/observables.csv | wc -l)" -eq 51 ] && ok observables_rows ||
+    bad observables_rows "$(head -n 3 r1/observables.csv)"
+# every row after t = 0 has a drift from a snapshot about 1 MCS (960 iterations) before it (the
+# coloured scheme stops at phase boundaries, so the lag is off by up to a phase)
+awk -F, 'NR > 2 && ($15 == "" || $1 - $14 < 480 || $1 - $14 > 960 + 2000) { bad = 1 } END { exit bad }' r1/observables.csv &&
+    ok observables_drift_lag || bad observables_drift_lag "$(sed -n 2,4p r1/observables.csv)"
+grep -qE '^ripple_speed = -?[0-9]' r1/summary.ini && grep -q '^kinks = ' r1/summary.ini &&
+    ok summary_speed || bad summary_speed
+"$R" run $SMALL --model sca --set observe_every=4000 --set track_every=960 --out trk >trk.log 2>&1
+[ "$(checksum trk.log)" = "$(checksum r1.log)" ] && ok sampling_does_not_change_run ||
+    bad sampling_does_not_change_run "$(checksum trk.log) vs $(checksum r1.log)"
+[ "$(tail -n +2 trk/observables.csv | wc -l)" -eq 51 ] && grep -qE '^defect_snapshots = 2(0[89]|1[0-9])$' trk/summary.ini &&
+    grep -q '^defect_mean_life = ' trk/summary.ini && ok tracking_summary || bad tracking_summary "$(grep defect_ trk/summary.ini)"
+
 # --- the video recipe: a clear message without frames or ffmpeg, a video with it
 VIDEO=$HERE/../tools/video.sh
 expect_fail video_no_frames 2 'no frames in nf/frames' sh "$VIDEO" nf

@@ -1,0 +1,65 @@
+/* sampler.h - the costly observables of a run, sampled at cadences of their
+ * own (docs/observables.md, "During a run"):
+ *
+ *   observe_every  ripple measurements into observables.csv: wavelength,
+ *                  density, crests, sigma, crest lines, orientation, kinks,
+ *                  antikinks, defect density, and the drift of the pattern
+ *                  since a snapshot taken `speed_lag` iterations before the
+ *                  sample (a short lag, so that the drift stays well under
+ *                  half a wavelength: pattern_shift in crests.h);
+ *   track_every    defects fed to a tracker (crests.h) for life-times.
+ *
+ * The run driver calls sampler_next_stop to know where it must stop, and
+ * sampler_step at every stop; both only read the simulation, so sampling
+ * never changes it.  The sampler owns its CSV and its scratch lattices.
+ */
+#ifndef RIPPLES_SAMPLER_H
+#define RIPPLES_SAMPLER_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "crests.h"
+#include "fsutil.h"
+#include "params.h"
+#include "scheme.h"
+
+typedef struct {
+    const ripples_params *p;
+    uint64_t lag;            /* iterations between the drift snapshot and its sample */
+    uint64_t next_obs, next_track;
+    afile csv;               /* observables.csv */
+    double *dense, *pre;     /* W*H: the state now, the drift snapshot */
+    uint64_t t_pre;
+    int have_pre;
+    defect_tracker tr;
+    int tracking;
+    double drift_sum;        /* cells, over the samples with a drift */
+    double drift_time;       /* iterations those drifts span */
+    int samples;
+} sampler;
+
+/* Opens dir/observables.csv (as .part until committed) and the tracker (p resolved: observe_every
+ * >= 1; track_every 0 for none).  Returns 0, or -1 with a message in err. */
+int sampler_open(sampler *sm, const ripples_params *p, const char *dir, char *err, size_t errlen);
+
+/* The smallest iteration > t at which the sampler needs the driver to stop
+ * (UINT64_MAX if none before the end of the run). */
+uint64_t sampler_next_stop(const sampler *sm, uint64_t t);
+
+/* Does whatever is due at s->t: the drift snapshot, a sample row (always at
+ * the run's last iteration), a tracker update.  Returns 0, or -1 with err. */
+int sampler_step(sampler *sm, const sim *s, char *err, size_t errlen);
+
+/* Writes the run's totals as summary.ini lines: ripple_speed (cells per
+ * iteration, the mean drift over all lagged pairs), ripple_speed_mcs, and
+ * with tracking the tracker's statistics (defect_*). */
+void sampler_summary(const sampler *sm, FILE *f);
+
+/* Commits observables.csv.  Returns 0, or -1 with err. */
+int sampler_commit(sampler *sm, char *err, size_t errlen);
+
+/* Frees everything; an uncommitted CSV is closed and left as .part. */
+void sampler_free(sampler *sm);
+
+#endif

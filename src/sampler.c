@@ -1,0 +1,179 @@
+/* sampler.c - costly observables at their own cadences (contract in sampler.h). */
+#include "sampler.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis.h"
+#include "observe.h"
+
+int sampler_open(sampler *sm, const ripples_params *p, const char *dir, char *err, size_t errlen)
+{
+    memset(sm, 0, sizeof *sm);
+    sm->p = p;
+    const uint64_t mcs = (uint64_t)p->W * (uint64_t)p->H;
+    /* a drift over one MCS stays well under half a wavelength at the defaults
+     * (docs/observables.md); never more than half the sampling interval */
+    sm->lag = p->speed_lag ? p->speed_lag : mcs;
+    if (sm->lag > p->observe_every / 2)
+        sm->lag = p->observe_every / 2;
+    sm->next_track = p->track_every ? 0 : UINT64_MAX;
+    const size_t n = (size_t)p->W * (size_t)p->H;
+    sm->dense = malloc(n * sizeof *sm->dense);
+    sm->pre = malloc(n * sizeof *sm->pre);
+    if (!sm->dense || !sm->pre) {
+        snprintf(err, errlen, "out of memory for the observables");
+        sampler_free(sm);
+        return -1;
+    }
+    if (p->track_every && tracker_init(&sm->tr, p->W, p->H, NULL) != 0) {
+        snprintf(err, errlen, "cannot start the defect tracker");
+        sampler_free(sm);
+        return -1;
+    }
+    sm->tracking = p->track_every != 0;
+    char path[RIPPLES_PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/observables.csv", dir);
+    if (afile_open(&sm->csv, path, err, errlen) != 0) {
+        sampler_free(sm);
+        return -1;
+    }
+    fprintf(sm->csv.f, "t,mcs,prominence,wavelength,density,crests,sigma,crest_lines,crest_length,"
+            "orientation,kinks,antikinks,defect_density,drift_from,drift,speed\n");
+    return 0;
+}
+
+/* Time of the drift snapshot of the sample at `obs` (0: none for t = 0). */
+static uint64_t pre_time(const sampler *sm, uint64_t obs)
+{
+    return obs >= sm->lag && sm->lag > 0 ? obs - sm->lag : UINT64_MAX;
+}
+
+uint64_t sampler_next_stop(const sampler *sm, uint64_t t)
+{
+    uint64_t next = sm->next_obs > t ? sm->next_obs : UINT64_MAX;
+    const uint64_t pre = pre_time(sm, sm->next_obs);
+    if (!sm->have_pre && pre != UINT64_MAX && pre > t && pre < next)
+        next = pre;
+    if (sm->next_track > t && sm->next_track < next)
+        next = sm->next_track;
+    return next;
+}
+
+/* Appends one observables.csv row for the state in sm->dense at time t. */
+static int sample_row(sampler *sm, const sim *s, char *err, size_t errlen)
+{
+    const int W = s->L.W, H = s->L.H;
+    observables ob;
+    observe(&s->L, &ob);
+    const double prom = 0.5 * ob.rough; /* ripples analyze's default */
+    double k = 0, sig = NAN, sd = 0;
+    int nrip = 0;
+    const double lambda = analysis_wavelength(sm->dense, W, H, &k);
+    const double density = analysis_crest_density(sm->dense, W, H, prom);
+    if (analysis_sigma(sm->dense, W, H, prom, &sig, &sd, &nrip) != 0)
+        sig = NAN;
+    crests_result cr;
+    if (crests_measure(sm->dense, W, H, prom, &cr) != 0) {
+        snprintf(err, errlen, "out of memory measuring crests");
+        return -1;
+    }
+    double drift = NAN, speed = NAN;
+    uint64_t from = 0;
+    if (sm->have_pre && sm->t_pre < s->t) {
+        double q;
+        if (pattern_shift(sm->pre, sm->dense, W, H, &drift, &q) == 0) {
+            from = sm->t_pre;
+            speed = drift / (double)(s->t - sm->t_pre);
+            sm->drift_sum += drift;
+            sm->drift_time += (double)(s->t - sm->t_pre);
+        } else {
+            drift = NAN;
+        }
+    }
+    fprintf(sm->csv.f, "%llu,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.6g,%.6g,%d,%d,%.6g,",
+            (unsigned long long)s->t, (double)s->t / ((double)W * H), prom, lambda, density,
+            density * W, sig, cr.nlines, cr.mean_length, cr.orientation, cr.nkinks, cr.nantikinks,
+            cr.defect_density);
+    if (isnan(drift))
+        fprintf(sm->csv.f, ",,\n");
+    else
+        fprintf(sm->csv.f, "%llu,%.6g,%.6g\n", (unsigned long long)from, drift, speed);
+    fflush(sm->csv.f);
+    crests_result_free(&cr);
+    sm->samples++;
+    return 0;
+}
+
+int sampler_step(sampler *sm, const sim *s, char *err, size_t errlen)
+{
+    const ripples_params *p = sm->p;
+    const uint64_t t = s->t;
+    const int obs_due = t >= sm->next_obs || t == p->iters;
+    const int track_due = sm->tracking && t >= sm->next_track;
+    const uint64_t pre = pre_time(sm, sm->next_obs);
+    if (!obs_due && !track_due && (sm->have_pre || pre == UINT64_MAX || t < pre))
+        return 0;
+    lattice_export(&s->L, sm->dense);
+    if (obs_due) {
+        if (sample_row(sm, s, err, errlen) != 0)
+            return -1;
+        sm->have_pre = 0;
+        sm->next_obs = (t / p->observe_every + 1) * p->observe_every;
+    } else if (!sm->have_pre && pre != UINT64_MAX && t >= pre) {
+        memcpy(sm->pre, sm->dense, (size_t)s->L.W * (size_t)s->L.H * sizeof *sm->pre);
+        sm->t_pre = t;
+        sm->have_pre = 1;
+    }
+    if (track_due) {
+        crests_result cr;
+        observables ob;
+        observe(&s->L, &ob);
+        if (crests_measure(sm->dense, s->L.W, s->L.H, 0.5 * ob.rough, &cr) != 0 ||
+            tracker_update(&sm->tr, &cr, (double)t) != 0) {
+            crests_result_free(&cr);
+            snprintf(err, errlen, "defect tracking failed at iteration %llu (out of memory?)",
+                     (unsigned long long)t);
+            return -1;
+        }
+        crests_result_free(&cr);
+        sm->next_track = (t / p->track_every + 1) * p->track_every;
+    }
+    return 0;
+}
+
+void sampler_summary(const sampler *sm, FILE *f)
+{
+    const double mcs = (double)sm->p->W * (double)sm->p->H;
+    if (sm->drift_time > 0)
+        fprintf(f, "ripple_speed = %.6g\nripple_speed_mcs = %.6g\n",
+                sm->drift_sum / sm->drift_time, mcs * sm->drift_sum / sm->drift_time);
+    else
+        fprintf(f, "ripple_speed = nan\nripple_speed_mcs = nan\n");
+    if (!sm->tracking)
+        return;
+    tracker_stats st;
+    tracker_report(&sm->tr, &st);
+    fprintf(f, "defect_snapshots = %d\ndefect_tracks = %d\ndefect_births = %d\n"
+            "defect_deaths = %d\ndefect_complete = %d\ndefect_alive = %d\n"
+            "defect_mean_life = %.6g\ndefect_max_life = %.6g\n", st.snapshots, st.tracks,
+            st.births, st.deaths, st.complete, st.alive, st.mean_life, st.max_life);
+}
+
+int sampler_commit(sampler *sm, char *err, size_t errlen)
+{
+    return afile_commit(&sm->csv, err, errlen);
+}
+
+void sampler_free(sampler *sm)
+{
+    if (sm->csv.f)
+        fclose(sm->csv.f);
+    sm->csv.f = NULL;
+    free(sm->dense);
+    free(sm->pre);
+    if (sm->tracking)
+        tracker_free(&sm->tr);
+    memset(sm, 0, sizeof *sm);
+}
