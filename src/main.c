@@ -15,6 +15,7 @@
 #include "npy.h"
 #include "render_cmd.h"
 #include "run.h"
+#include "sweep.h"
 #include "version.h"
 
 static void usage_main(FILE *f)
@@ -28,6 +29,7 @@ static void usage_main(FILE *f)
             "commands:\n"
             "  run        run one simulation into a run folder (ripples run --help)\n"
             "  bench      benchmark sim_advance: rates, speedups, verification (ripples bench --help)\n"
+            "  sweep      run a parameter sweep into one folder, resumable (ripples sweep --help)\n"
             "  analyze    measure a saved lattice: wavelength, crests, sigma (ripples analyze --help)\n"
             "  render     re-render a saved lattice as a PNG (ripples render --help)\n"
             "  version    print the version and build\n"
@@ -207,6 +209,8 @@ int main(int argc, char **argv)
         return bench_main(argc - 2, argv + 2);
     if (strcmp(cmd, "render") == 0)
         return render_main(argc - 2, argv + 2);
+    if (strcmp(cmd, "sweep") == 0)
+        return sweep_main(argc - 2, argv + 2, argv[0]);
     if (strcmp(cmd, "analyze") == 0 || strcmp(cmd, "analyse") == 0)
         return analyze_main(argc - 2, argv + 2);
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0 || strcmp(cmd, "-V") == 0) {

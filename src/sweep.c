@@ -1,0 +1,947 @@
+/* sweep.c - `ripples sweep`: options, the sweep folder, the scheduler of child
+ * runs, progress, Ctrl-C, job lists for GNU parallel and Slurm (sweep.h,
+ * docs/sweeps.md).
+ *
+ * Each run is a child process executing this same binary as `ripples run`:
+ * a crash or a blow-up stays inside its run, --jobs parallelism needs no
+ * threads in the sweep itself, and a run under the sweep is exactly the run a
+ * person would start by hand from the run's params.ini.
+ */
+
+/* realpath() is an XSI interface: _POSIX_C_SOURCE alone does not declare it. */
+#ifndef _XOPEN_SOURCE
+#define _XOPEN_SOURCE 700
+#endif
+
+#include "sweep.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+#include <dirent.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "config.h"
+#include "fsutil.h"
+#include "run.h"
+#include "timer.h"
+
+#define MAX_LIST 64   /* --config, --set, --grid, --plot: each at most this many */
+
+/* Set by the SIGINT/SIGTERM handler (the signal number), read by the
+ * scheduler loop: the one piece of mutable file-scope state, as in run.c. */
+static volatile sig_atomic_t sweep_signal = 0;
+
+/* The first signal asks for a clean stop; the handler then steps aside so a
+ * second one kills the sweep (its children get SIGTERM through PDEATHSIG). */
+static void on_signal(int sig)
+{
+    sweep_signal = sig;
+    signal(sig, SIG_DFL);
+}
+
+/* The command line of one `ripples sweep`. */
+typedef struct {
+    const char *out;
+    const char *configs[MAX_LIST];
+    int nconfigs;
+    const char *sets[MAX_LIST];
+    int nsets;
+    const char *grids[SWEEP_MAX_AXES];
+    int ngrids;
+    const char *plots[MAX_LIST];
+    int nplots;
+    long nseeds;              /* --seeds N; 0: not given */
+    const char *seed_list;    /* --seed-list; NULL: not given */
+    int jobs, threads;        /* 0: automatic */
+    int force, quiet, collect;
+    const char *emit_jobs;
+    long job_index;           /* -1: not given */
+    const char *argv0;
+} sweep_cli;
+
+static void usage_sweep(FILE *f)
+{
+    fprintf(f,
+            "usage: ripples sweep --out DIR [--config F]... [--set K=V]... [--grid KEY=SPEC]...\n"
+            "                     [--seeds N | --seed-list a,b,c] [--jobs N] [--threads-per-run N]\n"
+            "                     [--plot Y:X[:LINE]]... [--force] [--quiet]\n"
+            "       ripples sweep --out DIR ... --emit-jobs FILE    define, write a job list, run nothing\n"
+            "       ripples sweep --out DIR --job-index I [--threads-per-run N] [--force]\n"
+            "       ripples sweep --collect DIR [--plot Y:X[:LINE]]...\n"
+            "\n"
+            "Runs the Cartesian product of the axes and the seeds, one `ripples run` child\n"
+            "process per run, into DIR/runs/NNNN (DIR/manifest.csv maps index to parameters),\n"
+            "and writes DIR/results.csv: one row per run with its parameters, status and\n"
+            "end-of-run measurements.  Rerunning the same command resumes: finished runs are\n"
+            "skipped, unfinished ones redone.  docs/sweeps.md has the details and recipes.\n"
+            "\n"
+            "options:\n"
+            "  --out DIR            the sweep folder\n"
+            "  --config FILE        base parameters (as for ripples run); repeatable\n"
+            "  --set KEY=VALUE      a base parameter, overriding the files; repeatable.  The\n"
+            "                       sweep's base has frames = 0 unless set; threads is ignored\n"
+            "  --grid KEY=SPEC      an axis; repeatable (first axis outermost).  SPEC:\n"
+            "                         a,b,c           a list\n"
+            "                         lo:hi:step      lo, lo+step, ... up to hi (included)\n"
+            "                         lin:lo:hi:N     N evenly spaced values from lo to hi\n"
+            "                         log:lo:hi:N     N log-spaced values (lo, hi > 0)\n"
+            "                       ranges are rounded for integer keys (duplicates dropped)\n"
+            "  --seeds N            seeds s, s+1, ..., s+N-1 where s is the base seed (default 1)\n"
+            "  --seed-list a,b,c    these seeds\n"
+            "  --jobs N             runs at once (default: see below)\n"
+            "  --threads-per-run N  threads of each run's coloured scheme (default: see below)\n"
+            "  --force              a different definition into DIR: move the old sweep's files\n"
+            "                       into DIR/old-YYYYmmdd-HHMMSS first (nothing is deleted);\n"
+            "                       with --job-index: redo the run even if it finished\n"
+            "  --quiet              no progress and no summary (failures are still reported)\n"
+            "  --emit-jobs FILE     define the sweep in DIR and write one command line per\n"
+            "                       unfinished run to FILE (for GNU parallel, Slurm arrays)\n"
+            "  --job-index I        run exactly run I of DIR/sweep.ini (exit status: the run's)\n"
+            "  --collect [DIR]      rebuild DIR/results.csv from the run folders, run nothing\n"
+            "  --plot Y:X[:LINE]    DIR/plot-Y-vs-X[-by-LINE].png: results column Y against X,\n"
+            "                       mean and standard error over the rows sharing X (and LINE)\n"
+            "  -h, --help           this text\n"
+            "\n"
+            "scheduling: with neither --jobs nor --threads-per-run, runs of W*H <= 512*512, or\n"
+            "at least as many unfinished runs as cores, go one per core on 1 thread each;\n"
+            "otherwise each of the (fewer) runs gets cores/runs threads.  Results do not depend\n"
+            "on it (the coloured scheme is thread-count independent).\n"
+            "\n"
+            "exit status: 0 every run ok; 1 a run failed, blew up or is still missing;\n"
+            "2 bad input, or DIR holds a different sweep; 130 interrupted (rerun to resume).\n"
+            "A run's own exit code, error line and log are in results.csv and DIR/runs/.\n");
+}
+
+/* ---- options ---- */
+
+static int add_item(const char **list, int *n, int max, const char *v, const char *opt)
+{
+    if (*n >= max) {
+        fprintf(stderr, "ripples sweep: at most %d %s options\n", max, opt);
+        return -1;
+    }
+    list[(*n)++] = v;
+    return 0;
+}
+
+/* Parses a whole number in [lo, hi] from s; 0 or -1. */
+static int whole(const char *s, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (end == s || *end || errno || v < lo || v > hi)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+/* Fills *c from argv.  Returns 0, 1 for --help (printed), or 2 with a message. */
+static int parse_cli(sweep_cli *c, int argc, char **argv)
+{
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        long v;
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+            usage_sweep(stdout);
+            return 1;
+        } else if (strcmp(a, "--force") == 0) {
+            c->force = 1;
+        } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
+            c->quiet = 1;
+        } else if (strcmp(a, "--collect") == 0) {
+            c->collect = 1;
+            if (i + 1 < argc && argv[i + 1][0] != '-')
+                c->out = argv[++i];
+        } else if (i + 1 >= argc) {
+            fprintf(stderr, "ripples sweep: %s %s (ripples sweep --help)\n", a,
+                    strncmp(a, "--", 2) == 0 ? "needs a value, or is unknown" : "is not an option");
+            return 2;
+        } else if (strcmp(a, "--out") == 0) {
+            c->out = argv[++i];
+        } else if (strcmp(a, "--config") == 0) {
+            if (add_item(c->configs, &c->nconfigs, MAX_LIST, argv[++i], "--config") != 0)
+                return 2;
+        } else if (strcmp(a, "--set") == 0) {
+            if (add_item(c->sets, &c->nsets, MAX_LIST, argv[++i], "--set") != 0)
+                return 2;
+        } else if (strcmp(a, "--grid") == 0) {
+            if (add_item(c->grids, &c->ngrids, SWEEP_MAX_AXES, argv[++i], "--grid") != 0)
+                return 2;
+        } else if (strcmp(a, "--plot") == 0) {
+            if (add_item(c->plots, &c->nplots, MAX_LIST, argv[++i], "--plot") != 0)
+                return 2;
+        } else if (strcmp(a, "--seeds") == 0) {
+            if (whole(argv[++i], 1, SWEEP_MAX_VALUES, &c->nseeds) != 0) {
+                fprintf(stderr, "ripples sweep: --seeds '%s': expected a count from 1 to %d\n",
+                        argv[i], SWEEP_MAX_VALUES);
+                return 2;
+            }
+        } else if (strcmp(a, "--seed-list") == 0) {
+            c->seed_list = argv[++i];
+        } else if (strcmp(a, "--jobs") == 0 || strcmp(a, "-j") == 0 ||
+                   strcmp(a, "--threads-per-run") == 0) {
+            if (whole(argv[++i], 1, 4096, &v) != 0) {
+                fprintf(stderr, "ripples sweep: %s '%s': expected a count from 1 to 4096\n", a,
+                        argv[i]);
+                return 2;
+            }
+            *(a[2] == 't' ? &c->threads : &c->jobs) = (int)v;
+        } else if (strcmp(a, "--emit-jobs") == 0) {
+            c->emit_jobs = argv[++i];
+        } else if (strcmp(a, "--job-index") == 0) {
+            if (whole(argv[++i], 0, SWEEP_MAX_RUNS - 1, &c->job_index) != 0) {
+                fprintf(stderr, "ripples sweep: --job-index '%s': expected a run index >= 0\n",
+                        argv[i]);
+                return 2;
+            }
+        } else {
+            fprintf(stderr, "ripples sweep: unknown option '%s' (ripples sweep --help)\n", a);
+            return 2;
+        }
+    }
+    if (!c->out) {
+        fprintf(stderr, "ripples sweep: --out DIR is required (ripples sweep --help)\n");
+        return 2;
+    }
+    if (strlen(c->out) > RIPPLES_PATH_MAX - 64) {
+        fprintf(stderr, "ripples sweep: --out path too long\n");
+        return 2;
+    }
+    const int defining = c->nconfigs || c->nsets || c->ngrids || c->nseeds || c->seed_list ||
+                         c->emit_jobs;
+    if ((c->collect || c->job_index >= 0) && defining) {
+        fprintf(stderr, "ripples sweep: --%s reads the definition from %s/sweep.ini; drop "
+                "--config, --set, --grid, --seeds, --seed-list and --emit-jobs\n",
+                c->collect ? "collect" : "job-index", c->out);
+        return 2;
+    }
+    if (c->collect && c->job_index >= 0) {
+        fprintf(stderr, "ripples sweep: --collect and --job-index do not go together\n");
+        return 2;
+    }
+    if (c->nseeds && c->seed_list) {
+        fprintf(stderr, "ripples sweep: give --seeds N or --seed-list, not both\n");
+        return 2;
+    }
+    return 0;
+}
+
+/* Builds the definition from the options and checks every run's parameters
+ * with params_validate, before anything is written.  Returns 0 or 2 with a
+ * message printed. */
+static int build_def(const sweep_cli *c, sweep_def *d)
+{
+    char err[2048];
+    memset(d, 0, sizeof *d);
+    params_defaults(&d->base);
+    d->base.frames = 0;  /* a sweep is about numbers; --set frames=N brings frames back */
+    for (int i = 0; i < c->nconfigs; i++)
+        if (config_load_file(&d->base, c->configs[i], err, sizeof err) != 0)
+            goto bad;
+    for (int i = 0; i < c->nsets; i++)
+        if (config_set_pair(&d->base, c->sets[i], err, sizeof err) != 0)
+            goto bad;
+    d->base.threads = 0;
+    for (int i = 0; i < c->ngrids; i++) {
+        if (sweep_axis_parse(&d->axes[d->naxes], c->grids[i], err, sizeof err) != 0)
+            goto bad;
+        for (int a = 0; a < d->naxes; a++)
+            if (strcmp(d->axes[a].key, d->axes[d->naxes].key) == 0) {
+                snprintf(err, sizeof err, "--grid %s: %s is already an axis", c->grids[i],
+                         d->axes[a].key);
+                d->naxes++;
+                goto bad;
+            }
+        d->naxes++;
+    }
+    if (c->seed_list) {
+        if (sweep_parse_seeds(c->seed_list, &d->seeds, &d->nseeds, err, sizeof err) != 0)
+            goto bad;
+    } else {
+        d->nseeds = c->nseeds ? (int)c->nseeds : 1;
+        d->seeds = malloc((size_t)d->nseeds * sizeof *d->seeds);
+        if (!d->seeds) {
+            snprintf(err, sizeof err, "out of memory");
+            goto bad;
+        }
+        for (int s = 0; s < d->nseeds; s++)
+            d->seeds[s] = d->base.seed + (uint64_t)s;
+    }
+    if (sweep_def_count(d, err, sizeof err) != 0)
+        goto bad;
+    for (long i = 0; i < d->nruns; i++) {
+        ripples_params p;
+        char msg[1536];
+        int digit[SWEEP_MAX_AXES];
+        if (sweep_run_params(d, i, &p, digit, msg, sizeof msg) != 0 ||
+            params_validate(&p, msg, sizeof msg) != 0) {
+            char where[512] = "";
+            size_t len = 0;
+            for (int a = 0; a < d->naxes && len < sizeof where - 64; a++)
+                len += (size_t)snprintf(where + len, sizeof where - len, " %s=%s", d->axes[a].key,
+                                        d->axes[a].vals[digit[a]]);
+            snprintf(err, sizeof err, "run %ld (%s seed=%llu): %s", i, where + (len > 0),
+                     (unsigned long long)p.seed, msg);
+            goto bad;
+        }
+    }
+    return 0;
+bad:
+    fprintf(stderr, "ripples sweep: %s\n", err);
+    sweep_def_free(d);
+    return EXIT_USAGE;
+}
+
+/* ---- the sweep folder ---- */
+
+/* The canonical definition text of d, malloc'd (NULL when out of memory). */
+static char *def_text(const sweep_def *d)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    sweep_def_write(f, d);
+    if (fclose(f) != 0) {
+        free(buf);
+        return NULL;
+    }
+    return buf;
+}
+
+/* Moves the files of an earlier sweep in dir into dir/old-STAMP.  0 or -1. */
+static int move_aside(const char *dir, char *err, size_t errlen)
+{
+    char old[RIPPLES_PATH_MAX], from[RIPPLES_PATH_MAX + 256], to[RIPPLES_PATH_MAX + 256];
+    time_t now = time(NULL);
+    struct tm tm;
+    localtime_r(&now, &tm);
+    int len = snprintf(old, sizeof old, "%s/old-", dir);
+    strftime(old + len, sizeof old - (size_t)len, "%Y%m%d-%H%M%S", &tm);
+    if (fs_exists(old) || fs_mkdir(old, err, errlen) != 0) {
+        if (fs_exists(old))
+            snprintf(err, errlen, "%s exists already; retry in a second", old);
+        return -1;
+    }
+    DIR *dh = opendir(dir);
+    if (!dh) {
+        snprintf(err, errlen, "cannot list %s: %s", dir, strerror(errno));
+        return -1;
+    }
+    struct dirent *e;
+    int rc = 0;
+    while (rc == 0 && (e = readdir(dh))) {
+        const char *n = e->d_name;
+        const size_t nl = strlen(n);
+        int ours = strcmp(n, "sweep.ini") == 0 || strcmp(n, "base.ini") == 0 ||
+                   strcmp(n, "manifest.csv") == 0 || strcmp(n, "results.csv") == 0 ||
+                   strcmp(n, "runs") == 0 ||
+                   (strncmp(n, "plot-", 5) == 0 && nl > 4 && strcmp(n + nl - 4, ".png") == 0);
+        if (!ours)
+            continue;
+        snprintf(from, sizeof from, "%s/%s", dir, n);
+        snprintf(to, sizeof to, "%s/%s", old, n);
+        if (rename(from, to) != 0) {
+            snprintf(err, errlen, "cannot move %.400s to %.400s: %s", from, to, strerror(errno));
+            rc = -1;
+        }
+    }
+    closedir(dh);
+    if (rc == 0)
+        fprintf(stderr, "ripples sweep: the earlier sweep's files are now in %s\n", old);
+    return rc;
+}
+
+/* Makes dir hold definition d: a new folder is created; an existing sweep
+ * with the same definition is resumed; a different one is refused, or moved
+ * aside with --force; a folder that is not a sweep is refused.  Returns 0 or
+ * 2 with a message printed. */
+static int prepare_dir(const sweep_cli *c, const sweep_def *d)
+{
+    char path[RIPPLES_PATH_MAX + 16], err[2048];
+    snprintf(path, sizeof path, "%s/sweep.ini", c->out);
+    if (fs_exists(path)) {
+        sweep_def old;
+        if (sweep_def_read(&old, path, err, sizeof err) != 0) {
+            fprintf(stderr, "ripples sweep: %s\n", err);
+            return EXIT_USAGE;
+        }
+        char *a = def_text(&old), *b = def_text(d);
+        sweep_def_free(&old);
+        if (!a || !b) {
+            free(a);
+            free(b);
+            fprintf(stderr, "ripples sweep: out of memory\n");
+            return EXIT_FAIL;
+        }
+        int same = strcmp(a, b) == 0;
+        if (!same) {
+            /* name the first line that differs */
+            const char *pa = a, *pb = b;
+            while (*pa && *pa == *pb) {
+                pa++;
+                pb++;
+            }
+            while (pa > a && pa[-1] != '\n') {
+                pa--;
+                pb--;
+            }
+            int la = (int)strcspn(pa, "\n"), lb = (int)strcspn(pb, "\n");
+            if (!c->force)
+                fprintf(stderr, "ripples sweep: %s holds a different sweep (its sweep.ini has "
+                        "'%.*s', this command gives '%.*s'); use another --out, or --force to "
+                        "move the earlier sweep's files into %s/old-DATE first\n", c->out, la, pa,
+                        lb, pb, c->out);
+        }
+        free(a);
+        free(b);
+        if (!same && !c->force)
+            return EXIT_USAGE;
+        if (!same && move_aside(c->out, err, sizeof err) != 0) {
+            fprintf(stderr, "ripples sweep: %s\n", err);
+            return EXIT_FAIL;
+        }
+        if (same)
+            return 0;  /* the definition files are there and identical */
+    } else if (fs_exists(c->out)) {
+        DIR *dh = opendir(c->out);
+        struct dirent *e;
+        int empty = dh != NULL;
+        while (dh && (e = readdir(dh)))
+            if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0)
+                empty = 0;
+        if (dh)
+            closedir(dh);
+        if (!empty) {
+            fprintf(stderr, "ripples sweep: %s exists and is not a sweep folder (no sweep.ini); "
+                    "choose another --out\n", c->out);
+            return EXIT_USAGE;
+        }
+    }
+    if (sweep_def_save(d, c->out, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples sweep: %s\n", err);
+        return EXIT_FAIL;
+    }
+    return 0;
+}
+
+/* ---- children ---- */
+
+/* One child run in flight. */
+typedef struct {
+    pid_t pid;
+    long index;
+    double t0;
+} child;
+
+/* What the scheduler needs to start runs. */
+typedef struct {
+    const sweep_def *d;
+    const char *dir;
+    char exe[RIPPLES_PATH_MAX];
+    int threads;              /* passed as --threads; 0: the child's default */
+} launcher;
+
+/* The binary to execute: /proc/self/exe, else argv0 (searched in PATH when it
+ * has no slash). */
+static void find_exe(char *buf, size_t n, const char *argv0)
+{
+    ssize_t len = readlink("/proc/self/exe", buf, n - 1);
+    if (len > 0) {
+        buf[len] = '\0';
+        return;
+    }
+    if (strchr(argv0, '/') && realpath(argv0, buf))
+        return;
+    snprintf(buf, n, "%s", argv0);
+}
+
+/* Starts run i as `ripples run --config DIR/base.ini --set K=V... --out
+ * DIR/runs/NNNN --quiet --force [--threads T]`, output to DIR/runs/NNNN.log,
+ * in its own process group (Ctrl-C reaches the sweep only, which forwards it
+ * once).  Returns the pid, or -1 with a message. */
+static pid_t launch(const launcher *L, long i, char *err, size_t errlen)
+{
+    enum { MAXARG = 2 * SWEEP_MAX_AXES + 16 };
+    char sets[SWEEP_MAX_AXES + 1][RIPPLES_PATH_MAX + 48];
+    char base[RIPPLES_PATH_MAX + 16], out[RIPPLES_PATH_MAX + 16], log[RIPPLES_PATH_MAX + 16];
+    char status[RIPPLES_PATH_MAX + 16], threads[16];
+    const char *args[MAXARG];
+    int n = 0, digit[SWEEP_MAX_AXES];
+    ripples_params p;
+    if (sweep_run_params(L->d, i, &p, digit, err, errlen) != 0)
+        return -1;
+    snprintf(base, sizeof base, "%s/base.ini", L->dir);
+    if (sweep_run_path(out, sizeof out, L->dir, i, NULL) != 0 ||
+        sweep_run_path(log, sizeof log, L->dir, i, ".log") != 0 ||
+        sweep_run_path(status, sizeof status, L->dir, i, ".status") != 0) {
+        snprintf(err, errlen, "path too long under %s", L->dir);
+        return -1;
+    }
+    args[n++] = L->exe;
+    args[n++] = "run";
+    args[n++] = "--config";
+    args[n++] = base;
+    for (int a = 0; a < L->d->naxes; a++) {
+        snprintf(sets[a], sizeof sets[a], "%s=%s", L->d->axes[a].key, L->d->axes[a].vals[digit[a]]);
+        args[n++] = "--set";
+        args[n++] = sets[a];
+    }
+    snprintf(sets[L->d->naxes], sizeof sets[0], "seed=%llu", (unsigned long long)p.seed);
+    args[n++] = "--set";
+    args[n++] = sets[L->d->naxes];
+    args[n++] = "--out";
+    args[n++] = out;
+    args[n++] = "--quiet";
+    args[n++] = "--force";  /* only unfinished runs get here: this clears a stale .part */
+    if (L->threads > 0) {
+        snprintf(threads, sizeof threads, "%d", L->threads);
+        args[n++] = "--threads";
+        args[n++] = threads;
+    }
+    args[n] = NULL;
+
+    remove(status);  /* a status left by an earlier try would describe the wrong run */
+    int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (fd < 0) {
+        snprintf(err, errlen, "cannot create %s: %s", log, strerror(errno));
+        return -1;
+    }
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0) {
+        snprintf(err, errlen, "cannot start a run: fork: %s", strerror(errno));
+        close(fd);
+        return -1;
+    }
+    if (pid == 0) {
+        setpgid(0, 0);
+#ifdef __linux__
+        prctl(PR_SET_PDEATHSIG, SIGTERM);  /* a killed sweep takes its runs along */
+#endif
+        int null = open("/dev/null", O_RDONLY);
+        if (null >= 0)
+            dup2(null, STDIN_FILENO);
+        dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
+        if (strchr(L->exe, '/'))
+            execv(L->exe, (char *const *)args);
+        else
+            execvp(L->exe, (char *const *)args);
+        dprintf(STDERR_FILENO, "ripples: cannot execute %s: %s\n", L->exe, strerror(errno));
+        _exit(127);
+    }
+    close(fd);
+    setpgid(pid, pid);  /* also from here, so a signal right after fork finds the group */
+    return pid;
+}
+
+/* Records how run i ended in DIR/runs/NNNN.status.  Returns the exit code
+ * (128 + signal for a killed child). */
+static int record_exit(const launcher *L, long i, int wstatus, double wall)
+{
+    int code = 1, sig = 0;
+    if (WIFEXITED(wstatus))
+        code = WEXITSTATUS(wstatus);
+    else if (WIFSIGNALED(wstatus)) {
+        sig = WTERMSIG(wstatus);
+        code = 128 + sig;
+    }
+    char path[RIPPLES_PATH_MAX + 16], err[RIPPLES_PATH_MAX + 128];
+    afile a;
+    sweep_run_path(path, sizeof path, L->dir, i, ".status");
+    if (afile_open(&a, path, err, sizeof err) == 0) {
+        fprintf(a.f, "exit = %d\nsignal = %d\nwall_seconds = %.3f\nthreads = %d\n", code, sig, wall,
+                L->threads);
+        if (afile_commit(&a, err, sizeof err) != 0)
+            fprintf(stderr, "ripples sweep: %s\n", err);
+    } else {
+        fprintf(stderr, "ripples sweep: %s\n", err);
+    }
+    return code;
+}
+
+/* Counters of one scheduler pass. */
+typedef struct {
+    long total, skipped, done, failed;
+    int interrupted, fatal;
+    int last_code;            /* exit code of the last run that ended */
+} tally;
+
+static void show_progress(const tally *t, int running, long pending, double t0)
+{
+    const double el = wall_seconds() - t0;
+    const long left = pending - t->done;
+    char eta[32] = "--";
+    if (t->done > 0 && left > 0) {
+        double s = el / (double)t->done * (double)left;
+        snprintf(eta, sizeof eta, "%dm%02ds", (int)(s / 60), (int)s % 60);
+    } else if (left == 0) {
+        snprintf(eta, sizeof eta, "0s");
+    }
+    fprintf(stderr, "\r[sweep] %ld/%ld done", t->skipped + t->done, t->total);
+    if (t->skipped)
+        fprintf(stderr, " (%ld before)", t->skipped);
+    fprintf(stderr, ", %ld failed, %d running, ETA %s   ", t->failed, running, eta);
+    fflush(stderr);
+}
+
+/* Runs the runs in todo[0..ntodo) with at most `jobs` at once; stops
+ * launching on SIGINT/SIGTERM, forwards it to the children and waits for
+ * them.  Failures are reported on stderr as they happen. */
+static void schedule(const launcher *L, const long *todo, long ntodo, int jobs, int progress,
+                     tally *t)
+{
+    child *slots = calloc((size_t)jobs, sizeof *slots);
+    if (!slots) {
+        fprintf(stderr, "ripples sweep: out of memory\n");
+        t->fatal = 1;
+        return;
+    }
+    struct sigaction sa, old_int, old_term;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;  /* no SA_RESTART: the sleep below wakes up */
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+    const double t0 = wall_seconds();
+    double last_show = 0;
+    long next = 0;
+    int running = 0, forwarded = 0;
+    char err[2048];
+    while (running > 0 || (next < ntodo && !sweep_signal && !t->fatal)) {
+        if (sweep_signal && !forwarded) {
+            for (int s = 0; s < jobs; s++)
+                if (slots[s].pid > 0)
+                    kill(slots[s].pid, sweep_signal);
+            forwarded = 1;
+            t->interrupted = 1;
+        }
+        if (!sweep_signal && !t->fatal && next < ntodo && running < jobs) {
+            int s = 0;
+            while (slots[s].pid > 0)
+                s++;
+            pid_t pid = launch(L, todo[next], err, sizeof err);
+            if (pid < 0) {
+                fprintf(stderr, "%sripples sweep: %s\n", progress ? "\n" : "", err);
+                t->fatal = 1;
+                continue;
+            }
+            slots[s] = (child){pid, todo[next], wall_seconds()};
+            next++;
+            running++;
+            continue;
+        }
+        int ws;
+        pid_t pid = waitpid(-1, &ws, WNOHANG);
+        if (pid > 0) {
+            for (int s = 0; s < jobs; s++) {
+                if (slots[s].pid != pid)
+                    continue;
+                const int code = record_exit(L, slots[s].index, ws, wall_seconds() - slots[s].t0);
+                if (code != 0 && code != EXIT_INTERRUPTED) {
+                    t->failed++;
+                    fprintf(stderr, "%sripples sweep: run %ld %s (exit %d); see %s/runs/%04ld.log\n",
+                            progress ? "\r\033[K" : "", slots[s].index,
+                            code == EXIT_BLOWUP ? "blew up" : "failed", code, L->dir,
+                            slots[s].index);
+                }
+                t->last_code = code;
+                if (code == EXIT_INTERRUPTED)
+                    t->interrupted = 1;
+                else
+                    t->done++;
+                slots[s].pid = 0;
+                running--;
+            }
+        } else if (pid < 0 && errno == ECHILD) {
+            break;  /* not ours to wait for any more */
+        } else {
+            struct timespec nap = {0, 20000000};  /* 20 ms; a signal cuts it short */
+            nanosleep(&nap, NULL);
+        }
+        if (progress && wall_seconds() - last_show > 0.25) {
+            show_progress(t, running, ntodo, t0);
+            last_show = wall_seconds();
+        }
+    }
+    if (progress) {
+        show_progress(t, running, ntodo, t0);
+        fputc('\n', stderr);
+    }
+    free(slots);
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
+}
+
+/* Cores this process may use. */
+static int cores(void)
+{
+#ifdef _OPENMP
+    return omp_get_num_procs();
+#else
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n > 0 ? (int)n : 1;
+#endif
+}
+
+/* Picks jobs and threads per run (contract in usage_sweep "scheduling"). */
+static void pick_schedule(const sweep_cli *c, const sweep_def *d, long pending, int *jobs,
+                          int *threads)
+{
+    const int nc = cores();
+    double biggest = 0;
+    int any_coloured = d->base.scheme == SCHEME_COLOURED;
+    for (long i = 0; i < d->nruns; i++) {
+        ripples_params p;
+        char err[256];
+        if (sweep_run_params(d, i, &p, NULL, err, sizeof err) == 0) {
+            const double a = (double)p.W * (double)p.H;
+            biggest = a > biggest ? a : biggest;
+            any_coloured |= p.scheme == SCHEME_COLOURED;
+        }
+    }
+    if (c->jobs && c->threads) {
+        *jobs = c->jobs;
+        *threads = c->threads;
+    } else if (c->jobs) {
+        *jobs = c->jobs;
+        *threads = nc / c->jobs > 1 ? nc / c->jobs : 1;
+    } else if (c->threads) {
+        *threads = c->threads;
+        *jobs = nc / c->threads > 1 ? nc / c->threads : 1;
+    } else if (!any_coloured || biggest <= 512.0 * 512.0 || pending >= nc) {
+        *jobs = nc;
+        *threads = 1;
+    } else {
+        *jobs = pending > 0 ? (int)pending : 1;
+        *threads = nc / *jobs > 1 ? nc / *jobs : 1;
+    }
+    if (pending > 0 && *jobs > pending)
+        *jobs = (int)pending;
+    if (*jobs < 1)
+        *jobs = 1;
+}
+
+/* Writes the shell-quoted form of s to f ('...' with ' as '\''). */
+static void shell_quote(FILE *f, const char *s)
+{
+    fputc('\'', f);
+    for (; *s; s++) {
+        if (*s == '\'')
+            fputs("'\\''", f);
+        else
+            fputc(*s, f);
+    }
+    fputc('\'', f);
+}
+
+/* Writes one `ripples sweep --out DIR --job-index I` line per unfinished run
+ * to c->emit_jobs (atomically).  Returns an exit status. */
+static int emit_jobs(const sweep_cli *c, const launcher *L, const long *todo, long ntodo)
+{
+    char absdir[RIPPLES_PATH_MAX], err[RIPPLES_PATH_MAX + 128];
+    if (!realpath(c->out, absdir)) {
+        fprintf(stderr, "ripples sweep: %s: %s\n", c->out, strerror(errno));
+        return EXIT_FAIL;
+    }
+    afile a;
+    if (afile_open(&a, c->emit_jobs, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples sweep: %s\n", err);
+        return EXIT_FAIL;
+    }
+    for (long k = 0; k < ntodo; k++) {
+        shell_quote(a.f, L->exe);
+        fputs(" sweep --out ", a.f);
+        shell_quote(a.f, absdir);
+        fprintf(a.f, " --job-index %ld --threads-per-run %d\n", todo[k], c->threads ? c->threads : 1);
+    }
+    if (afile_commit(&a, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples sweep: %s\n", err);
+        return EXIT_FAIL;
+    }
+    if (!c->quiet)
+        printf("sweep: %ld runs defined in %s, %ld unfinished written to %s\n"
+               "run them with e.g.  parallel --jobs %d < %s\n"
+               "then collect with   ripples sweep --collect %s\n",
+               L->d->nruns, c->out, ntodo, c->emit_jobs, cores(), c->emit_jobs, c->out);
+    return EXIT_OK;
+}
+
+/* Rebuilds DIR/results.csv, draws the plots and prints the summary; returns
+ * the exit status for the counts found (0 all ok, 1 otherwise). */
+static int finish(const sweep_cli *c, const sweep_def *d, const tally *t, double wall, int jobs,
+                  int threads, int ran)
+{
+    sweep_table tab;
+    char err[2048], path[RIPPLES_PATH_MAX + 64];
+    if (sweep_collect(d, c->out, &tab, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples sweep: %s\n", err);
+        return EXIT_FAIL;
+    }
+    snprintf(path, sizeof path, "%s/results.csv", c->out);
+    int rc = sweep_table_write(&tab, path, err, sizeof err) == 0 ? EXIT_OK : EXIT_FAIL;
+    if (rc != EXIT_OK)
+        fprintf(stderr, "ripples sweep: %s\n", err);
+    long count[RS_INTERRUPTED + 1] = {0};
+    double iters = 0;
+    for (long i = 0; i < tab.nrows; i++) {
+        count[tab.status[i]]++;
+        iters += tab.iters_done[i];
+    }
+    for (int k = 0; k < c->nplots; k++) {
+        char spec[256], *y = spec, *x, *line;
+        snprintf(spec, sizeof spec, "%s", c->plots[k]);
+        x = strchr(y, ':');
+        line = x ? strchr(x + 1, ':') : NULL;
+        if (x)
+            *x++ = '\0';
+        if (line)
+            *line++ = '\0';
+        if (!x || !*y || !*x || (line && !*line)) {
+            fprintf(stderr, "ripples sweep: --plot '%s': expected Y:X or Y:X:LINE, e.g. "
+                    "wavelength:delta:eps\n", c->plots[k]);
+            rc = EXIT_USAGE;
+            continue;
+        }
+        snprintf(path, sizeof path, "%s/plot-%s-vs-%s%s%s.png", c->out, y, x, line ? "-by-" : "",
+                 line ? line : "");
+        if (sweep_plot(&tab, y, x, line, path, err, sizeof err) != 0) {
+            fprintf(stderr, "ripples sweep: --plot %s: %s\n", c->plots[k], err);
+            rc = EXIT_FAIL;
+        } else if (!c->quiet) {
+            printf("plot: %s\n", path);
+        }
+    }
+    sweep_table_free(&tab);
+    if (!c->quiet) {
+        printf("sweep: %ld runs: %ld ok, %ld failed, %ld blowup, %ld interrupted, %ld pending"
+               " (%ld ran now, %ld had finished before)\n", d->nruns, count[RS_OK],
+               count[RS_FAILED], count[RS_BLOWUP], count[RS_INTERRUPTED], count[RS_PENDING],
+               t->done, t->skipped);
+        if (ran && wall > 0)
+            printf("throughput: %ld runs in %.2f s on %d job%s x %d thread%s: %.1f runs/min, "
+                   "%.4g iterations/s summed over runs\n", t->done, wall, jobs, jobs == 1 ? "" : "s",
+                   threads, threads == 1 ? "" : "s", 60.0 * (double)t->done / wall,
+                   iters / wall);
+        printf("results: %s/results.csv\n", c->out);
+    }
+    if (rc == EXIT_OK && count[RS_OK] != d->nruns)
+        rc = EXIT_FAIL;
+    return rc;
+}
+
+int sweep_main(int argc, char **argv, const char *argv0)
+{
+    /* ---- input ---- */
+    sweep_cli c;
+    memset(&c, 0, sizeof c);
+    c.job_index = -1;
+    c.argv0 = argv0;
+    int rc = parse_cli(&c, argc, argv);
+    if (rc != 0)
+        return rc == 1 ? EXIT_OK : EXIT_USAGE;
+
+    sweep_def d;
+    char err[2048], path[RIPPLES_PATH_MAX + 16];
+    if (c.collect || c.job_index >= 0) {
+        snprintf(path, sizeof path, "%s/sweep.ini", c.out);
+        if (sweep_def_read(&d, path, err, sizeof err) != 0) {
+            fprintf(stderr, "ripples sweep: %s\n", err);
+            return EXIT_USAGE;
+        }
+        if (c.job_index >= d.nruns) {
+            fprintf(stderr, "ripples sweep: --job-index %ld: %s has runs 0 to %ld\n", c.job_index,
+                    c.out, d.nruns - 1);
+            sweep_def_free(&d);
+            return EXIT_USAGE;
+        }
+    } else {
+        if ((rc = build_def(&c, &d)) != 0)
+            return rc;
+        if ((rc = prepare_dir(&c, &d)) != 0) {
+            sweep_def_free(&d);
+            return rc;
+        }
+    }
+
+    /* ---- what is left to run ---- */
+    tally t;
+    memset(&t, 0, sizeof t);
+    t.total = d.nruns;
+    long *todo = malloc((size_t)d.nruns * sizeof *todo), ntodo = 0;
+    if (!todo) {
+        fprintf(stderr, "ripples sweep: out of memory\n");
+        sweep_def_free(&d);
+        return EXIT_FAIL;
+    }
+    for (long i = 0; i < d.nruns; i++) {
+        if (c.job_index >= 0 && i != c.job_index)
+            continue;
+        if (sweep_run_complete(c.out, i) && !(c.force && c.job_index >= 0))
+            t.skipped++;
+        else
+            todo[ntodo++] = i;
+    }
+    launcher L;
+    L.d = &d;
+    L.dir = c.out;
+    find_exe(L.exe, sizeof L.exe, argv0);
+
+    if (c.collect) {
+        rc = finish(&c, &d, &t, 0, 0, 0, 0);
+    } else if (c.emit_jobs) {
+        rc = emit_jobs(&c, &L, todo, ntodo);
+    } else if (c.job_index >= 0) {
+        /* ---- one run of a defined sweep (a scheduler's array task) ---- */
+        L.threads = c.threads;
+        if (ntodo == 0) {
+            if (!c.quiet)
+                printf("sweep: run %ld of %s had finished; nothing to do\n", c.job_index, c.out);
+            rc = EXIT_OK;
+        } else {
+            schedule(&L, todo, 1, 1, 0, &t);
+            /* the run's own code (3 blow-up, 130 interrupted, ...) tells the scheduler */
+            rc = t.fatal ? EXIT_FAIL : t.last_code;
+            if (!c.quiet && rc == EXIT_OK)
+                printf("sweep: run %ld of %s ok\n", c.job_index, c.out);
+        }
+    } else {
+        /* ---- the sweep: runs as child processes ---- */
+        int jobs, threads;
+        pick_schedule(&c, &d, ntodo, &jobs, &threads);
+        L.threads = threads;
+        const int progress = !c.quiet && isatty(STDERR_FILENO);
+        if (!c.quiet && ntodo > 0)
+            printf("sweep: %ld runs, %ld to run, %d job%s x %d thread%s, into %s\n", d.nruns, ntodo,
+                   jobs, jobs == 1 ? "" : "s", threads, threads == 1 ? "" : "s", c.out);
+        fflush(stdout);
+        const double t0 = wall_seconds();
+        schedule(&L, todo, ntodo, jobs, progress, &t);
+        rc = finish(&c, &d, &t, wall_seconds() - t0, jobs, threads, ntodo > 0);
+        if (t.interrupted) {
+            fprintf(stderr, "ripples sweep: interrupted; rerun the same command to resume\n");
+            rc = EXIT_INTERRUPTED;
+        } else if (t.fatal) {
+            rc = EXIT_FAIL;
+        }
+    }
+    free(todo);
+    sweep_def_free(&d);
+    return rc;
+}
