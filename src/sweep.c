@@ -830,10 +830,12 @@ static int finish(const sweep_cli *c, const sweep_def *d, const tally *t, double
     }
     sweep_table_free(&tab);
     if (!c->quiet) {
-        printf("sweep: %ld runs: %ld ok, %ld failed, %ld blowup, %ld interrupted, %ld pending"
-               " (%ld ran now, %ld had finished before)\n", d->nruns, count[RS_OK],
-               count[RS_FAILED], count[RS_BLOWUP], count[RS_INTERRUPTED], count[RS_PENDING],
-               t->done, t->skipped);
+        printf("sweep: %ld runs: %ld ok, %ld failed, %ld blowup, %ld interrupted, %ld pending",
+               d->nruns, count[RS_OK], count[RS_FAILED], count[RS_BLOWUP], count[RS_INTERRUPTED],
+               count[RS_PENDING]);
+        if (!c->collect)
+            printf(" (%ld ran now, %ld had finished before)", t->done, t->skipped);
+        printf("\n");
         if (ran && wall > 0)
             printf("throughput: %ld runs in %.2f s on %d job%s x %d thread%s: %.1f runs/min, "
                    "%.4g iterations/s summed over runs\n", t->done, wall, jobs, jobs == 1 ? "" : "s",
