@@ -49,6 +49,10 @@ int config_set_pair(ripples_params *p, const char *pair, char *err, size_t errle
  * applied in file order.  Returns 0, or -1 with "FILE:LINE: message". */
 int config_load_file(ripples_params *p, const char *path, char *err, size_t errlen);
 
+/* Parses a finite number written as an integer or in floating notation that
+ * fills the whole of s.  Returns 0, or -1 (nothing stored). */
+int config_parse_number(const char *s, double *out);
+
 /* Checks the rules that involve more than one key.  Returns 0 or -1 + message. */
 int params_validate(const ripples_params *p, char *err, size_t errlen);
 

@@ -106,8 +106,8 @@ static void range_text(const config_key *k, char *buf, size_t n)
              k->max_open ? ')' : ']');
 }
 
-/* Parses a number written as an integer or in floating notation; 0 or -1. */
-static int parse_number(const char *s, double *out)
+/* Contract in config.h. */
+int config_parse_number(const char *s, double *out)
 {
     char *end;
     errno = 0;
@@ -135,7 +135,7 @@ static int parse_u64(const char *s, uint64_t *out)
         return 0;
     }
     double v;
-    if (parse_number(s, &v) != 0 || v < 0 || v != floor(v) || v >= 1.8446744073709552e19)
+    if (config_parse_number(s, &v) != 0 || v < 0 || v != floor(v) || v >= 1.8446744073709552e19)
         return -1;
     *out = (uint64_t)v;
     return 0;
@@ -205,7 +205,7 @@ int config_set(ripples_params *p, const char *name, const char *value, char *err
     }
     case KT_DOUBLE: {
         double v;
-        if (parse_number(value, &v) != 0) {
+        if (config_parse_number(value, &v) != 0) {
             snprintf(err, errlen, "%s = '%s' is not a finite number; valid range %s", name, value, range);
             return -1;
         }

@@ -3,7 +3,6 @@
 #include "sweep.h"
 
 #include <ctype.h>
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -81,18 +80,6 @@ static int axis_add(sweep_axis *ax, const char *text, int dup_ok, char *err, siz
     return 0;
 }
 
-/* Parses a finite number that fills the whole of s; 0 or -1. */
-static int number(const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
-        return -1;
-    *out = v;
-    return 0;
-}
-
 /* Splits s at ':' into at most `max` fields (in place).  Returns the count. */
 static int split_colon(char *s, char **f, int max)
 {
@@ -127,7 +114,8 @@ static int axis_range(sweep_axis *ax, char *spec, int integer, char *err, size_t
     }
     char **g = kind ? f + 1 : f;
     double lo, hi, c;
-    if (number(g[0], &lo) != 0 || number(g[1], &hi) != 0 || number(g[2], &c) != 0) {
+    if (config_parse_number(g[0], &lo) != 0 || config_parse_number(g[1], &hi) != 0 ||
+        config_parse_number(g[2], &c) != 0) {
         snprintf(err, errlen, "'%s', '%s' and '%s' must be numbers", g[0], g[1], g[2]);
         return -1;
     }

@@ -8,22 +8,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 cd "$T" || exit 1
-pass=0
-fail=0
-
-ok()   { pass=$((pass + 1)); echo "ok   $1"; }
-bad()  { fail=$((fail + 1)); echo "FAIL $1"; [ -n "${2:-}" ] && echo "$2" | head -n 20; }
-
-# expect_fail NAME CODE PATTERN CMD...: CMD exits with CODE and stderr matches PATTERN
-expect_fail() {
-    local name=$1 code=$2 pat=$3
-    shift 3
-    local err rc
-    err=$("$@" 2>&1 >/dev/null)
-    rc=$?
-    if [ "$rc" -eq "$code" ] && echo "$err" | grep -qE -- "$pat"; then ok "$name"; else
-        bad "$name" "exit $rc (want $code), stderr: $err"; fi
-}
+. "$HERE/lib.sh"
 
 checksum() { grep -E '^checksum' "$1" | awk '{print $2}'; }
 

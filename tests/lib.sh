@@ -1,0 +1,18 @@
+# tests/lib.sh - helpers shared by the shell tests (sourced): pass/fail counters,
+# ok NAME, bad NAME [DETAIL], expect_fail NAME CODE PATTERN CMD...
+pass=0
+fail=0
+
+ok()   { pass=$((pass + 1)); echo "ok   $1"; }
+bad()  { fail=$((fail + 1)); echo "FAIL $1"; [ -n "${2:-}" ] && echo "$2" | head -n 20; }
+
+# expect_fail NAME CODE PATTERN CMD...: CMD exits with CODE and stderr matches PATTERN
+expect_fail() {
+    local name=$1 code=$2 pat=$3
+    shift 3
+    local err rc
+    err=$("$@" 2>&1 >/dev/null)
+    rc=$?
+    if [ "$rc" -eq "$code" ] && echo "$err" | grep -qE -- "$pat"; then ok "$name"; else
+        bad "$name" "exit $rc (want $code), stderr: $err"; fi
+}
