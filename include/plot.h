@@ -33,7 +33,11 @@ void plot_range_y(plot *pl, double lo, double hi);
  * half-widths of error bars.  style is PLOT_LINES, PLOT_POINTS or both.  The
  * label (may be NULL) goes in the legend.  Non-finite points are skipped (and
  * break a line).  Colours follow a fixed colour-blind-safe palette in the order
- * series are added.  Returns 0, or -1 when out of memory. */
+ * series are added (Okabe-Ito: blue 0,114,178; vermillion 213,94,0; green
+ * 0,158,115; purple 204,121,167; sky blue 86,180,233; orange 230,159,0;
+ * black; yellow 240,228,66; then again), markers cycle circle, square,
+ * diamond, triangle.  Returns 0, or -1 when out of memory or for bad
+ * arguments (NULL pl, n < 0, NULL x or y with n > 0). */
 int plot_series(plot *pl, const char *label, const double *x, const double *y,
                 const double *xerr, const double *yerr, int n, int style);
 
@@ -50,6 +54,35 @@ int plot_write_png(const plot *pl, const char *path, char *err, size_t errlen);
 /* Renders into a new malloc'd RGB buffer of width*height*3 bytes (for tests). */
 unsigned char *plot_render(const plot *pl);
 
+/* Tick positions for an axis from lo to hi (finite, lo < hi, and lo > 0 when
+ * log), written ascending into ticks[0 .. max-1]; returns how many (0 for bad
+ * arguments or max < 1).
+ *   linear: the multiples of the finest step 1, 2 or 5 x 10^k that gives at
+ *           most max ticks inside [lo, hi];
+ *   log:    powers of ten, every m-th decade (m = 1, 2, 5, 10, ...) so that
+ *           at most max fit; when fewer than 3 powers of ten lie inside, the
+ *           values 1, 2, 5 x 10^k if at least 3 of them fit, and failing
+ *           that the linear ticks. */
+int plot_ticks(double lo, double hi, int log, double *ticks, int max);
+
+/* A compact tick label for v into buf (at most n - 1 characters).  With a
+ * step > 0 (linear ticks): 1e-4 <= |v| < 1e6 in plain decimals, as many as
+ * the step needs, trailing zeros dropped ("0.3", "1500"); otherwise %g with
+ * just enough significant digits to tell apart values step apart.  With
+ * step <= 0 (log ticks): plain for 1e-4 <= |v| < 1e5, else 3 significant
+ * digits.  Exponents lose '+' and leading zeros ("1e6", "2.5e-5"); values
+ * within 1e-9 step of zero read "0". */
+void plot_tick_label(double v, double step, char *buf, size_t n);
+
+/* Where plot_render puts the data area: columns *x0..*x1 and rows *y0..*y1
+ * (inclusive; the frame is drawn on them).  Data x = xr[0] maps to column
+ * x0 and xr[1] to x1, y = yr[0] to row y1 and yr[1] to y0, linearly (in
+ * log10 on a log axis); a marker's centre pixel is the rounded mapping.
+ * xr, yr (may be NULL) receive the ranges used, in data units.  Returns 0,
+ * or -1 when pl is NULL. */
+int plot_area(const plot *pl, int *x0, int *y0, int *x1, int *y1, double xr[2], double yr[2]);
+
+/* Frees the plot and its copies; NULL is a no-op. */
 void plot_free(plot *pl);
 
 #endif
