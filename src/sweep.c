@@ -232,6 +232,27 @@ static int parse_cli(sweep_cli *c, int argc, char **argv)
         fprintf(stderr, "ripples sweep: --collect and --job-index do not go together\n");
         return 2;
     }
+    for (int k = 0; k < c->nplots; k++) {
+        /* Y:X or Y:X:LINE, column names only (they become part of a file name) */
+        const char *q = c->plots[k];
+        int parts = 1, len = 0, okay = strlen(q) < 200;
+        for (; *q; q++) {
+            if (*q == ':') {
+                okay &= len > 0;
+                parts++;
+                len = 0;
+            } else {
+                okay &= (*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') ||
+                        (*q >= '0' && *q <= '9') || *q == '_';
+                len++;
+            }
+        }
+        if (!okay || len == 0 || parts < 2 || parts > 3) {
+            fprintf(stderr, "ripples sweep: --plot '%s': expected Y:X or Y:X:LINE with results.csv "
+                    "column names, e.g. wavelength:delta:eps\n", c->plots[k]);
+            return 2;
+        }
+    }
     if (c->nseeds && c->seed_list) {
         fprintf(stderr, "ripples sweep: give --seeds N or --seed-list, not both\n");
         return 2;
@@ -805,20 +826,13 @@ static int finish(const sweep_cli *c, const sweep_def *d, const tally *t, double
         iters += tab.iters_done[i];
     }
     for (int k = 0; k < c->nplots; k++) {
-        char spec[256], *y = spec, *x, *line;
+        char spec[256], *y = spec, *x, *line;  /* the syntax was checked in parse_cli */
         snprintf(spec, sizeof spec, "%s", c->plots[k]);
         x = strchr(y, ':');
-        line = x ? strchr(x + 1, ':') : NULL;
-        if (x)
-            *x++ = '\0';
+        *x++ = '\0';
+        line = strchr(x, ':');
         if (line)
             *line++ = '\0';
-        if (!x || !*y || !*x || (line && !*line)) {
-            fprintf(stderr, "ripples sweep: --plot '%s': expected Y:X or Y:X:LINE, e.g. "
-                    "wavelength:delta:eps\n", c->plots[k]);
-            rc = EXIT_USAGE;
-            continue;
-        }
         snprintf(path, sizeof path, "%s/plot-%s-vs-%s%s%s.png", c->out, y, x, line ? "-by-" : "",
                  line ? line : "");
         if (sweep_plot(&tab, y, x, line, path, err, sizeof err) != 0) {

@@ -80,7 +80,8 @@ int sweep_plot(const sweep_table *t, const char *y, const char *x, const char *l
     double *xs = distinct(t, xc, &nx);
     double *ls = lc >= 0 ? distinct(t, lc, &nl) : NULL;
     char title[256], label[64];
-    snprintf(title, sizeof title, "%s against %s: mean and standard error over seeds", y, x);
+    snprintf(title, sizeof title, "%s against %s: mean and standard error of the runs at each point",
+             y, x);
     plot *pl = plot_new(800, 560, title, x, y);
     double *my = malloc((size_t)(nx + 1) * sizeof *my), *ey = malloc((size_t)(nx + 1) * sizeof *ey);
     int rc = 0, points = 0;

@@ -151,5 +151,19 @@ else
     echo "skip parallel_collect_same (GNU parallel not installed: apt-get install parallel)"
 fi
 
+# --- plots: a PNG per --plot, from a sweep or from --collect; bad specs refused
+if "$R" sweep --collect s2 --plot wavelength:delta:eps --plot relief:delta >pl.log 2>&1; then
+    png=s2/plot-wavelength-vs-delta-by-eps.png
+    [ "$(head -c 8 "$png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
+        [ "$(od -An -tu1 -j16 -N8 "$png" | tr -s ' ' | sed 's/^ //')" = "0 0 3 32 0 0 2 48" ] &&
+        [ -s s2/plot-relief-vs-delta.png ] && grep -q "plot: $png" pl.log &&
+        ok plot_png || bad plot_png "$(cat pl.log)"
+else
+    bad plot_png "$(cat pl.log)"
+fi
+expect_fail plot_unknown_column 1 "no column 'nope' in results.csv" "$R" sweep --collect s2 --plot nope:delta
+expect_fail plot_bad_spec 2 "--plot 'wavelength': expected Y:X" "$R" sweep --collect s2 --plot wavelength
+expect_fail plot_no_paths 2 "expected Y:X" "$R" sweep --collect s2 --plot ../x:delta
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
