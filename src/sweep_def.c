@@ -369,7 +369,7 @@ static int collect_row(const sweep_def *d, const char *dir, long i, sweep_table 
             first_error(log, error, sizeof error);
         ini_get(status, "signal", cell, sizeof cell);
         if (!error[0] && atoi(cell) > 0)
-            snprintf(error, sizeof error, "killed by signal %s", cell);
+            snprintf(error, sizeof error, "killed by signal %.32s", cell);
     }
     row[c++] = dup_str(sweep_status_name(t->status[i]));
     if (code >= 0)
