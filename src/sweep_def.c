@@ -18,7 +18,8 @@ static const char *const PARAM_COLS[] = {"model", "W", "H", "iters", "delta", "e
 /* summary.ini keys copied into results.csv, read by name: a key a run's
  * summary lacks (an older build) gives an empty cell. */
 static const char *const MEAS_COLS[] = {
-    "relief", "wavelength", "density", "sigma", "kinks", "antikinks", "fit_converged",
+    "relief", "wavelength", "density", "sigma", "kinks", "antikinks", "defect_density",
+    "crest_lines", "orientation", "ripple_speed", "mean_avalanche_size", "fit_converged",
     "fit_a", "fit_a_se", "fit_b", "fit_b_se", "fit_c", "fit_c_se", "linear_slope",
     "linear_slope_se", "t", "mcs", "topples_per_iter", "update_seconds", "rate", "checksum"};
 #define NPARAM ((int)(sizeof PARAM_COLS / sizeof PARAM_COLS[0]))
