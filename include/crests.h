@@ -105,12 +105,15 @@ void crests_result_free(crests_result *r);
  * life = t_death - t_birth.  born_seen = 0 for the defects of the first
  * snapshot (born before tracking began: their life is a lower bound).
  * (x0, y0), branch0: position and branch length when first seen; (x, y):
- * where last seen. */
+ * where last seen.  missed: snapshots in a row it has been missing from
+ * (kept alive while missed <= grace; t_miss: the first of them). */
 typedef struct {
     defect_kind kind;
     double t_birth, t_death;
     int x0, y0, branch0, x, y;
     int born_seen, alive;
+    int missed;
+    double t_miss;
 } defect_track;
 
 /* Match window of the tracker, cells: a defect at (x, y) seen at time t may
@@ -120,14 +123,20 @@ typedef struct {
  * expected pattern speed in cells per time unit (pattern_shift / dt; the
  * caller may update t->opts.drift between snapshots).  Defaults: ahead 3,
  * back 3, side 3, drift 0 (docs/observables.md: the paper-default SCA
- * pattern drifts about 1.7 cells per 2.5e4 iterations, towards -x). */
+ * pattern drifts about 1.7 cells per 2.5e4 iterations, towards -x).
+ * grace: a track missing from a snapshot stays matchable (from where it was
+ * last seen) for this many further snapshots, so that a defect the noise
+ * hides once is not counted as a death and a birth; if it never comes back
+ * it dies at the first snapshot it was missing from.  Default 0. */
 typedef struct {
     double ahead, back, side, drift;
+    int grace;
 } tracker_opts;
 
 /* Tracker state; treat as read-only.  Manifest: tracks holds ntracks
  * entries (every defect ever seen, in order of first sight), active holds
- * nactive indices into tracks (those alive in the last snapshot). */
+ * nactive indices into tracks (those alive: seen in the last snapshot, or
+ * missing for at most grace snapshots). */
 typedef struct {
     int W, H;
     tracker_opts opts;

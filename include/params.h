@@ -42,6 +42,7 @@ typedef struct {
     uint64_t observe_every;/* iterations between rows of observables.csv; 0: iters/50 */
     uint64_t speed_lag;    /* drift snapshot this long before a row; 0: 1 MCS */
     uint64_t track_every;  /* defect tracker cadence; 0: off */
+    int track_grace;       /* snapshots a missing defect stays matchable */
     /* merge capture (docs/frames.md) */
     int capture;           /* bursts at most; 0: off */
     uint64_t capture_every;/* iterations between checks and between burst frames; 0: 1 MCS */

@@ -74,6 +74,9 @@ static const config_key KEYS[] = {
      "it; 0: 1 MCS (at most half of observe_every)"},
     {"track_every", KT_U64, OFF(track_every), "0", 0, 9.2e18, 0, 0, "iterations",
      "iterations between snapshots of the defect tracker (life-times in summary.ini); 0: off"},
+    {"track_grace", KT_INT, OFF(track_grace), "2", 0, 1000, 0, 0, "snapshots",
+     "defect tracking: a defect missing from this many snapshots in a row is still the same "
+     "defect if it comes back (noise hides defects now and then)"},
     {"capture", KT_INT, OFF(capture), "0", 0, 10000, 0, 0, "bursts",
      "merge capture: up to this many bursts of frames around ripple merges (docs/frames.md); 0: off"},
     {"capture_every", KT_U64, OFF(capture_every), "0", 0, 9.2e18, 0, 0, "iterations",

@@ -704,7 +704,7 @@ void crests_result_free(crests_result *r)
 
 tracker_opts tracker_opts_default(void)
 {
-    return (tracker_opts){3.0, 3.0, 3.0, 0.0};
+    return (tracker_opts){3.0, 3.0, 3.0, 0.0, 0};
 }
 
 int tracker_init(defect_tracker *t, int W, int H, const tracker_opts *o)
@@ -714,7 +714,7 @@ int tracker_init(defect_tracker *t, int W, int H, const tracker_opts *o)
     memset(t, 0, sizeof *t);
     const tracker_opts op = o ? *o : tracker_opts_default();
     if (W < 1 || H < 1 || !(op.ahead >= 0) || !(op.back >= 0) || !(op.side >= 0) ||
-        !isfinite(op.drift))
+        !isfinite(op.drift) || op.grace < 0)
         return -1;
     t->W = W, t->H = H, t->opts = op;
     return 0;
@@ -760,11 +760,11 @@ int tracker_update(defect_tracker *t, const crests_result *r, double time)
             goto done;
         t->tracks = p, t->cap_tracks = cap;
     }
-    if (nd > t->cap_active) {
-        int *p = realloc(t->active, (size_t)nd * 2 * sizeof *p);
+    if (nd + na > t->cap_active) { /* the defects of now, plus tracks in their grace */
+        int *p = realloc(t->active, (size_t)(nd + na) * 2 * sizeof *p);
         if (!p)
             goto done;
-        t->active = p, t->cap_active = 2 * nd;
+        t->active = p, t->cap_active = 2 * (nd + na);
     }
     size_t np = 0;
     const double pred = t->nsnap > 0 ? t->opts.drift * (time - t->t_last) : 0.0;
@@ -786,23 +786,31 @@ int tracker_update(defect_tracker *t, const crests_result *r, double time)
     for (size_t q = 0; q < np; q++)
         if (!amatched[m[q].a] && dtrack[m[q].d] < 0)
             amatched[m[q].a] = 1, dtrack[m[q].d] = t->active[m[q].a];
+    /* unmatched tracks: into (or on in) their grace, or dead at their first miss;
+     * those kept are collected at the front of active, in their old order */
+    int kept = 0;
     for (int i = 0; i < na; i++)
         if (!amatched[i]) {
             defect_track *k = &t->tracks[t->active[i]];
-            k->alive = 0, k->t_death = time;
+            if (k->missed++ == 0)
+                k->t_miss = time;
+            if (k->missed > t->opts.grace)
+                k->alive = 0, k->t_death = k->t_miss;
+            else
+                t->active[kept++] = t->active[i];
         }
     for (int j = 0; j < nd; j++) {
         const crest_defect *d = &r->defects[j];
         if (dtrack[j] < 0) {
             dtrack[j] = t->ntracks++;
             t->tracks[dtrack[j]] = (defect_track){d->kind, time, NAN, d->x, d->y, d->branch,
-                                                  d->x, d->y, t->nsnap > 0, 1};
+                                                  d->x, d->y, t->nsnap > 0, 1, 0, 0.0};
         }
         defect_track *k = &t->tracks[dtrack[j]];
-        k->x = d->x, k->y = d->y;
-        t->active[j] = dtrack[j];
+        k->x = d->x, k->y = d->y, k->missed = 0;
+        t->active[kept + j] = dtrack[j];
     }
-    t->nactive = nd;
+    t->nactive = kept + nd;
     t->nsnap++;
     t->t_last = time;
     rc = 0;

@@ -27,7 +27,9 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, char *er
         sampler_free(sm);
         return -1;
     }
-    if (p->track_every && tracker_init(&sm->tr, p->W, p->H, NULL) != 0) {
+    tracker_opts to = tracker_opts_default();
+    to.grace = p->track_grace;
+    if (p->track_every && tracker_init(&sm->tr, p->W, p->H, &to) != 0) {
         snprintf(err, errlen, "cannot start the defect tracker");
         sampler_free(sm);
         return -1;
@@ -130,6 +132,10 @@ int sampler_step(sampler *sm, const sim *s, char *err, size_t errlen)
         crests_result cr;
         observables ob;
         observe(&s->L, &ob);
+        /* the match window moves with the pattern's measured drift (upwind at
+         * the defaults: docs/observables.md) */
+        if (sm->drift_time > 0)
+            sm->tr.opts.drift = sm->drift_sum / sm->drift_time;
         if (crests_measure(sm->dense, s->L.W, s->L.H, 0.5 * ob.rough, &cr) != 0 ||
             tracker_update(&sm->tr, &cr, (double)t) != 0) {
             crests_result_free(&cr);

@@ -230,7 +230,7 @@ static void test_bad_args(test_ctx *t)
     crests_result_free(&r);
     crests_result_free(NULL);
     defect_tracker tr;
-    tracker_opts to = {-1, 2, 3, 0};
+    tracker_opts to = {-1, 2, 3, 0, 0};
     CHECK(t, tracker_init(&tr, 10, 10, &to) == -1);
     tracker_free(&tr);
     double shift = 1;
@@ -304,6 +304,44 @@ static void test_tracker(test_ctx *t)
     }
 }
 
+/* grace: a defect hidden in one snapshot is one track with grace 1 and two
+ * (a death and a birth) with grace 0; one that never comes back dies at its
+ * first miss whatever the grace. */
+static void test_tracker_grace(test_ctx *t)
+{
+    const int W = 40, H = 30;
+    for (int grace = 0; grace <= 1; grace++) {
+        defect_tracker tr;
+        tracker_opts op = tracker_opts_default();
+        op.grace = grace;
+        CHECK(t, tracker_init(&tr, W, H, &op) == 0);
+        for (int s = 0; s < 7; s++) {
+            crest_defect d[2];
+            int n = 0;
+            if (s != 2) /* hidden at s = 2 */
+                d[n++] = (crest_defect){DEFECT_KINK, 10 + s, 8, 12};
+            if (s <= 3) /* gone for good from s = 4 */
+                d[n++] = (crest_defect){DEFECT_ANTIKINK, 30, 20, 6};
+            crests_result r = snapshot(W, H, d, n);
+            CHECK(t, tracker_update(&tr, &r, 100.0 * s) == 0);
+        }
+        tracker_stats st;
+        tracker_report(&tr, &st);
+        CHECK(t, st.tracks == (grace ? 2 : 3));
+        const defect_track *ak = NULL;
+        for (int i = 0; i < tr.ntracks; i++)
+            if (tr.tracks[i].kind == DEFECT_ANTIKINK)
+                ak = &tr.tracks[i];
+        CHECK(t, ak && !ak->alive && ak->t_death == 400.0);
+        CHECK(t, tr.tracks[0].kind == DEFECT_KINK && tr.tracks[0].alive == grace);
+        tracker_free(&tr);
+    }
+    tracker_opts bad = tracker_opts_default();
+    bad.grace = -1;
+    defect_tracker tr;
+    CHECK(t, tracker_init(&tr, W, H, &bad) == -1);
+}
+
 static void test_tracker_lattice(test_ctx *t)
 {
     /* the Y-junction pattern drifting +1 cell per snapshot; the branch is
@@ -371,6 +409,7 @@ static const test_case cases[] = {
     {"rotated", test_rotated},
     {"bad_args", test_bad_args},
     {"tracker", test_tracker},
+    {"tracker_grace", test_tracker_grace},
     {"tracker_lattice", test_tracker_lattice},
     {"shift", test_shift},
 };
