@@ -53,11 +53,15 @@ int sampler_step(sampler *sm, const sim *s, char *err, size_t errlen);
 
 /* Writes the run's totals as summary.ini lines: ripple_speed (cells per
  * iteration, the mean drift over all lagged pairs), ripple_speed_mcs, and
- * with tracking the tracker's statistics (defect_*). */
+ * with tracking the tracker's statistics (defect_*), and the mean life of the
+ * complete tracks born with a branch of >= 20 rows (defect_long_*), since
+ * the paper finds life-times growing with branch length. */
 void sampler_summary(const sampler *sm, FILE *f);
 
-/* Commits observables.csv.  Returns 0, or -1 with err. */
-int sampler_commit(sampler *sm, char *err, size_t errlen);
+/* Commits observables.csv and, with tracking, writes dir/defects.csv: one
+ * row per track (kind, birth, death, life, where first seen, branch length
+ * at birth, where last seen, born_seen, alive).  Returns 0, or -1 with err. */
+int sampler_commit(sampler *sm, const char *dir, char *err, size_t errlen);
 
 /* Frees everything; an uncommitted CSV is closed and left as .part. */
 void sampler_free(sampler *sm);

@@ -18,6 +18,7 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: ripples analyze FILE.npy|RUNDIR [--prominence P] [--fit-from T] [--fit-to T]\n"
+            "                       [--defects]\n"
             "\n"
             "Prints one 'name = value' line per measurement of the lattice in FILE.npy\n"
             "(float64, shape (H, W), e.g. a run's final.npy); definitions in\n"
@@ -25,6 +26,8 @@ static void usage(FILE *f)
             "RUNDIR/series.csv: h_max(t) = a - b exp(-t/c) (the paper's Eq. 9) and a\n"
             "straight line h_max = slope t + intercept, over t in [T_from, T_to]\n"
             "(default: the whole series); docs/fits.md.\n"
+            "  --defects        also list every kink and antikink: 'defect_NNN = KIND X Y\n"
+            "                   BRANCH' (crest cell, branch length in rows)\n"
             "  --prominence P   least crest prominence, height units (default: half the\n"
             "                   rms roughness, which ignores cell-scale noise)\n");
 }
@@ -101,14 +104,35 @@ int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom)
     return 0;
 }
 
+/* Lists the defects of h as "defect_NNN = kink|antikink X Y BRANCH" lines
+ * (prominence < 0: crests_measure's default, half the rms roughness, the
+ * same as analyze_write_lattice's).  Returns 0, or -1 (lattice too small,
+ * no memory). */
+static int write_defects(FILE *f, const double *h, int W, int H, double prom)
+{
+    crests_result cr;
+    if (W < 3 || H < 3 || crests_measure(h, W, H, prom, &cr) != 0)
+        return -1;
+    for (int i = 0; i < cr.ndefects; i++) {
+        const crest_defect *d = &cr.defects[i];
+        fprintf(f, "defect_%03d = %s %d %d %d\n", i + 1,
+                d->kind == DEFECT_KINK ? "kink" : "antikink", d->x, d->y, d->branch);
+    }
+    crests_result_free(&cr);
+    return 0;
+}
+
 int analyze_main(int argc, char **argv)
 {
     const char *path = NULL;
     double prom = -1.0, t_from = 0.0, t_to = 1e300;
+    int list_defects = 0;
     for (int i = 0; i < argc; i++) {
         if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
             usage(stdout);
             return 0;
+        } else if (strcmp(argv[i], "--defects") == 0) {
+            list_defects = 1;
         } else if (strcmp(argv[i], "--prominence") == 0 && i + 1 < argc) {
             char *end;
             prom = strtod(argv[++i], &end);
@@ -159,6 +183,9 @@ int analyze_main(int argc, char **argv)
         rc = 2;
     } else if (is_dir && analyze_write_fits(stdout, series, t_from, t_to, err, sizeof err) != 0) {
         fprintf(stderr, "ripples analyze: %s\n", err);
+        rc = 2;
+    } else if (list_defects && write_defects(stdout, h, W, H, prom) != 0) {
+        fprintf(stderr, "ripples analyze: cannot trace the crests of a %d x %d lattice\n", W, H);
         rc = 2;
     }
     free(h);

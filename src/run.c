@@ -547,7 +547,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     if (rc == EXIT_OK) {
         if (write_npy(&o, &s, "final.npy") != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
             (p->capture > 0 && afile_commit(&o.merges, o.err, sizeof o.err) != 0) ||
-            sampler_commit(&o.sm, o.err, sizeof o.err) != 0 ||
+            sampler_commit(&o.sm, o.stage, o.err, sizeof o.err) != 0 ||
             (p->model == MODEL_SCA && write_avalanches(&o, &s) != 0) ||
             write_summary(&o, &s, t_update) != 0 || commit_stage(&o, ro) != 0) {
             fprintf(stderr, "ripples: %s\n", o.err);

@@ -165,11 +165,42 @@ void sampler_summary(const sampler *sm, FILE *f)
             "defect_deaths = %d\ndefect_complete = %d\ndefect_alive = %d\n"
             "defect_mean_life = %.6g\ndefect_max_life = %.6g\n", st.snapshots, st.tracks,
             st.births, st.deaths, st.complete, st.alive, st.mean_life, st.max_life);
+    int nlong = 0;
+    double sum = 0;
+    for (int i = 0; i < sm->tr.ntracks; i++) {
+        const defect_track *k = &sm->tr.tracks[i];
+        if (k->born_seen && !k->alive && k->branch0 >= 20) {
+            nlong++;
+            sum += k->t_death - k->t_birth;
+        }
+    }
+    fprintf(f, "defect_long_tracks = %d\ndefect_long_mean_life = %.6g\n", nlong,
+            nlong ? sum / nlong : 0.0);
 }
 
-int sampler_commit(sampler *sm, char *err, size_t errlen)
+int sampler_commit(sampler *sm, const char *dir, char *err, size_t errlen)
 {
-    return afile_commit(&sm->csv, err, errlen);
+    if (afile_commit(&sm->csv, err, errlen) != 0)
+        return -1;
+    if (!sm->tracking)
+        return 0;
+    char path[RIPPLES_PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/defects.csv", dir);
+    afile a;
+    if (afile_open(&a, path, err, errlen) != 0)
+        return -1;
+    fprintf(a.f, "track,kind,t_birth,t_death,life,x0,y0,branch0,x,y,born_seen,alive\n");
+    for (int i = 0; i < sm->tr.ntracks; i++) {
+        const defect_track *k = &sm->tr.tracks[i];
+        fprintf(a.f, "%d,%s,%.17g,", i, k->kind == DEFECT_KINK ? "kink" : "antikink", k->t_birth);
+        if (k->alive)
+            fprintf(a.f, ",,");
+        else
+            fprintf(a.f, "%.17g,%.17g", k->t_death, k->t_death - k->t_birth);
+        fprintf(a.f, ",%d,%d,%d,%d,%d,%d,%d\n", k->x0, k->y0, k->branch0, k->x, k->y,
+                k->born_seen, k->alive);
+    }
+    return afile_commit(&a, err, errlen);
 }
 
 void sampler_free(sampler *sm)

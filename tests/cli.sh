@@ -168,6 +168,14 @@ grep -qE '^ripple_speed = -?[0-9]' r1/summary.ini && grep -q '^kinks = ' r1/summ
     bad sampling_does_not_change_run "$(checksum trk.log) vs $(checksum r1.log)"
 [ "$(tail -n +2 trk/observables.csv | wc -l)" -eq 51 ] && grep -qE '^defect_snapshots = 2(0[89]|1[0-9])$' trk/summary.ini &&
     grep -q '^defect_mean_life = ' trk/summary.ini && ok tracking_summary || bad tracking_summary "$(grep defect_ trk/summary.ini)"
+ntr=$(sed -n 's/^defect_tracks = //p' trk/summary.ini)
+[ "$(head -n 1 trk/defects.csv)" = "track,kind,t_birth,t_death,life,x0,y0,branch0,x,y,born_seen,alive" ] &&
+    [ "$(tail -n +2 trk/defects.csv | wc -l)" = "$ntr" ] && [ ! -e r1/defects.csv ] && ok defects_csv ||
+    bad defects_csv "$ntr tracks: $(head -3 trk/defects.csv)"
+"$R" analyze trk --defects > trk.an
+[ "$(grep -c '^defect_[0-9]* = \(kink\|antikink\) [0-9]* [0-9]* [0-9]*$' trk.an)" = \
+  "$(( $(sed -n 's/^kinks = //p' trk.an) + $(sed -n 's/^antikinks = //p' trk.an) ))" ] && ok analyze_defects_list ||
+    bad analyze_defects_list "$(grep -E '^(kinks|antikinks|defect_)' trk.an | head)"
 
 # --- the video recipe: a clear message without frames or ffmpeg, a video with it
 VIDEO=$HERE/../tools/video.sh
