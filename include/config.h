@@ -14,7 +14,7 @@
 
 #include "params.h"
 
-typedef enum { KT_INT, KT_U64, KT_DOUBLE, KT_MODEL, KT_SCHEME, KT_STR } key_type;
+typedef enum { KT_INT, KT_U64, KT_DOUBLE, KT_MODEL, KT_SCHEME, KT_STR, KT_CHOICE } key_type;
 
 typedef struct {
     const char *name;
@@ -23,7 +23,8 @@ typedef struct {
     const char *def;     /* default, as text */
     double min, max;     /* valid range for numbers */
     int min_open, max_open; /* 1: the bound itself is excluded */
-    const char *unit;    /* short range/unit note for --help */
+    const char *unit;    /* short range/unit note for --help; KT_CHOICE: the choices,
+                          * "a|b|c", stored as the int index of the one given */
     const char *help;
 } config_key;
 

@@ -18,12 +18,13 @@
 
 /* Coefficients derived once from the parameters. */
 typedef struct {
-    double delta, eps, q0;
+    double delta, eps, q0, D;
     double c_edge, c_diag;  /* D/6 and D/12: creep weight times D */
     double tan_r;           /* tan(theta_r) */
     double thresh;          /* tan(theta_r) + tau: a bond steeper than this topples */
     int sca;                /* 1: run the avalanche cascade after each update */
     uint64_t max_topples;   /* bound on one cascade (blow-up guard) */
+    int fast_tanh;          /* 1: tanh_fast instead of libm tanh (tanh = fast) */
 } model_coeffs;
 
 /* Fills *c from the model parameters of *p. */
@@ -35,12 +36,61 @@ typedef struct {
     int32_t x[11], y[11];
 } touched_sites;
 
+/* Bound on |tanh_fast(x) - tanh(x)| over all real x, as tests/test_accuracy.c
+ * asserts it (measured: 1.01e-8 near |x| = 8.4; 0 at x = 0; odd; |result| <= 1). */
+#define TANH_FAST_MAX_ERR 1.1e-8
+
+/* tanh(x) without libm: the [7/6] Pade form of Lambert's continued fraction at
+ * x/2 (accurate to ~1e-9 for |x/2| <= 5), then the double-angle formula
+ * tanh x = 2t / (1 + t^2), folded into one division.  The argument is clamped
+ * to +-10, where tanh differs from +-1 by 4e-9, so every real x is covered
+ * with no branch (fmin/fmax compile to minsd/maxsd).  About 3x cheaper than
+ * glibc's scalar tanh and vectorisable; NaN in, NaN out. */
+static inline double tanh_fast(double x)
+{
+    const double c = 0.5 * fmin(fmax(x, -10.0), 10.0);
+    const double c2 = c * c;
+    const double P = c * (135135.0 + c2 * (17325.0 + c2 * (378.0 + c2)));
+    const double Q = 135135.0 + c2 * (62370.0 + c2 * (3150.0 + 28.0 * c2));
+    return 2.0 * P * Q / (Q * Q + P * P);
+}
+
+/* tanh as the coefficients choose it; `fast` is a compile-time constant at
+ * every call (the schemes instantiate their loops for both), so the exact
+ * path is libm's tanh with no branch, bit for bit the reference. */
+static inline double model_tanh(double s, const int fast)
+{
+    return fast ? tanh_fast(s) : tanh(s);
+}
+
+/* Step 2 of MODEL.md for a site at column x of a row of W cells with slope s:
+ * sets *q (sand lifted) and *f (the share landing on the second cell) and
+ * returns k0, the first landing cell (in [0, W)); the second is k0 + 1 mod W.
+ * Shared by the single-site rule and the synchronous scheme's row loop. */
+static inline int model_saltation(const model_coeffs *c, int W, int x, double s, double *q,
+                                  double *f, const int fast)
+{
+    const double T = model_tanh(s, fast);
+    *q = c->q0 * (1.0 + c->eps - T);
+    const double l = c->delta * (1.0 + T);
+    const double xland = (double)x + l;
+    const double kf = floor(xland);
+    *f = xland - kf;
+    int64_t k = (int64_t)kf;
+    if (k >= W) {           /* one subtraction unless the jump exceeds W */
+        k -= W;
+        if (k >= W)
+            k %= W;
+    }
+    return (int)k;
+}
+
 /* Applies steps 1-3 of MODEL.md (slope, saltation with split landing, creep) at
- * site (x, y).  If `touched` is non-NULL it receives the sites the update
+ * site (x, y), with tanh_fast when `fast` (a constant) is 1.  If `touched` is non-NULL it receives the sites the update
  * changed (the site, its two landing cells, its 8 neighbours), in that order,
  * for the avalanche cascade.  Mass is conserved up to round-off. */
-static inline void model_update(const lattice *L, const model_coeffs *c, int x, int y,
-                                touched_sites *touched)
+static inline void model_update_k(const lattice *L, const model_coeffs *c, int x, int y,
+                                  touched_sites *touched, const int fast)
 {
     const ptrdiff_t st = L->stride;
     double *r = L->h + (ptrdiff_t)y * st;
@@ -49,20 +99,9 @@ static inline void model_update(const lattice *L, const model_coeffs *c, int x, 
     const int xl = L->xm[x], xr = L->xp[x];
 
     /* 1-2. slope and saltation */
-    const double s = 0.5 * (r[xr] - r[xl]);
-    const double T = tanh(s);
-    const double q = c->q0 * (1.0 + c->eps - T);
-    const double l = c->delta * (1.0 + T);
-    const double xland = (double)x + l;
-    const double kf = floor(xland);
-    const double f = xland - kf;
-    int64_t k = (int64_t)kf;
-    if (k >= L->W) {        /* one subtraction unless the jump exceeds W */
-        k -= L->W;
-        if (k >= L->W)
-            k %= L->W;
-    }
-    const int k0 = (int)k, k1 = L->xp[k0];
+    double q, f;
+    const int k0 = model_saltation(c, L->W, x, 0.5 * (r[xr] - r[xl]), &q, &f, fast);
+    const int k1 = L->xp[k0];
     r[x] -= q;
     r[k0] += q * (1.0 - f);
     r[k1] += q * f;
@@ -91,6 +130,14 @@ static inline void model_update(const lattice *L, const model_coeffs *c, int x, 
         }
         touched->n = 11;
     }
+}
+
+/* model_update_k with libm's tanh: the reference rule, for tests and callers
+ * outside the hot loops. */
+static inline void model_update(const lattice *L, const model_coeffs *c, int x, int y,
+                                touched_sites *touched)
+{
+    model_update_k(L, c, x, y, touched, 0);
 }
 
 #endif

@@ -12,7 +12,8 @@
 #define RIPPLES_PATH_MAX 1024
 
 typedef enum { MODEL_NO = 0, MODEL_SCA = 1 } model_kind;
-typedef enum { SCHEME_SERIAL = 0, SCHEME_COLOURED = 1 } scheme_kind;
+typedef enum { SCHEME_SERIAL = 0, SCHEME_COLOURED = 1, SCHEME_SYNC = 2 } scheme_kind;
+typedef enum { TANH_EXACT = 0, TANH_FAST = 1 } tanh_kind;
 
 typedef struct {
     /* model (../shared/MODEL.md) */
@@ -28,6 +29,7 @@ typedef struct {
     uint64_t phase_len;    /* coloured: iterations per band per phase; 0: auto */
     int shift;             /* coloured: random band origin each sweep (0/1) */
     uint64_t max_topples;  /* SCA: a single cascade longer than this is a blow-up */
+    int tanh_mode;         /* tanh_kind: libm tanh (the reference) or model.h's tanh_fast */
     /* outputs */
     uint64_t series_every; /* iterations between series rows; 0: iters/500 */
     int frames;            /* PNG frames evenly spaced in time; 0: none */

@@ -9,6 +9,10 @@
  *              same time, each with its own stream keyed by (seed, phase, band),
  *              so that the result does not depend on the thread count
  *              (docs/parallel.md explains the geometry).
+ *   sync     - synchronous (coupled-map-lattice) update: one step saltates and
+ *              creeps every site at once from the same old state, then (SCA)
+ *              relaxes the whole lattice; a different dynamics, counted as W*H
+ *              iterations a step (docs/speed-vs-accuracy.md).
  */
 #ifndef RIPPLES_SCHEME_H
 #define RIPPLES_SCHEME_H
@@ -23,6 +27,7 @@
 #include "rng.h"
 
 struct coloured;
+struct sync_state;
 
 typedef struct {
     const ripples_params *p;
@@ -31,6 +36,8 @@ typedef struct {
     worklist wl;           /* serial cascades; completion of deferred topples */
     rng_t rng;             /* the serial scheme's stream */
     struct coloured *col;  /* coloured scheme state; NULL for serial */
+    struct sync_state *syn;/* sync scheme state; NULL otherwise */
+    double relief0;        /* relief of the initial state (after SCA's relaxation) */
     uint64_t t;            /* iterations done */
     uint64_t topples;      /* topples done, the initial relaxation excluded */
     uint64_t relax_topples;/* topples of the initial relaxation */
@@ -59,11 +66,36 @@ int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end);
 
 void sim_free(sim *s);
 
+/* The scheme's name as the `scheme` key spells it ("serial", "coloured", "sync"). */
+const char *sim_scheme_name(scheme_kind k);
+
+/* An upper bound on the relief at iteration t of a run that is not blowing up.
+ * Saltation changes sum |h - mean| by at most 2 q0 (2 + eps) per iteration;
+ * creep with D <= 1 is a doubly stochastic map of the deviations and a topple
+ * levels two sites, so neither increases it; relief <= sum |h - mean|, and the
+ * initial sum is at most W*H*relief0.  Hence relief(t) <= W*H*relief0 +
+ * 2 q0 (2 + eps) t for the serial and coloured schemes at D <= 1; the bound
+ * returned is 10 times that (plus 1), a margin for D in (1, 2) and the sync
+ * scheme, where the L1 argument does not hold.  A relief above it is a
+ * runaway (e.g. the sync scheme's creep past its stability limit). */
+double sim_relief_bound(const sim *s, uint64_t t);
+
 /* Scheme internals, called by sim.c only. */
 int serial_advance(sim *s, uint64_t t_stop);
 int coloured_init(sim *s);
 int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end);
 void coloured_free(sim *s);
+
+int sync_init(sim *s);
+int sync_advance(sim *s, uint64_t t_stop, uint64_t t_end);
+void sync_free(sim *s);
+
+/* The sync scheme's explicit creep is stable for D <= SYNC_D_MAX: one step
+ * applies h += 2 D (K h - h), K the creep kernel (edge 1/6, diagonal 1/12),
+ * whose symbol (cos kx + cos ky + cos kx cos ky) / 3 is -1/3 at its minimum
+ * (k = (pi, 0), (0, pi), (pi, pi)); the amplification 1 - 8 D / 3 leaves
+ * [-1, 1] above D = 3/4 (derivation: docs/speed-vs-accuracy.md). */
+#define SYNC_D_MAX 0.75
 
 /* Resolved coloured-scheme geometry, for printing: bands, margin rows, and
  * iterations per band per phase.  Returns 0, or -1 if H is too small. */

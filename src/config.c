@@ -35,8 +35,11 @@ static const config_key KEYS[] = {
      "initial noise amplitude a: h = h0 + a u, u uniform on [0,1)"},
     {"seed", KT_U64, OFF(seed), "1", 0, 1.8446744073709552e19, 0, 0, "",
      "random seed (any 64-bit integer); same seed, same lattice"},
-    {"scheme", KT_SCHEME, OFF(scheme), "coloured", 0, 0, 0, 0, "serial|coloured",
-     "serial: the random-sequential reference; coloured: parallel row bands"},
+    {"scheme", KT_SCHEME, OFF(scheme), "coloured", 0, 0, 0, 0, "serial|coloured|sync",
+     "serial: the random-sequential reference; coloured: parallel row bands; sync: every site "
+     "at once from the old state (a different dynamics, docs/speed-vs-accuracy.md)"},
+    {"tanh", KT_CHOICE, OFF(tanh_mode), "exact", 0, 0, 0, 0, "exact|fast",
+     "exact: libm tanh (the reference); fast: a rational form, |error| <= 1.1e-8 (docs/speed-vs-accuracy.md)"},
     {"threads", KT_INT, OFF(threads), "0", 0, 4096, 0, 0, "",
      "threads of the coloured scheme; 0: OMP_NUM_THREADS, else all cores (results do not depend on it)"},
     {"bands", KT_INT, OFF(bands), "0", 0, 65535, 0, 0, "even",
@@ -94,7 +97,7 @@ void params_defaults(ripples_params *p)
 
 static void range_text(const config_key *k, char *buf, size_t n)
 {
-    if (k->type == KT_MODEL || k->type == KT_SCHEME || k->type == KT_STR) {
+    if (k->type == KT_MODEL || k->type == KT_SCHEME || k->type == KT_STR || k->type == KT_CHOICE) {
         snprintf(buf, n, "%s", k->unit);
         return;
     }
@@ -175,9 +178,25 @@ int config_set(ripples_params *p, const char *name, const char *value, char *err
             *(scheme_kind *)field = SCHEME_SERIAL;
         else if (strcmp(value, "coloured") == 0 || strcmp(value, "colored") == 0)
             *(scheme_kind *)field = SCHEME_COLOURED;
+        else if (strcmp(value, "sync") == 0)
+            *(scheme_kind *)field = SCHEME_SYNC;
         else
             goto bad_choice;
         return 0;
+    case KT_CHOICE: {
+        int idx = 0;
+        for (const char *c = k->unit;; idx++) {
+            const size_t len = strcspn(c, "|");
+            if (strlen(value) == len && strncmp(c, value, len) == 0) {
+                *(int *)field = idx;
+                return 0;
+            }
+            if (c[len] == '\0')
+                break;
+            c += len + 1;
+        }
+        goto bad_choice;
+    }
     case KT_STR:
         if (strlen(value) >= RIPPLES_PATH_MAX) {
             snprintf(err, errlen, "%s: value is longer than %d characters", name, RIPPLES_PATH_MAX - 1);
@@ -334,8 +353,16 @@ void config_format(const ripples_params *p, const config_key *k, char *buf, size
         snprintf(buf, n, "%s", *(const model_kind *)field == MODEL_NO ? "no" : "sca");
         break;
     case KT_SCHEME:
-        snprintf(buf, n, "%s", *(const scheme_kind *)field == SCHEME_SERIAL ? "serial" : "coloured");
+        snprintf(buf, n, "%s", sim_scheme_name(*(const scheme_kind *)field));
         break;
+    case KT_CHOICE: {
+        /* the idx-th of the '|'-separated choices */
+        const char *c = k->unit;
+        for (int idx = *(const int *)field; idx > 0 && strchr(c, '|'); idx--)
+            c = strchr(c, '|') + 1;
+        snprintf(buf, n, "%.*s", (int)strcspn(c, "|"), c);
+        break;
+    }
     case KT_STR:
         snprintf(buf, n, "%s", field);
         break;

@@ -191,7 +191,7 @@ static int write_frame(outputs *o, const sim *s)
              "model=%s W=%d H=%d delta=%.6g eps=%.6g D=%.6g theta_r=%.6g q0=%.6g tau=%.3g "
              "scheme=%s", o->p->model == MODEL_NO ? "no" : "sca", o->p->W, o->p->H, o->p->delta,
              o->p->eps, o->p->D, o->p->theta_r, o->p->q0, o->p->tau,
-             o->p->scheme == SCHEME_SERIAL ? "serial" : "coloured");
+             sim_scheme_name(o->p->scheme));
     const char *keys[] = {"Software", "iteration", "mcs", "seed", "model", "parameters"};
     const char *vals[] = {"ripples " RIPPLES_VERSION, tbuf, mcs, seed,
                           o->p->model == MODEL_NO ? "no" : "sca", params};
@@ -361,6 +361,11 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
             if (!ob.finite) {
                 snprintf(s.err, sizeof s.err, "non-finite heights at iteration %llu (a blow-up)",
                          (unsigned long long)s.t);
+                rc = EXIT_BLOWUP;
+            } else if (ob.relief > sim_relief_bound(&s, s.t)) { /* accuracy: runaway relief */
+                snprintf(s.err, sizeof s.err, "runaway relief %.3g > bound %.3g at iteration %llu "
+                         "(a blow-up; scheme=sync needs D <= %g)", ob.relief,
+                         sim_relief_bound(&s, s.t), (unsigned long long)s.t, SYNC_D_MAX);
                 rc = EXIT_BLOWUP;
             }
         }

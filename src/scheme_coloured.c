@@ -173,8 +173,8 @@ void coloured_free(sim *s)
  * starting at lo + off (mod H), using the calling thread's worklist and mask.
  * Touches only the band's window; records deferred sites, topples and failure
  * in the band's own slots. */
-static void run_band(const sim *s, struct coloured *C, int b, uint64_t phase, int off,
-                     worklist *w, uint8_t *rows_ok)
+static inline void run_band_k(const sim *s, struct coloured *C, int b, uint64_t phase, int off,
+                              worklist *w, uint8_t *rows_ok, const int fast)
 {
     const lattice *L = &s->L;
     const model_coeffs *c = &s->c;
@@ -208,10 +208,10 @@ static void run_band(const sim *s, struct coloured *C, int b, uint64_t phase, in
         if (y >= H)
             y -= H;
         if (!c->sca) {
-            model_update(L, c, x, y, NULL);
+            model_update_k(L, c, x, y, NULL, fast);
             continue;
         }
-        model_update(L, c, x, y, &ts);
+        model_update_k(L, c, x, y, &ts, fast);
         for (int i = 0; i < ts.n; i++)
             worklist_push(w, L, ts.x[i], ts.y[i]);
         if (cascade_run(w, L, c, &topples) != 0) {
@@ -229,6 +229,16 @@ static void run_band(const sim *s, struct coloured *C, int b, uint64_t phase, in
         y += y < 0 ? H : (y >= H ? -H : 0);
         rows_ok[y] = 0;
     }
+}
+
+/* run_band_k for the coefficients' tanh, each instantiation branch-free on it. */
+static void run_band(const sim *s, struct coloured *C, int b, uint64_t phase, int off,
+                     worklist *w, uint8_t *rows_ok)
+{
+    if (s->c.fast_tanh)
+        run_band_k(s, C, b, phase, off, w, rows_ok, 1);
+    else
+        run_band_k(s, C, b, phase, off, w, rows_ok, 0);
 }
 
 /* Sets the iteration budget of each band of `colour` so that they add up to

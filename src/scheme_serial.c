@@ -10,7 +10,9 @@
 
 #include <stdio.h>
 
-int serial_advance(sim *s, uint64_t t_stop)
+/* The loop of serial_advance for one tanh (`fast`, a constant at both calls:
+ * each instantiation's hot loop is branch-free on it). */
+static inline int serial_loop(sim *s, uint64_t t_stop, const int fast)
 {
     const lattice *L = &s->L;
     const model_coeffs *c = &s->c;
@@ -22,16 +24,16 @@ int serial_advance(sim *s, uint64_t t_stop)
     if (!c->sca) {
         for (; t < t_stop; t++) {
             const uint64_t bits = rng_next(&r);
-            model_update(L, c, (int)rng_below32((uint32_t)(bits >> 32), W),
-                         (int)rng_below32((uint32_t)bits, H), NULL);
+            model_update_k(L, c, (int)rng_below32((uint32_t)(bits >> 32), W),
+                           (int)rng_below32((uint32_t)bits, H), NULL, fast);
         }
     } else {
         worklist *w = &s->wl;
         touched_sites ts;
         for (; t < t_stop; t++) {
             const uint64_t bits = rng_next(&r);
-            model_update(L, c, (int)rng_below32((uint32_t)(bits >> 32), W),
-                         (int)rng_below32((uint32_t)bits, H), &ts);
+            model_update_k(L, c, (int)rng_below32((uint32_t)(bits >> 32), W),
+                           (int)rng_below32((uint32_t)bits, H), &ts, fast);
             for (int i = 0; i < ts.n; i++)
                 worklist_push(w, L, ts.x[i], ts.y[i]);
             if (cascade_run(w, L, c, &s->topples) != 0) {
@@ -47,4 +49,9 @@ int serial_advance(sim *s, uint64_t t_stop)
     s->rng = r;
     s->t = t;
     return rc;
+}
+
+int serial_advance(sim *s, uint64_t t_stop)
+{
+    return s->c.fast_tanh ? serial_loop(s, t_stop, 1) : serial_loop(s, t_stop, 0);
 }

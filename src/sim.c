@@ -4,6 +4,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "observe.h"
+
 int sim_init(sim *s, const ripples_params *p, const double *init)
 {
     memset(s, 0, sizeof *s);
@@ -39,6 +41,13 @@ int sim_init(sim *s, const ripples_params *p, const double *init)
         sim_free(s);
         return -1;
     }
+    if (p->scheme == SCHEME_SYNC && sync_init(s) != 0) {
+        sim_free(s);
+        return -1;
+    }
+    observables ob;
+    observe(&s->L, &ob);
+    s->relief0 = ob.relief;
     return 0;
 }
 
@@ -50,6 +59,8 @@ int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end)
         return 0;
     if (s->col)
         return coloured_advance(s, t_stop, t_end);
+    if (s->syn)
+        return sync_advance(s, t_stop, t_end);
     return serial_advance(s, t_stop);
 }
 
@@ -57,6 +68,20 @@ void sim_free(sim *s)
 {
     if (s->col)
         coloured_free(s);
+    if (s->syn)
+        sync_free(s);
     worklist_free(&s->wl);
     lattice_free(&s->L);
+}
+
+const char *sim_scheme_name(scheme_kind k)
+{
+    return k == SCHEME_SERIAL ? "serial" : k == SCHEME_COLOURED ? "coloured" : "sync";
+}
+
+double sim_relief_bound(const sim *s, uint64_t t)
+{
+    const ripples_params *p = s->p;
+    const double n = (double)p->W * (double)p->H;
+    return 10.0 * (n * s->relief0 + 2.0 * p->q0 * (2.0 + p->eps) * (double)t) + 1.0;
 }

@@ -1,0 +1,159 @@
+/* scheme_sync.c - the synchronous (coupled-map-lattice) scheme.
+ *
+ * One step, as the numpy peers update their lattices:
+ *   1. saltation of every site at once from the old heights h: each row y is
+ *      copied to the scratch lattice g, then every site x of the row (in
+ *      increasing x) lifts q(s) off g(x) and lands it on g(k0), g(k0+1),
+ *      its slope s taken from the old row of h.  Saltation never leaves its
+ *      row, so rows are independent: OpenMP over rows, no races;
+ *   2. creep of every site at once from the post-saltation heights g:
+ *      h = g + 2 D (K g - g), K the NO-weighted mean of the 8 neighbours.  The
+ *      factor 2: each site's own rule moves D w (g_j - g_i) across each of its
+ *      8 bonds, and each bond is acted on from both ends in one step, just as a
+ *      sequential MCS relaxes each bond twice on average.  Contiguous row loops
+ *      (the periodic ends apart) that the compiler vectorises;
+ *   3. SCA: the whole lattice is relaxed by the cascade (cascade_relax_all:
+ *      every site queued in raster order, FIFO), so no bond is unstable after a
+ *      step.
+ * A step counts W*H iterations (1 MCS).  Every row's result depends on the old
+ * state alone and each row is written by one thread in a fixed order, so the
+ * lattice is identical for any thread count; no random numbers are drawn.
+ * The explicit creep is unstable above D = 3/4 (SYNC_D_MAX in scheme.h).
+ */
+#include "scheme.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+/* Manifest: g [H * stride] double, the post-saltation heights of a step. */
+struct sync_state {
+    double *g;
+    int nthreads;
+};
+
+int sync_init(sim *s)
+{
+    struct sync_state *S = calloc(1, sizeof *S);
+    if (!S) {
+        snprintf(s->err, sizeof s->err, "sync scheme: out of memory");
+        return -1;
+    }
+    s->syn = S;
+    S->g = calloc_lines((size_t)s->L.stride * (size_t)s->L.H * sizeof(double));
+    if (!S->g) {
+        snprintf(s->err, sizeof s->err, "sync scheme: out of memory");
+        return -1;
+    }
+#ifdef _OPENMP
+    S->nthreads = s->p->threads > 0 ? s->p->threads : omp_get_max_threads();
+#else
+    S->nthreads = 1;
+#endif
+    return 0;
+}
+
+void sync_free(sim *s)
+{
+    if (!s->syn)
+        return;
+    free(s->syn->g);
+    free(s->syn);
+    s->syn = NULL;
+}
+
+/* Step 1 on row y: g row = h row after every site of it saltated from h. */
+static inline void salt_row(const lattice *L, const model_coeffs *c, double *g, int y,
+                            const int fast)
+{
+    const int W = L->W;
+    const double *h = L->h + (ptrdiff_t)y * L->stride;
+    double *o = g + (ptrdiff_t)y * L->stride;
+    memcpy(o, h, (size_t)W * sizeof *o);
+    for (int x = 0; x < W; x++) {
+        double q, f;
+        const int k0 = model_saltation(c, W, x, 0.5 * (h[L->xp[x]] - h[L->xm[x]]), &q, &f, fast);
+        o[x] -= q;
+        o[k0] += q * (1.0 - f);
+        o[L->xp[k0]] += q * f;
+    }
+}
+
+/* The creep update of site x from rows r (its own), u (y+1) and d (y-1) of g,
+ * with left and right columns xl, xr: g + 2 (D/6 edges + D/12 diagonals - D g),
+ * i.e. g + 2 D (K g - g).  e = D/6, di = D/12 (model_coeffs). */
+static inline double creep_site(const double *r, const double *u, const double *d, int x,
+                                int xl, int xr, double e, double di, double D)
+{
+    const double edge = r[xl] + r[xr] + u[x] + d[x];
+    const double diag = u[xl] + u[xr] + d[xl] + d[xr];
+    return r[x] + 2.0 * (e * edge + di * diag - D * r[x]);
+}
+
+/* Step 2 on row y: h row = g + 2 D (K g - g); the periodic ends apart, a
+ * contiguous loop that vectorises. */
+static void creep_row(const lattice *L, const model_coeffs *c, const double *g, int y)
+{
+    const int W = L->W;
+    const ptrdiff_t st = L->stride;
+    const double *r = g + (ptrdiff_t)y * st;
+    const double *u = g + (ptrdiff_t)L->yp[y] * st;
+    const double *d = g + (ptrdiff_t)L->ym[y] * st;
+    double *h = L->h + (ptrdiff_t)y * st;
+    const double e = c->c_edge, di = c->c_diag, D = c->D;
+    h[0] = creep_site(r, u, d, 0, W - 1, 1, e, di, D);
+    for (int x = 1; x < W - 1; x++)
+        h[x] = creep_site(r, u, d, x, x - 1, x + 1, e, di, D);
+    h[W - 1] = creep_site(r, u, d, W - 1, W - 2, 0, e, di, D);
+}
+
+/* Steps 1 and 2 over the whole lattice for one tanh. */
+static inline void sync_step_k(sim *s, const int fast)
+{
+    const lattice *L = &s->L;
+    const model_coeffs *c = &s->c;
+    double *g = s->syn->g;
+    const int H = L->H;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(s->syn->nthreads)
+#endif
+    {
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+        for (int y = 0; y < H; y++)
+            salt_row(L, c, g, y, fast);
+        /* the implicit barrier of the omp for: creep reads rows y +- 1 of g */
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+        for (int y = 0; y < H; y++)
+            creep_row(L, c, g, y);
+    }
+}
+
+int sync_advance(sim *s, uint64_t t_stop, uint64_t t_end)
+{
+    const uint64_t mcs = (uint64_t)s->L.W * (uint64_t)s->L.H;
+    while (s->t < t_stop) {
+        if (s->c.fast_tanh)
+            sync_step_k(s, 1);
+        else
+            sync_step_k(s, 0);
+        if (s->c.sca && cascade_relax_all(&s->wl, &s->L, &s->c, &s->topples) != 0) {
+            snprintf(s->err, sizeof s->err,
+                     "avalanche relaxation after the sync step at iteration %llu exceeded "
+                     "max_topples = %llu", (unsigned long long)s->t,
+                     (unsigned long long)s->c.max_topples);
+            s->t = t_end - s->t < mcs ? t_end : s->t + mcs;
+            return -1;
+        }
+        /* the step that would cross t_end counts as the iterations left */
+        s->t = t_end - s->t < mcs ? t_end : s->t + mcs;
+    }
+    return 0;
+}
