@@ -33,7 +33,7 @@ COMMIT     := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
 SRC  := $(filter-out src/main.c,$(wildcard src/*.c))
 OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
 HDR  := $(wildcard include/*.h)
-TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_analysis $(BUILD)/test_fit $(BUILD)/test_render
+TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_analysis $(BUILD)/test_fit $(BUILD)/test_render $(BUILD)/test_accuracy
 
 .PHONY: all check check-fast check-tsan san-tests tsan-tests bench video clean tests FORCE
 

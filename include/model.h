@@ -45,14 +45,18 @@ typedef struct {
  * tanh x = 2t / (1 + t^2), folded into one division.  The argument is clamped
  * to +-10, where tanh differs from +-1 by 4e-9, so every real x is covered
  * with no branch (fmin/fmax compile to minsd/maxsd).  About 3x cheaper than
- * glibc's scalar tanh and vectorisable; NaN in, NaN out. */
+ * glibc's scalar tanh and vectorisable.  A NaN argument gives some value in
+ * [-1, 1] (the clamps drop it): a NaN slope comes from NaN heights, which
+ * propagate through the update and stop the run on their own. */
 static inline double tanh_fast(double x)
 {
     const double c = 0.5 * fmin(fmax(x, -10.0), 10.0);
     const double c2 = c * c;
     const double P = c * (135135.0 + c2 * (17325.0 + c2 * (378.0 + c2)));
     const double Q = 135135.0 + c2 * (62370.0 + c2 * (3150.0 + 28.0 * c2));
-    return 2.0 * P * Q / (Q * Q + P * P);
+    /* 2t/(1+t^2) <= 1 exactly, but rounds to 1 + 2^-52 where P/Q is within
+     * ulps of 1: the outer clamp keeps |result| <= 1 (q >= 0 at eps = 0) */
+    return fmin(fmax(2.0 * P * Q / (Q * Q + P * P), -1.0), 1.0);
 }
 
 /* tanh as the coefficients choose it; `fast` is a compile-time constant at

@@ -436,8 +436,8 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
                t_init, t_update, total > 0 ? 100 * t_update / total : 0.0, t_output,
                total > 0 ? 100 * t_output / total : 0.0);
         printf("rate            %.4g iterations/s on %d thread%s\n",
-               t_update > 0 ? (double)s.t / t_update : 0.0, s.col ? p->threads : 1,
-               (s.col ? p->threads : 1) == 1 ? "" : "s");
+               t_update > 0 ? (double)s.t / t_update : 0.0, (s.col || s.syn) ? p->threads : 1,
+               ((s.col || s.syn) ? p->threads : 1) == 1 ? "" : "s");
         printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob.relief, ob.hmax,
                ob.hmin, ob.mass);
         printf("checksum        %016llx\n", (unsigned long long)lattice_checksum(&s.L));

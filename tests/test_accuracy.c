@@ -1,0 +1,311 @@
+/* test_accuracy.c - the speed options against the reference: tanh = exact is
+ * bit-identical to the engine before tanh = fast existed, tanh_fast keeps its
+ * stated error bound, and the sync scheme is deterministic, thread-count
+ * independent, conserves mass, leaves no unstable bond, and is stable exactly
+ * up to its derived creep limit D = 3/4.  Run with a substring argument to
+ * select tests (e.g. "parallel"). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config.h"
+#include "harness.h"
+#include "model.h"
+#include "observe.h"
+#include "scheme.h"
+
+/* Sanitizer builds run ~10x slower: long runs are cut by this factor. */
+static uint64_t scale(uint64_t n)
+{
+    return getenv("RIPPLES_SANITIZED") ? n / 10 : n;
+}
+
+static ripples_params params(model_kind m, scheme_kind sch, int W, int H, uint64_t iters)
+{
+    ripples_params p;
+    params_defaults(&p);
+    p.model = m;
+    p.scheme = sch;
+    p.W = W;
+    p.H = H;
+    p.iters = iters;
+    p.threads = 2;
+    return p;
+}
+
+/* The final checksum of a run of *p (0 if it failed). */
+static uint64_t run_checksum(const ripples_params *p)
+{
+    sim s;
+    if (sim_init(&s, p, NULL) != 0)
+        return 0;
+    uint64_t h = 0;
+    if (sim_advance(&s, p->iters, p->iters) == 0)
+        h = lattice_checksum(&s.L);
+    sim_free(&s);
+    return h;
+}
+
+/* ---------------------------------------------------------------- tanh */
+
+/* Golden checksums recorded with the engine at commit 1889aff, before
+ * tanh = fast and the shared saltation helper existed (48 x 40, seed 7, 2
+ * threads; NO 2e6 and SCA 2e5 iterations).  tanh = exact must reproduce them
+ * bit for bit.  They pin glibc's tanh as well: a libm that rounds tanh
+ * differently changes them, and this test then says so. */
+static void test_exact_is_bit_identical(test_ctx *t)
+{
+    static const struct { model_kind m; scheme_kind s; uint64_t sum; } gold[] = {
+        {MODEL_NO, SCHEME_SERIAL, 0x9150883586b9ca2bULL},
+        {MODEL_NO, SCHEME_COLOURED, 0xddcf782dd589c485ULL},
+        {MODEL_SCA, SCHEME_SERIAL, 0x702c556b37583c11ULL},
+        {MODEL_SCA, SCHEME_COLOURED, 0xf16f4cb2eb5c5173ULL},
+    };
+    for (int i = 0; i < 4; i++) {
+        ripples_params p = params(gold[i].m, gold[i].s, 48, 40, gold[i].m == MODEL_NO ? 2000000 : 200000);
+        p.seed = 7;
+        p.tanh_mode = TANH_EXACT;
+        const uint64_t h = run_checksum(&p);
+        printf("     %s %-8s exact %016llx (recorded %016llx)\n", gold[i].m == MODEL_NO ? "no " : "sca",
+               sim_scheme_name(gold[i].s), (unsigned long long)h, (unsigned long long)gold[i].sum);
+        CHECK(t, h == gold[i].sum);
+        p.tanh_mode = TANH_FAST;  /* the option is wired: fast takes another path */
+        CHECK(t, run_checksum(&p) != gold[i].sum);
+    }
+}
+
+/* |tanh_fast - tanh| <= TANH_FAST_MAX_ERR over [-40, 40] on a 1e-5 grid (the
+ * slopes of SCA lie within +-1, NO's grow without bound), oddness, |T| <= 1,
+ * and the limits. */
+static void test_tanh_fast_error(test_ctx *t)
+{
+    double worst = 0, at = 0;
+    int odd = 1, bounded = 1;
+    const long n = getenv("RIPPLES_SANITIZED") ? 800000 : 8000000;
+    for (long i = 0; i <= n; i++) {
+        const double x = -40.0 + 80.0 * (double)i / (double)n;
+        const double f = tanh_fast(x);
+        const double e = fabs(f - tanh(x));
+        if (e > worst) {
+            worst = e;
+            at = x;
+        }
+        odd &= tanh_fast(-x) == -f;
+        bounded &= fabs(f) <= 1.0;
+    }
+    printf("     max |tanh_fast - tanh| = %.3g at x = %.5g (bound %.3g)\n", worst, at, TANH_FAST_MAX_ERR);
+    CHECK(t, worst <= TANH_FAST_MAX_ERR);
+    CHECK(t, worst > 0);  /* it is an approximation, not libm under another name */
+    CHECK(t, odd && bounded);
+    CHECK(t, tanh_fast(0.0) == 0.0);
+    CHECK(t, fabs(tanh_fast(1e300) - 1.0) <= TANH_FAST_MAX_ERR);
+    CHECK(t, fabs(tanh_fast(-1e300) + 1.0) <= TANH_FAST_MAX_ERR);
+    CHECK(t, fabs(tanh_fast(NAN)) <= 1.0);  /* documented: a value in [-1, 1] */
+    /* near 0 the relative error matters (slopes of a young surface are ~1e-3) */
+    for (double x = 1e-6; x < 1.0; x *= 1.1)
+        CHECK(t, fabs(tanh_fast(x) - tanh(x)) <= 1e-9 * x);
+}
+
+/* ---------------------------------------------------------------- sync */
+
+/* A sync step counts W*H iterations; the step crossing t_end counts as the rest. */
+static void test_sync_time(test_ctx *t)
+{
+    ripples_params p = params(MODEL_NO, SCHEME_SYNC, 30, 20, 1000);
+    sim s;
+    CHECK(t, sim_init(&s, &p, NULL) == 0);
+    CHECK(t, sim_advance(&s, 1, p.iters) == 0 && s.t == 600);
+    CHECK(t, sim_advance(&s, 601, p.iters) == 0 && s.t == 1000);
+    sim_free(&s);
+}
+
+/* Same parameters, same lattice; another seed (another initial noise), another. */
+static void test_sync_determinism(test_ctx *t)
+{
+    for (int m = 0; m < 2; m++) {
+        ripples_params p = params((model_kind)m, SCHEME_SYNC, 60, 48, scale(2000000));
+        const uint64_t a = run_checksum(&p), b = run_checksum(&p);
+        p.seed = 2;
+        const uint64_t c = run_checksum(&p);
+        CHECK(t, a == b && a != 0);
+        CHECK(t, a != c);
+    }
+}
+
+/* 1, 2, 3 and 7 threads give the same lattice (rows are independent). */
+static void test_parallel_sync_threads(test_ctx *t)
+{
+    for (int m = 0; m < 2; m++)
+        for (int fast = 0; fast < 2; fast++) {
+            ripples_params p = params((model_kind)m, SCHEME_SYNC, 64, 45, scale(600000));
+            p.tanh_mode = fast;
+            const int counts[] = {1, 2, 3, 7};
+            uint64_t ref = 0;
+            for (int i = 0; i < 4; i++) {
+                p.threads = counts[i];
+                const uint64_t h = run_checksum(&p);
+                if (i == 0)
+                    ref = h;
+                CHECK(t, h == ref && h != 0);
+            }
+            printf("     %s tanh=%s threads 1,2,3,7: %016llx\n", m ? "sca" : "no ", fast ? "fast" : "exact",
+                   (unsigned long long)ref);
+        }
+}
+
+/* Mass is conserved to round-off, and (SCA) after every step no bond is
+ * steeper than tan(theta_r) + tau. */
+static void test_sync_mass_and_stability(test_ctx *t)
+{
+    for (int m = 0; m < 2; m++) {
+        ripples_params p = params((model_kind)m, SCHEME_SYNC, 50, 40, scale(1500000));
+        sim s;
+        CHECK(t, sim_init(&s, &p, NULL) == 0);
+        observables o0, o;
+        observe(&s.L, &o0);
+        double worst = 0;
+        while (s.t < p.iters) {
+            CHECK(t, sim_advance(&s, s.t + 1, p.iters) == 0);
+            if (m == MODEL_SCA) {
+                const double b = max_bond_slope(&s.L);
+                worst = b > worst ? b : worst;
+            }
+        }
+        observe(&s.L, &o);
+        const double drift = fabs(o.mass - o0.mass) / (double)(p.W * p.H);
+        printf("     %s mass drift per site %.3g, relief %.4g, steepest bond %.17g (threshold %.17g)\n",
+               m ? "sca" : "no ", drift, o.relief, worst, s.c.thresh);
+        CHECK(t, drift <= 1e-12);
+        CHECK(t, o.finite && o.relief > o0.relief);  /* something happened */
+        if (m == MODEL_SCA) {
+            CHECK(t, worst <= s.c.thresh);
+            CHECK(t, s.topples > 0);
+        }
+        sim_free(&s);
+    }
+}
+
+/* One creep step on the checkerboard (-1)^(x+y), the most unstable mode: with
+ * q0 = 0 it is multiplied by exactly 1 - 8 D / 3 (the derivation of SYNC_D_MAX). */
+static void test_sync_checkerboard(test_ctx *t)
+{
+    ripples_params p = params(MODEL_NO, SCHEME_SYNC, 8, 6, 48);
+    p.q0 = 0;
+    p.D = 0.6;
+    double init[48];
+    for (int i = 0; i < 48; i++)
+        init[i] = ((i % 8) + (i / 8)) % 2 ? -1.0 : 1.0;
+    sim s;
+    CHECK(t, sim_init(&s, &p, init) == 0);
+    CHECK(t, sim_advance(&s, 48, 48) == 0);
+    const double g = 1.0 - 8.0 * p.D / 3.0;
+    for (int i = 0; i < 48; i++)
+        CHECK_NEAR(t, *lat_at(&s.L, i % 8, i / 8), g * init[i], 1e-14);
+    sim_free(&s);
+}
+
+/* A pure-creep (q0 = 0) sync run on 40 x 40 from noise: the relief after
+ * `steps` steps over the initial relief, and in *rate the growth factor per
+ * step over the second half (when the fastest mode dominates). */
+static double creep_growth(double D, int steps, double *rate)
+{
+    ripples_params p = params(MODEL_NO, SCHEME_SYNC, 40, 40, (uint64_t)steps * 1600);
+    p.q0 = 0;
+    p.D = D;
+    sim s;
+    if (sim_init(&s, &p, NULL) != 0)
+        return NAN;
+    observables o;
+    observe(&s.L, &o);
+    const double r0 = o.relief;
+    sim_advance(&s, p.iters / 2, p.iters);
+    observe(&s.L, &o);
+    const double rh = o.relief;
+    sim_advance(&s, p.iters, p.iters);
+    observe(&s.L, &o);
+    sim_free(&s);
+    *rate = pow(o.relief / rh, 2.0 / steps);
+    return o.relief / r0;
+}
+
+/* The stability limit from both sides.  Pure creep: at D = 0.74 the noise
+ * decays, at D = 0.76 it grows at the predicted rate |1 - 8D/3| per step.  The
+ * full NO model (q0 = 1): D = 0.70 stays under the runaway bound for 1000 MCS,
+ * D = 0.80 crosses it (the driver then stops with exit 3). */
+static void test_sync_d_limit(test_ctx *t)
+{
+    const int steps = 400;
+    double rate_below, rate;
+    const double below = creep_growth(0.74, steps, &rate_below);
+    const double above = creep_growth(0.76, steps, &rate);
+    const double predicted = 8.0 * 0.76 / 3.0 - 1.0;
+    printf("     pure creep, %d steps: relief x %.3g at D = 0.74, x %.3g at D = 0.76 (%.5f per "
+           "step, predicted %.5f)\n", steps, below, above, rate, predicted);
+    CHECK(t, below < 1.0);
+    CHECK(t, above > 100.0);
+    CHECK_NEAR(t, rate, predicted, 1e-3);
+    CHECK(t, rate_below < 1.0);
+
+    for (int side = 0; side < 2; side++) {
+        ripples_params p = params(MODEL_NO, SCHEME_SYNC, 64, 64, 1000 * 4096);
+        p.D = side ? 0.80 : 0.70;
+        sim s;
+        CHECK(t, sim_init(&s, &p, NULL) == 0);
+        int runaway = 0;
+        observables o;
+        while (s.t < p.iters && !runaway) {
+            sim_advance(&s, s.t + 10 * 4096, p.iters);
+            observe(&s.L, &o);
+            runaway = !o.finite || o.relief > sim_relief_bound(&s, s.t);
+        }
+        printf("     NO q0 = 1, D = %.2f: %s at t = %llu (relief %.3g, bound %.3g)\n", p.D,
+               runaway ? "runaway" : "bounded", (unsigned long long)s.t, o.relief,
+               sim_relief_bound(&s, s.t));
+        CHECK(t, runaway == side);
+        sim_free(&s);
+    }
+}
+
+/* The runaway bound is not reached by the reference schemes in ordinary
+ * runs, NO at D = 1.8 (over-relaxation, where the L1 argument fails) included. */
+static void test_relief_bound_quiet(test_ctx *t)
+{
+    const double Ds[] = {0.4, 1.8};
+    for (int i = 0; i < 2; i++)
+        for (int sch = 0; sch < 2; sch++) {
+            ripples_params p = params(MODEL_NO, (scheme_kind)sch, 48, 48, scale(4000000));
+            p.D = Ds[i];
+            sim s;
+            CHECK(t, sim_init(&s, &p, NULL) == 0);
+            double worst = 0;
+            while (s.t < p.iters) {
+                CHECK(t, sim_advance(&s, s.t + p.iters / 20, p.iters) == 0);
+                observables o;
+                observe(&s.L, &o);
+                const double r = o.relief / sim_relief_bound(&s, s.t);
+                worst = r > worst ? r : worst;
+            }
+            printf("     %-8s D = %.1f: largest relief / bound %.3g\n", sim_scheme_name((scheme_kind)sch),
+                   p.D, worst);
+            CHECK(t, worst < 0.1);  /* 10x below even the unmargined bound */
+            sim_free(&s);
+        }
+}
+
+static const test_case cases[] = {
+    {"tanh_exact_bit_identical", test_exact_is_bit_identical},
+    {"tanh_fast_error", test_tanh_fast_error},
+    {"sync_time", test_sync_time},
+    {"sync_determinism", test_sync_determinism},
+    {"parallel_sync_threads", test_parallel_sync_threads},
+    {"sync_mass_and_stability", test_sync_mass_and_stability},
+    {"sync_checkerboard", test_sync_checkerboard},
+    {"sync_d_limit", test_sync_d_limit},
+    {"relief_bound_quiet", test_relief_bound_quiet},
+};
+
+int main(int argc, char **argv)
+{
+    return test_run_all(cases, (int)(sizeof cases / sizeof *cases), argc > 1 ? argv[1] : NULL);
+}
