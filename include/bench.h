@@ -19,4 +19,11 @@
  * bad options. */
 int bench_main(int argc, char **argv);
 
+/* `ripples bench --accuracy` (src/bench_accuracy.c): every scheme and setting
+ * as an ensemble against the serial reference; bench_main hands over when
+ * --accuracy is among the options (argv as for bench_main).  Prints the table,
+ * writes bench/accuracy.csv and bench/accuracy.png (or --csv, --png).  Returns
+ * 0, 1 when a method failed or an output could not be written, 2 on bad options. */
+int bench_accuracy_main(int argc, char **argv);
+
 #endif

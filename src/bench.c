@@ -114,6 +114,7 @@ static void usage_bench(FILE *f)
             "  --warmup X         untimed warm-up of X repeats' iterations, X >= 0 (default 1)\n"
             "  --seed S           random seed of every run (default 1)\n"
             "  --csv FILE         where to write the CSV (default bench/results.csv)\n"
+            "  --accuracy         speed against accuracy instead (ripples bench --accuracy --help)\n"
             "  -h, --help         this text\n"
             "\n"
             "exit status: 0 all verifications valid, 1 a run failed or a verification is\n"
@@ -793,6 +794,9 @@ static int plan_cases(const bench_opts *o, bench_case *cases)
 
 int bench_main(int argc, char **argv)
 {
+    for (int i = 0; i < argc; i++)
+        if (strcmp(argv[i], "--accuracy") == 0)
+            return bench_accuracy_main(argc, argv);
     bench_opts o;
     const int prc = parse_options(&o, argc, argv);
     if (prc == 1)

@@ -19,12 +19,13 @@
 #include <string.h>
 
 #include "config.h"
+#include "ensemble.h"
 #include "harness.h"
 #include "observe.h"
 #include "scheme.h"
 
 #define NSEED 8
-#define NTIME 4
+#define NTIME ENS_NTIME
 #define NOBS (2 * NTIME + 2)
 #define ZMAX 4.0
 
@@ -39,31 +40,6 @@ static const char *obs_name(int k, char *buf, size_t n)
     return buf;
 }
 
-/* Power-weighted mean wavenumber (cycles per lattice width, k >= 1) of the
- * row-averaged power spectrum along x, by direct DFT: a continuous measure of
- * the ripple wavelength W / k that does not jump between bins. */
-static double mean_wavenumber(const lattice *L)
-{
-    const int W = L->W, K = W / 2;
-    double num = 0, den = 0;
-    for (int k = 1; k <= K; k++) {
-        double pk = 0;
-        for (int y = 0; y < L->H; y++) {
-            const double *r = lat_at(L, 0, y);
-            double re = 0, im = 0;
-            for (int x = 0; x < W; x++) {
-                const double a = 2 * 3.14159265358979323846 * k * x / W;
-                re += r[x] * cos(a);
-                im -= r[x] * sin(a);
-            }
-            pk += re * re + im * im;
-        }
-        num += k * pk;
-        den += pk;
-    }
-    return den > 0 ? num / den : 0;
-}
-
 /* Runs one member and fills its NOBS observables. */
 static int member(model_kind model, scheme_kind sch, uint64_t seed, double eps, double *obs)
 {
@@ -76,20 +52,18 @@ static int member(model_kind model, scheme_kind sch, uint64_t seed, double eps, 
     p.threads = 2;
     p.seed = seed;
     p.eps = eps;
-    sim s;
-    if (sim_init(&s, &p, NULL) != 0)
+    ens_obs o;
+    char err[256];
+    if (ens_member(&p, &o, NULL, NULL, NULL, err, sizeof err) != 0) {
+        fprintf(stderr, "  member seed %llu: %s\n", (unsigned long long)seed, err);
         return -1;
-    for (int i = 0; i < NTIME; i++) {
-        if (sim_advance(&s, p.iters * (uint64_t)(i + 1) / NTIME, p.iters) != 0)
-            return -1;
-        observables o;
-        observe(&s.L, &o);
-        obs[i] = o.relief;
-        obs[NTIME + i] = o.hmax;
     }
-    obs[2 * NTIME] = (double)s.topples / (double)s.t;
-    obs[2 * NTIME + 1] = mean_wavenumber(&s.L);
-    sim_free(&s);
+    for (int i = 0; i < NTIME; i++) {
+        obs[i] = o.relief[i];
+        obs[NTIME + i] = o.hmax[i];
+    }
+    obs[2 * NTIME] = o.topples_per_iter;
+    obs[2 * NTIME + 1] = o.wavenumber;
     return 0;
 }
 
@@ -103,16 +77,8 @@ static int run_ensemble(model_kind model, scheme_kind sch, uint64_t seed0, doubl
     for (int i = 0; i < NSEED; i++)
         if (member(model, sch, seed0 + (uint64_t)i, eps, v[i]) != 0)
             return -1;
-    for (int k = 0; k < NOBS; k++) {
-        double m = 0, ss = 0;
-        for (int i = 0; i < NSEED; i++)
-            m += v[i][k];
-        m /= NSEED;
-        for (int i = 0; i < NSEED; i++)
-            ss += (v[i][k] - m) * (v[i][k] - m);
-        e->mean[k] = m;
-        e->se[k] = sqrt(ss / (NSEED - 1) / NSEED);
-    }
+    for (int k = 0; k < NOBS; k++)
+        ens_mean_se(&v[0][k], NSEED, NOBS, &e->mean[k], &e->se[k]);
     return 0;
 }
 
@@ -123,8 +89,7 @@ static double compare(const char *label, const ensemble *ref, const ensemble *e)
     char name[32];
     printf("     %-14s %12s %10s %12s %10s %7s\n", label, "serial", "se", "other", "se", "z");
     for (int k = 0; k < NOBS; k++) {
-        const double se = sqrt(ref->se[k] * ref->se[k] + e->se[k] * e->se[k]);
-        const double z = se > 0 ? (e->mean[k] - ref->mean[k]) / se : 0;
+        const double z = ens_z(ref->mean[k], ref->se[k], e->mean[k], e->se[k]);
         printf("     %-14s %12.5g %10.3g %12.5g %10.3g %7.2f\n", obs_name(k, name, sizeof name),
                ref->mean[k], ref->se[k], e->mean[k], e->se[k], z);
         zmax = fabs(z) > zmax ? fabs(z) : zmax;

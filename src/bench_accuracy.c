@@ -1,0 +1,566 @@
+/* bench_accuracy.c - `ripples bench --accuracy`: every scheme and numerical
+ * setting against an ensemble of serial-reference runs, on one chart of speed
+ * against accuracy.
+ *
+ * Method (docs/speed-vs-accuracy.md says it in prose):
+ *   - a *method* is a set of --set pairs (scheme, phase_len, bands, tau, tanh)
+ *     applied over the paper's default parameters; the reference is the serial
+ *     scheme with the defaults;
+ *   - each method runs an ensemble of S members (seeds B0 + i), the reference
+ *     S members with other seeds (A0 + i), so the two are independent and
+ *     z = (mean_m - mean_ref) / sqrt(se_m^2 + se_ref^2) is N(0, 1) when the
+ *     method changes nothing (ensemble.h); the "serial other seeds" method is
+ *     that null case, measured: its |z| shows the noise floor;
+ *   - observables (ensemble.h): relief and hmax at 4 times and averaged over
+ *     them, the final wavelength and sigma, topples per iteration (SCA), the
+ *     defect density when a counter is hooked in (NAN until then), and the L1
+ *     distance between the mean normalised final spectra;
+ *   - the headline deviation is max |z| over relief_avg, hmax_avg,
+ *     wavelength, sigma and topples/iter (SCA), with an error bar of 1 (z has
+ *     unit variance); the null method gives the multiple-comparison floor;
+ *   - throughput: iterations per second of the sim_advance calls of each
+ *     member (2 threads for coloured and sync; serial is 1 thread by design),
+ *     median, min and max over the S members.
+ * Writes a CSV and a PNG chart (throughput, log x, against the deviation).
+ */
+#include "bench.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config.h"
+#include "ensemble.h"
+#include "fsutil.h"
+#include "plot.h"
+#include "run.h"
+#include "scheme.h"
+#include "timer.h"
+#include "version.h"
+
+#define ACC_MAX_SEEDS 1000
+#define ACC_SEED_REF 1000   /* reference seeds ACC_SEED_REF + i */
+#define ACC_SEED_OTHER 2000 /* every other method's seeds */
+
+/* A method: --set pairs over the defaults, with size-dependent coloured
+ * geometry expressed as factors. */
+typedef struct {
+    const char *name;
+    const char *set;      /* space-separated KEY=VALUE pairs */
+    double phase_mult;    /* > 0: phase_len = auto * phase_mult */
+    int two_row_bands;    /* 1: bands = H/2 rounded down to even (2-row bands) */
+    int sca_only;         /* the setting means nothing for NO */
+} acc_method;
+
+static const acc_method METHODS[] = {
+    {"serial (reference)", "scheme=serial", 0, 0, 0},
+    {"serial other seeds", "scheme=serial", 0, 0, 0},
+    {"coloured", "scheme=coloured", 0, 0, 0},
+    {"coloured phase x4", "scheme=coloured", 4, 0, 0},
+    {"coloured phase /4", "scheme=coloured", 0.25, 0, 0},
+    {"coloured bands=2", "scheme=coloured bands=2", 0, 0, 0},
+    {"coloured 2-row bands", "scheme=coloured", 0, 1, 0},
+    {"tau=1e-12", "scheme=serial tau=1e-12", 0, 0, 1},
+    {"tau=1e-6", "scheme=serial tau=1e-6", 0, 0, 1},
+    {"tau=1e-3", "scheme=serial tau=1e-3", 0, 0, 1},
+    {"tanh=fast", "scheme=serial tanh=fast", 0, 0, 0},
+    {"coloured tanh=fast", "scheme=coloured tanh=fast", 0, 0, 0},
+    {"sync", "scheme=sync", 0, 0, 0},
+    {"sync tanh=fast", "scheme=sync tanh=fast", 0, 0, 0},
+};
+#define NMETHODS ((int)(sizeof METHODS / sizeof METHODS[0]))
+
+/* Headline observables and CSV z columns. */
+enum { Z_RELIEF_T = 0, Z_HMAX_T = Z_RELIEF_T + ENS_NTIME, Z_RELIEF_AVG = Z_HMAX_T + ENS_NTIME,
+       Z_HMAX_AVG, Z_WAVELENGTH, Z_SIGMA, Z_TOPPLES, Z_DEFECTS, NZ };
+
+typedef struct {
+    int quick, seeds, W, H, nmodels;
+    model_kind models[2];
+    double iters_scale;
+    char csv[RIPPLES_PATH_MAX], png[RIPPLES_PATH_MAX];
+    char cmdline[1024];
+} acc_opts;
+
+typedef struct {
+    model_kind model;
+    const acc_method *m;
+    ripples_params p;        /* resolved parameters of seed 0 */
+    int failed;
+    char why[256];
+    double mean[NZ], se[NZ], z[NZ];
+    double zmax;             /* headline deviation */
+    double spec_l1;          /* L1 distance of mean normalised spectra to the reference */
+    double rate_med, rate_min, rate_max;
+    double mass_drift;       /* largest over members */
+    double *spec;            /* [W/2 + 1] mean normalised spectrum */
+} acc_row;
+
+static void usage_accuracy(FILE *f)
+{
+    fprintf(f,
+            "usage: ripples bench --accuracy [OPTIONS]\n"
+            "\n"
+            "Runs every scheme and numerical setting (coloured phase length and bands, tau,\n"
+            "tanh=fast, sync) as an ensemble against an ensemble of serial-reference runs\n"
+            "with other seeds; reports each observable's deviation in combined standard\n"
+            "errors, the distance of the final spectra and the throughput; writes a CSV and\n"
+            "a PNG chart of throughput against deviation.\n"
+            "\n"
+            "options:\n"
+            "  --quick            32x32, 4 seeds, 60 MCS (SCA) / 600 MCS (NO): a smoke test\n"
+            "                     of the whole pipeline, under a minute on 2 cores\n"
+            "  --seeds N          members per ensemble, 2..%d (default 16; --quick 4)\n"
+            "  --size N|WxH       lattice (default 64; --quick 32)\n"
+            "  --models LIST      no, sca or no,sca (default no,sca)\n"
+            "  --iters-scale X    multiply the run length by X > 0 (default 1: SCA 293 MCS,\n"
+            "                     NO 2930 MCS)\n"
+            "  --csv FILE         default bench/accuracy.csv\n"
+            "  --png FILE         default bench/accuracy.png\n"
+            "\n"
+            "exit status: 0 every method ran, 1 a method failed (its row says why), 2 bad options.\n",
+            ACC_MAX_SEEDS);
+}
+
+/* Parses the options after "bench" (the --accuracy flag among them).  Returns 0
+ * to run, 1 after --help, EXIT_USAGE after an error message. */
+static int parse_acc_options(acc_opts *o, int argc, char **argv)
+{
+    memset(o, 0, sizeof *o);
+    o->iters_scale = 1;
+    o->nmodels = 2;
+    o->models[0] = MODEL_NO;
+    o->models[1] = MODEL_SCA;
+    snprintf(o->csv, sizeof o->csv, "bench/accuracy.csv");
+    snprintf(o->png, sizeof o->png, "bench/accuracy.png");
+    size_t len = (size_t)snprintf(o->cmdline, sizeof o->cmdline, "ripples bench");
+    for (int i = 0; i < argc && len < sizeof o->cmdline; i++)
+        len += (size_t)snprintf(o->cmdline + len, sizeof o->cmdline - len, " %s", argv[i]);
+    for (int i = 0; i < argc; i++)
+        if (strcmp(argv[i], "--quick") == 0)
+            o->quick = 1;
+    o->seeds = o->quick ? 4 : 16;
+    o->W = o->H = o->quick ? 32 : 64;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--accuracy") == 0 || strcmp(a, "--quick") == 0)
+            continue;
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+            usage_accuracy(stdout);
+            return 1;
+        }
+        const int known = strcmp(a, "--seeds") == 0 || strcmp(a, "--size") == 0 ||
+                          strcmp(a, "--models") == 0 || strcmp(a, "--iters-scale") == 0 ||
+                          strcmp(a, "--csv") == 0 || strcmp(a, "--png") == 0;
+        if (!known) {
+            fprintf(stderr, "ripples bench --accuracy: unknown option '%s' (--help lists them)\n", a);
+            return EXIT_USAGE;
+        }
+        if (i + 1 >= argc) {
+            fprintf(stderr, "ripples bench --accuracy: %s needs a value\n", a);
+            return EXIT_USAGE;
+        }
+        const char *v = argv[++i];
+        char *end;
+        errno = 0;
+        if (strcmp(a, "--seeds") == 0) {
+            const long n = strtol(v, &end, 10);
+            if (errno || end == v || *end || n < 2 || n > ACC_MAX_SEEDS) {
+                fprintf(stderr, "ripples bench --accuracy: --seeds '%s': expected 2..%d\n", v,
+                        ACC_MAX_SEEDS);
+                return EXIT_USAGE;
+            }
+            o->seeds = (int)n;
+        } else if (strcmp(a, "--size") == 0) {
+            long w = strtol(v, &end, 10), h = w;
+            if (!errno && end != v && (*end == 'x' || *end == 'X')) {
+                const char *hs = end + 1;
+                h = strtol(hs, &end, 10);
+                if (end == hs)
+                    h = 0;
+            }
+            if (errno || end == v || *end || w < 8 || h < 8 || w > 4096 || h > 4096) {
+                fprintf(stderr, "ripples bench --accuracy: --size '%s': expected N or WxH, "
+                        "each 8..4096\n", v);
+                return EXIT_USAGE;
+            }
+            o->W = (int)w;
+            o->H = (int)h;
+        } else if (strcmp(a, "--models") == 0) {
+            if (strcmp(v, "no") == 0 || strcmp(v, "sca") == 0) {
+                o->nmodels = 1;
+                o->models[0] = strcmp(v, "no") == 0 ? MODEL_NO : MODEL_SCA;
+            } else if (strcmp(v, "no,sca") != 0 && strcmp(v, "sca,no") != 0) {
+                fprintf(stderr, "ripples bench --accuracy: --models '%s': expected no, sca or "
+                        "no,sca\n", v);
+                return EXIT_USAGE;
+            }
+        } else if (strcmp(a, "--iters-scale") == 0) {
+            o->iters_scale = strtod(v, &end);
+            if (errno || end == v || *end || !(o->iters_scale > 0) || o->iters_scale > 1e4) {
+                fprintf(stderr, "ripples bench --accuracy: --iters-scale '%s': expected a number "
+                        "in (0, 1e4]\n", v);
+                return EXIT_USAGE;
+            }
+        } else {
+            char *dst = strcmp(a, "--csv") == 0 ? o->csv : o->png;
+            if (!v[0] || strlen(v) >= RIPPLES_PATH_MAX - 16) {
+                fprintf(stderr, "ripples bench --accuracy: %s: empty or too long a path\n", a);
+                return EXIT_USAGE;
+            }
+            strcpy(dst, v);
+        }
+    }
+    return 0;
+}
+
+/* The parameters of method m for model `model`, seed 0: defaults, the
+ * method's pairs, its geometry factors, the run length.  Returns 0, or -1 with
+ * a message (a bad pair or a geometry that does not fit). */
+static int method_params(const acc_opts *o, model_kind model, const acc_method *m, ripples_params *p,
+                         char *err, size_t n)
+{
+    params_defaults(p);
+    p->model = model;
+    p->W = o->W;
+    p->H = o->H;
+    p->threads = 2;
+    p->frames = 0;
+    const double mcs = (double)o->W * o->H;
+    const double len = (model == MODEL_NO ? 2930.0 : 293.0) * (o->quick ? 60.0 / 293.0 : 1.0);
+    p->iters = (uint64_t)llround(len * mcs * o->iters_scale);
+    if (p->iters < 1)
+        p->iters = 1;
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", m->set);
+    for (char *save = NULL, *tok = strtok_r(buf, " ", &save); tok; tok = strtok_r(NULL, " ", &save))
+        if (config_set_pair(p, tok, err, n) != 0)
+            return -1;
+    if (m->two_row_bands)
+        p->bands = (o->H / 2) / 2 * 2;
+    if (m->phase_mult > 0) {
+        int nb, mg;
+        uint64_t pl;
+        if (coloured_geometry(p, &nb, &mg, &pl) != 0) {
+            snprintf(err, n, "the coloured geometry does not fit %dx%d", o->W, o->H);
+            return -1;
+        }
+        p->phase_len = (uint64_t)llround((double)pl * m->phase_mult);
+        if (p->phase_len < 1)
+            p->phase_len = 1;
+    }
+    if (params_validate(p, err, n) != 0)
+        return -1;
+    run_resolve(p);
+    return 0;
+}
+
+/* Orders doubles ascending, for qsort. */
+static int cmp_dbl(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Runs the ensemble of row r (seeds seed0 + i) and fills its means, standard
+ * errors, rates, mass drift and mean spectrum.  Returns 0, or -1 with r->why. */
+static int run_row(const acc_opts *o, acc_row *r, uint64_t seed0)
+{
+    const int S = o->seeds, K = o->W / 2 + 1;
+    double *v = calloc((size_t)S * NZ, sizeof *v), *rates = calloc((size_t)S, sizeof *rates);
+    double *spec = calloc((size_t)K, sizeof *spec);
+    r->spec = calloc((size_t)K, sizeof *r->spec);
+    int rc = 0;
+    if (!v || !rates || !spec || !r->spec) {
+        snprintf(r->why, sizeof r->why, "out of memory");
+        rc = -1;
+    }
+    r->mass_drift = 0;
+    for (int i = 0; rc == 0 && i < S; i++) {
+        ripples_params p = r->p;
+        p.seed = seed0 + (uint64_t)i;
+        ens_obs ob;
+        if (ens_member(&p, &ob, spec, NULL, NULL, r->why, sizeof r->why) != 0) {
+            rc = -1;
+            break;
+        }
+        double *row = v + (size_t)i * NZ;
+        double ra = 0, ha = 0;
+        for (int k = 0; k < ENS_NTIME; k++) {
+            row[Z_RELIEF_T + k] = ob.relief[k];
+            row[Z_HMAX_T + k] = ob.hmax[k];
+            ra += ob.relief[k] / ENS_NTIME;
+            ha += ob.hmax[k] / ENS_NTIME;
+        }
+        row[Z_RELIEF_AVG] = ra;
+        row[Z_HMAX_AVG] = ha;
+        row[Z_WAVELENGTH] = ob.wavelength;
+        row[Z_SIGMA] = ob.sigma;
+        row[Z_TOPPLES] = r->model == MODEL_SCA ? ob.topples_per_iter : NAN;
+        row[Z_DEFECTS] = ob.defects;
+        rates[i] = ob.seconds > 0 ? ob.iters_done / ob.seconds : NAN;
+        r->mass_drift = ob.mass_drift > r->mass_drift ? ob.mass_drift : r->mass_drift;
+        for (int k = 0; k < K; k++)
+            r->spec[k] += spec[k] / S;
+    }
+    if (rc == 0) {
+        for (int k = 0; k < NZ; k++)
+            ens_mean_se(v + k, S, NZ, &r->mean[k], &r->se[k]);
+        qsort(rates, (size_t)S, sizeof *rates, cmp_dbl);
+        r->rate_min = rates[0];
+        r->rate_max = rates[S - 1];
+        r->rate_med = S % 2 ? rates[S / 2] : 0.5 * (rates[S / 2 - 1] + rates[S / 2]);
+    }
+    free(v);
+    free(rates);
+    free(spec);
+    return rc;
+}
+
+/* Fills r's z scores, headline deviation and spectrum distance against ref. */
+static void compare_row(const acc_opts *o, const acc_row *ref, acc_row *r)
+{
+    static const int headline[] = {Z_RELIEF_AVG, Z_HMAX_AVG, Z_WAVELENGTH, Z_SIGMA, Z_TOPPLES};
+    for (int k = 0; k < NZ; k++)
+        r->z[k] = ens_z(ref->mean[k], ref->se[k], r->mean[k], r->se[k]);
+    r->zmax = 0;
+    for (size_t i = 0; i < sizeof headline / sizeof *headline; i++)
+        if (isfinite(r->z[headline[i]]) && fabs(r->z[headline[i]]) > r->zmax)
+            r->zmax = fabs(r->z[headline[i]]);
+    r->spec_l1 = 0;
+    for (int k = 1; k <= o->W / 2; k++)
+        r->spec_l1 += fabs(r->spec[k] - ref->spec[k]);
+}
+
+static const char *mname(model_kind m) { return m == MODEL_NO ? "no" : "sca"; }
+
+/* Writes x with %.6g, or nothing when it is not finite. */
+static void csv_num(FILE *f, double x)
+{
+    if (isfinite(x))
+        fprintf(f, "%.6g", x);
+}
+
+/* Writes the rows as CSV (atomically).  Returns 0, or -1 with a message. */
+static int write_acc_csv(const acc_opts *o, const acc_row *rows, int n, char *err, size_t en)
+{
+    if (fs_mkdir_parents(o->csv, err, en) != 0)
+        return -1;
+    afile a;
+    if (afile_open(&a, o->csv, err, en) != 0)
+        return -1;
+    FILE *f = a.f;
+    fprintf(f, "# ripples %s bench --accuracy: every method against the serial reference\n",
+            RIPPLES_VERSION);
+    fprintf(f, "# build: %s\n# command: %s\n", ripples_build(), o->cmdline);
+    fprintf(f, "# ensembles: %d seeds per method (reference seeds %d+i, others %d+i), %dx%d, "
+            "paper defaults; z = (mean - mean_ref) / sqrt(se^2 + se_ref^2); max_abs_z over "
+            "relief_avg, hmax_avg, wavelength, sigma, topples (SCA); spectrum_l1 = L1 distance "
+            "of the mean normalised final spectra; rates = iterations/s of sim_advance per member "
+            "(2 threads for coloured and sync), median/min/max over members\n",
+            o->seeds, ACC_SEED_REF, ACC_SEED_OTHER, o->W, o->H);
+    fprintf(f, "model,method,settings,scheme,threads,bands,phase_len,tau,tanh,seeds,W,H,iters,"
+            "status,median_it_s,min_it_s,max_it_s,max_abs_z,spectrum_l1,mass_drift_per_site");
+    for (int k = 0; k < ENS_NTIME; k++)
+        fprintf(f, ",z_relief_t%d", k + 1);
+    for (int k = 0; k < ENS_NTIME; k++)
+        fprintf(f, ",z_hmax_t%d", k + 1);
+    fprintf(f, ",z_relief_avg,z_hmax_avg,z_wavelength,z_sigma,z_topples,z_defects,"
+            "relief_avg,relief_avg_se,wavelength,wavelength_se,sigma,sigma_se,topples,topples_se\n");
+    for (int i = 0; i < n; i++) {
+        const acc_row *r = &rows[i];
+        const ripples_params *p = &r->p;
+        fprintf(f, "%s,%s,%s,%s,%d,%d,%llu,%g,%s,%d,%d,%d,%llu,%s,", mname(r->model), r->m->name,
+                r->m->set, sim_scheme_name(p->scheme), p->scheme == SCHEME_SERIAL ? 1 : p->threads,
+                p->scheme == SCHEME_COLOURED ? p->bands : 0,
+                (unsigned long long)(p->scheme == SCHEME_COLOURED ? p->phase_len : 0), p->tau,
+                p->tanh_mode == TANH_FAST ? "fast" : "exact", o->seeds, p->W, p->H,
+                (unsigned long long)p->iters, r->failed ? "failed" : "ok");
+        if (r->failed) {
+            fprintf(f, ",,,,,");  /* with the loop: the 28 fields after status */
+            for (int k = 0; k < NZ + 8; k++)
+                fputc(',', f);
+            fputc('\n', f);
+            continue;
+        }
+        csv_num(f, r->rate_med);
+        fputc(',', f);
+        csv_num(f, r->rate_min);
+        fputc(',', f);
+        csv_num(f, r->rate_max);
+        fputc(',', f);
+        csv_num(f, r->zmax);
+        fputc(',', f);
+        csv_num(f, r->spec_l1);
+        fputc(',', f);
+        csv_num(f, r->mass_drift);
+        for (int k = 0; k < NZ; k++) {
+            fputc(',', f);
+            csv_num(f, r->z[k]);
+        }
+        static const int shown[] = {Z_RELIEF_AVG, Z_WAVELENGTH, Z_SIGMA, Z_TOPPLES};
+        for (int k = 0; k < 4; k++) {
+            fputc(',', f);
+            csv_num(f, r->mean[shown[k]]);
+            fputc(',', f);
+            csv_num(f, r->se[shown[k]]);
+        }
+        fputc('\n', f);
+    }
+    return afile_commit(&a, err, en);
+}
+
+/* Draws throughput (log x) against max |z| (error bar 1), one series per
+ * model, each point labelled.  Returns 0, or -1 with a message. */
+static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *err, size_t en)
+{
+    if (fs_mkdir_parents(o->png, err, en) != 0)
+        return -1;
+    char title[160];
+    snprintf(title, sizeof title, "speed vs accuracy, %dx%d, %d+%d seeds, against serial", o->W,
+             o->H, o->seeds, o->seeds);
+    plot *pl = plot_new(1100, 720, title, "iterations per second (log)",
+                        "max |z| over observables (standard errors)");
+    if (!pl) {
+        snprintf(err, en, "out of memory for the chart");
+        return -1;
+    }
+    plot_log_x(pl, 1);
+    int rc = 0;
+    double *x = calloc((size_t)n, sizeof *x), *y = calloc((size_t)n, sizeof *y);
+    double *xe = calloc((size_t)n, sizeof *xe), *ye = calloc((size_t)n, sizeof *ye);
+    if (!x || !y || !xe || !ye)
+        rc = -1;
+    for (int mi = 0; rc == 0 && mi < o->nmodels; mi++) {
+        int k = 0;
+        for (int i = 0; i < n; i++) {
+            const acc_row *r = &rows[i];
+            if (r->model != o->models[mi] || r->failed || r->m == &METHODS[0])
+                continue;
+            x[k] = r->rate_med;
+            y[k] = r->zmax;
+            xe[k] = 0.5 * (r->rate_max - r->rate_min);
+            ye[k] = 1.0;
+            char lab[64];
+            snprintf(lab, sizeof lab, "%s", r->m->name);
+            if (plot_text(pl, x[k], y[k], lab) != 0)
+                rc = -1;
+            k++;
+        }
+        if (rc == 0 && plot_series(pl, o->models[mi] == MODEL_NO ? "NO" : "SCA", x, y, xe, ye, k,
+                                   PLOT_POINTS) != 0)
+            rc = -1;
+    }
+    if (rc == 0 && plot_hline(pl, 4.0) != 0)
+        rc = -1;
+    if (rc != 0)
+        snprintf(err, en, "out of memory for the chart");
+    else
+        rc = plot_write_png(pl, o->png, err, en);
+    free(x);
+    free(y);
+    free(xe);
+    free(ye);
+    plot_free(pl);
+    return rc;
+}
+
+int bench_accuracy_main(int argc, char **argv)
+{
+    acc_opts o;
+    const int prc = parse_acc_options(&o, argc, argv);
+    if (prc == 1)
+        return EXIT_OK;
+    if (prc != 0)
+        return prc;
+
+    /* ---- phase 1: plan and banner ---- */
+    acc_row *rows = calloc((size_t)(o.nmodels * NMETHODS), sizeof *rows);
+    if (!rows) {
+        fprintf(stderr, "ripples bench --accuracy: out of memory\n");
+        return EXIT_FAIL;
+    }
+    int n = 0;
+    char err[512];
+    for (int mi = 0; mi < o.nmodels; mi++)
+        for (int j = 0; j < NMETHODS; j++) {
+            if (METHODS[j].sca_only && o.models[mi] != MODEL_SCA)
+                continue;
+            acc_row *r = &rows[n++];
+            r->model = o.models[mi];
+            r->m = &METHODS[j];
+            if (method_params(&o, r->model, r->m, &r->p, err, sizeof err) != 0) {
+                fprintf(stderr, "ripples bench --accuracy: %s %s: %s\n", mname(r->model),
+                        r->m->name, err);
+                free(rows);
+                return EXIT_USAGE;
+            }
+        }
+    printf("ripples %s bench --accuracy  (%s)\n", RIPPLES_VERSION, ripples_build());
+    printf("ensembles %d seeds per method, %dx%d, %d methods; reference: serial, seeds %d+i; "
+           "others seeds %d+i\n", o.seeds, o.W, o.H, n, ACC_SEED_REF, ACC_SEED_OTHER);
+
+    /* ---- phase 2: the ensembles ---- */
+    const double t0 = wall_seconds();
+    int rc = EXIT_OK;
+    const acc_row *ref = NULL;
+    for (int i = 0; i < n; i++) {
+        acc_row *r = &rows[i];
+        if (r->m == &METHODS[0])
+            ref = r;
+        printf("running   %-3s %-22s %llu iterations x %d ... ", mname(r->model), r->m->name,
+               (unsigned long long)r->p.iters, o.seeds);
+        fflush(stdout);
+        const double c0 = wall_seconds();
+        if (run_row(&o, r, r->m == &METHODS[0] ? ACC_SEED_REF : ACC_SEED_OTHER) != 0) {
+            r->failed = 1;
+            printf("FAILED: %s\n", r->why);
+            rc = EXIT_FAIL;
+            if (r->m == &METHODS[0]) {  /* nothing to compare against */
+                for (int j = i + 1; j < n; j++) {
+                    rows[j].failed = 1;
+                    snprintf(rows[j].why, sizeof rows[j].why, "the reference ensemble failed");
+                }
+                break;
+            }
+            continue;
+        }
+        compare_row(&o, ref, r);
+        printf("%.3g it/s, max|z| %.2f, %.1f s\n", r->rate_med, r->zmax, wall_seconds() - c0);
+        fflush(stdout);
+    }
+
+    /* ---- phase 3: results ---- */
+    printf("=== deviation from the serial reference (z in combined standard errors) ===\n");
+    printf("%-3s %-22s %11s %7s %8s %8s %8s %8s %8s %8s\n", "mdl", "method", "it/s", "max|z|",
+           "z_relief", "z_hmax", "z_lambda", "z_sigma", "z_topp", "spec_L1");
+    for (int i = 0; i < n; i++) {
+        const acc_row *r = &rows[i];
+        if (r->failed) {
+            printf("%-3s %-22s FAILED: %s\n", mname(r->model), r->m->name, r->why);
+            continue;
+        }
+        printf("%-3s %-22s %11.4g %7.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.4f\n", mname(r->model),
+               r->m->name, r->rate_med, r->zmax, r->z[Z_RELIEF_AVG], r->z[Z_HMAX_AVG],
+               r->z[Z_WAVELENGTH], r->z[Z_SIGMA], r->z[Z_TOPPLES], r->spec_l1);
+    }
+    if (write_acc_csv(&o, rows, n, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples bench --accuracy: %s\n", err);
+        rc = EXIT_FAIL;
+    } else {
+        printf("csv       %s\n", o.csv);
+    }
+    if (write_acc_png(&o, rows, n, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples bench --accuracy: %s\n", err);
+        rc = EXIT_FAIL;
+    } else {
+        printf("chart     %s\n", o.png);
+    }
+    printf("elapsed   %.1f s\n", wall_seconds() - t0);
+    for (int i = 0; i < n; i++)
+        free(rows[i].spec);
+    free(rows);
+    return rc;
+}
