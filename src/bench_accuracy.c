@@ -112,11 +112,11 @@ static void usage_accuracy(FILE *f)
             "options:\n"
             "  --quick            32x32, 4 seeds, 60 MCS (SCA) / 600 MCS (NO): a smoke test\n"
             "                     of the whole pipeline, under a minute on 2 cores\n"
-            "  --seeds N          members per ensemble, 2..%d (default 16; --quick 4)\n"
-            "  --size N|WxH       lattice (default 64; --quick 32)\n"
+            "  --seeds N          members per ensemble, 2..%d (default 8; --quick 4)\n"
+            "  --size N|WxH       lattice (default 48; --quick 32)\n"
             "  --models LIST      no, sca or no,sca (default no,sca)\n"
-            "  --iters-scale X    multiply the run length by X > 0 (default 1: SCA 293 MCS,\n"
-            "                     NO 2930 MCS)\n"
+            "  --iters-scale X    multiply the run length by X > 0 (default 1: SCA 200 MCS,\n"
+            "                     NO 2000 MCS)\n"
             "  --csv FILE         default bench/accuracy.csv\n"
             "  --png FILE         default bench/accuracy.png\n"
             "\n"
@@ -141,8 +141,8 @@ static int parse_acc_options(acc_opts *o, int argc, char **argv)
     for (int i = 0; i < argc; i++)
         if (strcmp(argv[i], "--quick") == 0)
             o->quick = 1;
-    o->seeds = o->quick ? 4 : 16;
-    o->W = o->H = o->quick ? 32 : 64;
+    o->seeds = o->quick ? 4 : 8;
+    o->W = o->H = o->quick ? 32 : 48;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--accuracy") == 0 || strcmp(a, "--quick") == 0)
@@ -229,7 +229,7 @@ static int method_params(const acc_opts *o, model_kind model, const acc_method *
     p->threads = 2;
     p->frames = 0;
     const double mcs = (double)o->W * o->H;
-    const double len = (model == MODEL_NO ? 2930.0 : 293.0) * (o->quick ? 60.0 / 293.0 : 1.0);
+    const double len = (model == MODEL_NO ? 2000.0 : 200.0) * (o->quick ? 0.3 : 1.0);
     p->iters = (uint64_t)llround(len * mcs * o->iters_scale);
     if (p->iters < 1)
         p->iters = 1;

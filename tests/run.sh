@@ -5,7 +5,7 @@ set -u
 build=${1:-build}
 total_p=0
 total_f=0
-for t in "$build/test_model" "$build/test_stats" "$build/test_io" "$build/test_analysis" "$build/test_fit" "$build/test_render" "$build/test_accuracy" "tests/cli.sh $build/ripples"; do
+for t in "$build/test_model" "$build/test_stats" "$build/test_io" "$build/test_analysis" "$build/test_fit" "$build/test_render" "$build/test_accuracy" "tests/cli.sh $build/ripples" "tests/stability.sh $build/ripples"; do
     echo "== $t"
     log=$(mktemp)
     # shellcheck disable=SC2086
