@@ -81,6 +81,7 @@ typedef struct {
     model_kind models[2];
     double iters_scale;
     char csv[RIPPLES_PATH_MAX], png[RIPPLES_PATH_MAX];
+    char replot[RIPPLES_PATH_MAX]; /* non-empty: only redraw the chart of this CSV */
     char cmdline[1024];
 } acc_opts;
 
@@ -119,6 +120,8 @@ static void usage_accuracy(FILE *f)
             "                     NO 2000 MCS)\n"
             "  --csv FILE         default bench/accuracy.csv\n"
             "  --png FILE         default bench/accuracy.png\n"
+            "  --replot CSV       run nothing: redraw the chart (--png) from a CSV this\n"
+            "                     command wrote\n"
             "\n"
             "exit status: 0 every method ran, 1 a method failed (its row says why), 2 bad options.\n",
             ACC_MAX_SEEDS);
@@ -153,7 +156,8 @@ static int parse_acc_options(acc_opts *o, int argc, char **argv)
         }
         const int known = strcmp(a, "--seeds") == 0 || strcmp(a, "--size") == 0 ||
                           strcmp(a, "--models") == 0 || strcmp(a, "--iters-scale") == 0 ||
-                          strcmp(a, "--csv") == 0 || strcmp(a, "--png") == 0;
+                          strcmp(a, "--csv") == 0 || strcmp(a, "--png") == 0 ||
+                          strcmp(a, "--replot") == 0;
         if (!known) {
             fprintf(stderr, "ripples bench --accuracy: unknown option '%s' (--help lists them)\n", a);
             return EXIT_USAGE;
@@ -205,7 +209,7 @@ static int parse_acc_options(acc_opts *o, int argc, char **argv)
                 return EXIT_USAGE;
             }
         } else {
-            char *dst = strcmp(a, "--csv") == 0 ? o->csv : o->png;
+            char *dst = strcmp(a, "--csv") == 0 ? o->csv : strcmp(a, "--png") == 0 ? o->png : o->replot;
             if (!v[0] || strlen(v) >= RIPPLES_PATH_MAX - 16) {
                 fprintf(stderr, "ripples bench --accuracy: %s: empty or too long a path\n", a);
                 return EXIT_USAGE;
@@ -467,6 +471,62 @@ static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *er
     return rc;
 }
 
+/* Reads the rows of a CSV written by write_acc_csv back into rows (model,
+ * method, status, rates, max_abs_z) and o's size and seeds, for --replot.
+ * rows holds 2 * NMETHODS.  Returns the number of rows, or -1 with a message. */
+static int read_acc_csv(acc_opts *o, acc_row *rows, char *err, size_t en)
+{
+    FILE *f = fopen(o->replot, "r");
+    if (!f) {
+        snprintf(err, en, "cannot read %.300s: %s", o->replot, strerror(errno));
+        return -1;
+    }
+    char line[4096];
+    int n = 0;
+    while (n < 2 * NMETHODS && fgets(line, sizeof line, f)) {
+        if (strncmp(line, "no,", 3) != 0 && strncmp(line, "sca,", 4) != 0)
+            continue;
+        char *fld[20], *c = line;
+        int k = 0;
+        while (k < 20) {  /* split at commas, keeping empty fields */
+            fld[k++] = c;
+            char *comma = strchr(c, ',');
+            if (!comma)
+                break;
+            *comma = '\0';
+            c = comma + 1;
+        }
+        if (k < 18)
+            continue;
+        acc_row *r = &rows[n];
+        r->model = strcmp(fld[0], "no") == 0 ? MODEL_NO : MODEL_SCA;
+        for (int j = 0; j < NMETHODS; j++)
+            if (strcmp(METHODS[j].name, fld[1]) == 0)
+                r->m = &METHODS[j];
+        if (!r->m)
+            continue;
+        o->seeds = atoi(fld[9]);
+        o->W = atoi(fld[10]);
+        o->H = atoi(fld[11]);
+        r->failed = strcmp(fld[13], "ok") != 0;
+        r->rate_med = atof(fld[14]);
+        r->rate_min = atof(fld[15]);
+        r->rate_max = atof(fld[16]);
+        r->zmax = atof(fld[17]);
+        n++;
+    }
+    fclose(f);
+    if (n == 0) {
+        snprintf(err, en, "%s holds no rows of ripples bench --accuracy", o->replot);
+        return -1;
+    }
+    o->nmodels = 0;
+    for (int i = 0; i < n; i++)
+        if (o->nmodels == 0 || o->models[o->nmodels - 1] != rows[i].model)
+            o->models[o->nmodels++] = rows[i].model;
+    return n;
+}
+
 int bench_accuracy_main(int argc, char **argv)
 {
     acc_opts o;
@@ -477,13 +537,23 @@ int bench_accuracy_main(int argc, char **argv)
         return prc;
 
     /* ---- phase 1: plan and banner ---- */
-    acc_row *rows = calloc((size_t)(o.nmodels * NMETHODS), sizeof *rows);
+    acc_row *rows = calloc((size_t)(2 * NMETHODS), sizeof *rows);
     if (!rows) {
         fprintf(stderr, "ripples bench --accuracy: out of memory\n");
         return EXIT_FAIL;
     }
     int n = 0;
-    char err[512];
+    char err[1400];
+    if (o.replot[0]) {
+        n = read_acc_csv(&o, rows, err, sizeof err);
+        const int rc = n < 0 || write_acc_png(&o, rows, n, err, sizeof err) != 0;
+        if (rc)
+            fprintf(stderr, "ripples bench --accuracy: %s\n", err);
+        else
+            printf("chart     %s (from %s)\n", o.png, o.replot);
+        free(rows);
+        return rc ? EXIT_FAIL : EXIT_OK;
+    }
     for (int mi = 0; mi < o.nmodels; mi++)
         for (int j = 0; j < NMETHODS; j++) {
             if (METHODS[j].sca_only && o.models[mi] != MODEL_SCA)
