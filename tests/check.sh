@@ -25,6 +25,14 @@ for filter in parallel invariant; do
     tally "$log"
     [ "$rc" -eq 0 ] || grep -q ' [1-9][0-9]* failed' "$log" || tf=$((tf + 1))
 done
+# accuracy branch: the sync scheme's thread-count test under TSan as well
+echo "== build-tsan/test_accuracy parallel (ThreadSanitizer)"
+RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
+    build-tsan/test_accuracy parallel >"$log" 2>&1
+rc=$?
+cat "$log"
+tally "$log"
+[ "$rc" -eq 0 ] || grep -q ' [1-9][0-9]* failed' "$log" || tf=$((tf + 1))
 echo "== make check: default build, ASan+UBSan build, TSan parallel tests"
 echo "$tp passed, $tf failed"
 [ "$tf" -eq 0 ]
