@@ -27,4 +27,11 @@ int bench_main(int argc, char **argv);
  * 0, or -1 with a message in err. */
 int bench_frames(int repeats, double sca_rate, char *err, size_t n);
 
+/* `ripples bench --accuracy` (src/bench_accuracy.c): every scheme and setting
+ * as an ensemble against the serial reference; bench_main hands over when
+ * --accuracy is among the options (argv as for bench_main).  Prints the table,
+ * writes bench/accuracy.csv and bench/accuracy.png (or --csv, --png).  Returns
+ * 0, 1 when a method failed or an output could not be written, 2 on bad options. */
+int bench_accuracy_main(int argc, char **argv);
+
 #endif

@@ -25,7 +25,8 @@ typedef struct {
     const char *def;     /* default, as text */
     double min, max;     /* valid range for numbers */
     int min_open, max_open; /* 1: the bound itself is excluded */
-    const char *unit;    /* short range/unit note for --help */
+    const char *unit;    /* short range/unit note for --help; KT_ENUM: the choices,
+                          * "a|b|c", stored as the int index of the one given */
     const char *help;
 } config_key;
 

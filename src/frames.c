@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "scheme.h"
 #include "version.h"
 
 struct pending_frame {
@@ -32,7 +33,7 @@ int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, 
     snprintf(f->params, sizeof f->params,
              "model=%s W=%d H=%d delta=%.6g eps=%.6g D=%.6g theta_r=%.6g q0=%.6g tau=%.3g "
              "scheme=%s", p->model == MODEL_NO ? "no" : "sca", p->W, p->H, p->delta, p->eps, p->D,
-             p->theta_r, p->q0, p->tau, p->scheme == SCHEME_SERIAL ? "serial" : "coloured");
+             p->theta_r, p->q0, p->tau, sim_scheme_name(p->scheme));
     if (!f->deferred)
         return 0;
     const size_t n = (size_t)p->W * (size_t)p->H;

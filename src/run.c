@@ -486,6 +486,11 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
                 snprintf(s.err, sizeof s.err, "non-finite heights at iteration %llu (a blow-up)",
                          (unsigned long long)s.t);
                 rc = EXIT_BLOWUP;
+            } else if (ob.relief > sim_relief_bound(&s, s.t)) { /* accuracy: runaway relief */
+                snprintf(s.err, sizeof s.err, "runaway relief %.3g > bound %.3g at iteration %llu "
+                         "(a blow-up; scheme=sync needs D <= %g)", ob.relief,
+                         sim_relief_bound(&s, s.t), (unsigned long long)s.t, SYNC_D_MAX);
+                rc = EXIT_BLOWUP;
             }
         }
         while (rc == EXIT_OK && frames_left > 0 && s.t >= next_frame) {
@@ -579,8 +584,8 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
                t_init, t_update, total > 0 ? 100 * t_update / total : 0.0, t_output,
                total > 0 ? 100 * t_output / total : 0.0);
         printf("rate            %.4g iterations/s on %d thread%s\n",
-               t_update > 0 ? (double)s.t / t_update : 0.0, s.col ? p->threads : 1,
-               (s.col ? p->threads : 1) == 1 ? "" : "s");
+               t_update > 0 ? (double)s.t / t_update : 0.0, (s.col || s.syn) ? p->threads : 1,
+               ((s.col || s.syn) ? p->threads : 1) == 1 ? "" : "s");
         printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob.relief, ob.hmax,
                ob.hmin, ob.mass);
         printf("checksum        %016llx\n", (unsigned long long)lattice_checksum(&s.L));
