@@ -25,7 +25,9 @@ plot *plot_new(int width, int height, const char *title, const char *xlabel, con
 void plot_log_x(plot *pl, int on);
 void plot_log_y(plot *pl, int on);
 
-/* Fixes an axis range (lo < hi); otherwise it is taken from the data, padded by 5 %. */
+/* Fixes an axis range (lo < hi); otherwise it is taken from the data, padded by 5 %.
+ * A range that is not finite with lo < hi is ignored, and so is one with lo <= 0
+ * on a log axis (the data decide then). */
 void plot_range_x(plot *pl, double lo, double hi);
 void plot_range_y(plot *pl, double lo, double hi);
 

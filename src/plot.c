@@ -822,7 +822,22 @@ typedef struct {
     int nt;
     double step;      /* label step for plot_tick_label (0 on log ticks) */
     int every_decade; /* log ticks at every power of ten: minor ticks too */
+    int sci;          /* log ticks reaching 1e5 or 1e-4: all read "me<k>" */
 } axis;
+
+/* The label of tick value v on axis a: plot_tick_label, except that a log
+ * axis reaching 1e5 or 1e-4 writes every tick as mantissa and exponent, so
+ * "1000" and "1e5" never share an axis. */
+static void axis_label(const axis *a, double v, char *b, size_t n)
+{
+    if (!a->sci) {
+        plot_tick_label(v, a->step, b, n);
+        return;
+    }
+    int e = (int)floor(log10(v) + 1e-9);
+    double m = v / pow(10, e);
+    snprintf(b, n, "%.2ge%d", m, e);
+}
 
 /* Where everything goes; sc scales text, lines and markers (2 on charts
  * whose shorter side is >= 900 px, so big charts get readable text). */
@@ -830,6 +845,8 @@ typedef struct {
     int sc;
     int x0, y0, x1, y1; /* data area, inclusive */
     axis ax, ay;
+    /* legend: rows shown, box bx, by, bw x bh; outside = right of the area */
+    int lrows, bx, by, bw, bh, outside, maxlab;
 } layout;
 
 /* The data extent along one axis, in plotted units. */
@@ -928,6 +945,10 @@ static void axis_ticks(axis *a, int max)
 {
     a->nt = ticks_ex(data_units(a, a->lo), data_units(a, a->hi), a->log, a->t, max, &a->step,
                      &a->every_decade);
+    a->sci = 0;
+    if (a->log && a->step == 0)
+        for (int i = 0; i < a->nt; i++)
+            a->sci |= a->t[i] >= 1e5 || a->t[i] < 1e-4;
 }
 
 static double map_x(const layout *L, double v)
@@ -947,7 +968,7 @@ static int label_widths(const axis *a, int sc, int *last)
     *last = 0;
     for (int i = 0; i < a->nt; i++) {
         char b[64];
-        plot_tick_label(a->t[i], a->step, b, sizeof b);
+        axis_label(a, a->t[i], b, sizeof b);
         int w = text_width(b, sc);
         wmax = w > wmax ? w : wmax;
         *last = w;
@@ -967,8 +988,8 @@ static int ticks_fit(const axis *a, int len, int sc, int vertical)
             need = 2.2 * GLYPH_H * sc;
         } else {
             char b0[64], b1[64];
-            plot_tick_label(a->t[i], a->step, b0, sizeof b0);
-            plot_tick_label(a->t[i + 1], a->step, b1, sizeof b1);
+            axis_label(a, a->t[i], b0, sizeof b0);
+            axis_label(a, a->t[i + 1], b1, sizeof b1);
             need = (text_width(b0, sc) + text_width(b1, sc)) / 2.0 + 2 * (GLYPH_W + 1) * sc;
         }
         if (gap < need)
@@ -990,7 +1011,7 @@ static void axis_fit_ticks(axis *a, int len, int sc, int vertical)
 /* Margins from the text they hold: title on top, y tick labels and the
  * rotated y label on the left, x tick labels and the x label below, and on
  * the right half the last x tick label. */
-static void layout_compute(const plot *pl, layout *L)
+static void layout_compute(const plot *pl, int reserve, layout *L)
 {
     memset(L, 0, sizeof *L);
     const int sc = (pl->w < pl->h ? pl->w : pl->h) >= 900 ? 2 : 1;
@@ -1021,36 +1042,14 @@ static void layout_compute(const plot *pl, layout *L)
         right = last / 2 + 2 * sc > 2 * pad ? last / 2 + 2 * sc : 2 * pad;
         if (right > pl->w / 4)
             right = pl->w / 4;
+        if (right < reserve)
+            right = reserve;
     }
     L->x0 = left;
     L->x1 = pl->w - 1 - right;
     axis_fit_ticks(&L->ax, L->x1 - L->x0, sc, 0);
 }
 
-int plot_area(const plot *pl, int *x0, int *y0, int *x1, int *y1, double xr[2], double yr[2])
-{
-    if (!pl)
-        return -1;
-    layout L;
-    layout_compute(pl, &L);
-    if (x0)
-        *x0 = L.x0;
-    if (y0)
-        *y0 = L.y0;
-    if (x1)
-        *x1 = L.x1;
-    if (y1)
-        *y1 = L.y1;
-    if (xr) {
-        xr[0] = data_units(&L.ax, L.ax.lo);
-        xr[1] = data_units(&L.ax, L.ax.hi);
-    }
-    if (yr) {
-        yr[0] = data_units(&L.ay, L.ay.lo);
-        yr[1] = data_units(&L.ay, L.ay.hi);
-    }
-    return 0;
-}
 
 /* ---- drawing ------------------------------------------------------------ */
 
@@ -1196,7 +1195,7 @@ static void draw_axes(canvas *c, const layout *L)
     for (int i = 0; i < L->ax.nt; i++) {
         const int x = pix(map_x(L, L->ax.t[i]));
         fill_rect(c, x, L->y1 + 1, x + sc - 1, L->y1 + tick, FRAME);
-        plot_tick_label(L->ax.t[i], L->ax.step, b, sizeof b);
+        axis_label(&L->ax, L->ax.t[i], b, sizeof b);
         const int w = text_width(b, sc);
         if (x - w / 2 < prev + 2 * sc)
             continue;
@@ -1207,7 +1206,7 @@ static void draw_axes(canvas *c, const layout *L)
     for (int i = 0; i < L->ay.nt; i++) {
         const int y = pix(map_y(L, L->ay.t[i]));
         fill_rect(c, L->x0 - tick, y, L->x0 - 1, y + sc - 1, FRAME);
-        plot_tick_label(L->ay.t[i], L->ay.step, b, sizeof b);
+        axis_label(&L->ay, L->ay.t[i], b, sizeof b);
         const int top = y - GLYPH_CAP * sc / 2;
         if (top + GLYPH_H * sc > prev)
             continue;
@@ -1264,55 +1263,102 @@ static int crowding(const plot *pl, const layout *L, int bx, int by, int bw, int
     return n;
 }
 
-/* The legend: one row per labelled series (line and/or marker sample, then
- * the label, cut to half the area's width), in the corner of the data area
- * that covers the fewest points; rows that do not fit the area are left out. */
-static void draw_legend(canvas *c, const plot *pl, const layout *L)
+#define LEGEND_INNER(sc) (6 * (sc))     /* padding inside the box */
+#define LEGEND_SAMPLE(sc) (22 * (sc))   /* line / marker sample */
+#define LEGEND_GAP(sc) (6 * (sc))       /* sample to label */
+#define LEGEND_ROW(sc) (13 * (sc))      /* row pitch */
+#define LEGEND_MARGIN(sc) (6 * (sc))    /* box to the frame */
+
+/* Sizes the legend for labels cut to L->maxlab pixels: one row per
+ * labelled series, as many as fit the area's height.  L->lrows = 0 when
+ * there is nothing to show or no room. */
+static void legend_measure(const plot *pl, layout *L)
 {
-    const int sc = L->sc, inner = 6 * sc, sample = 22 * sc, gap = 6 * sc, rowh = GLYPH_H * sc + 4 * sc;
-    const int margin = 6 * sc;
+    const int sc = L->sc, inner = LEGEND_INNER(sc), rowh = LEGEND_ROW(sc);
     int rows = 0, lw = 0;
-    const int maxlab = (L->x1 - L->x0) / 2 - sample - gap - 2 * inner;
-    if (maxlab < 4 * GLYPH_W * sc)
+    L->lrows = 0;
+    if (L->maxlab < 4 * GLYPH_W * sc)
         return; /* too narrow a chart for a useful legend */
     for (int k = 0; k < pl->nser; k++)
         if (pl->ser[k].label[0]) {
-            const int w = fitted_width(pl->ser[k].label, maxlab, sc);
+            const int w = fitted_width(pl->ser[k].label, L->maxlab, sc);
             lw = w > lw ? w : lw;
             rows++;
         }
-    const int fit = (L->y1 - L->y0 - 2 * margin - 2 * inner + 4 * sc) / rowh;
-    if (rows > fit)
-        rows = fit;
-    if (rows <= 0)
-        return;
-    const int bw = inner + sample + gap + lw + inner, bh = 2 * inner + rows * rowh - 4 * sc;
-    const int cx[4] = {L->x1 - margin - bw, L->x0 + margin, L->x1 - margin - bw, L->x0 + margin};
-    const int cy[4] = {L->y0 + margin, L->y0 + margin, L->y1 - margin - bh, L->y1 - margin - bh};
+    const int fit = (L->y1 - L->y0 - 2 * LEGEND_MARGIN(sc) - 2 * inner + 4 * sc) / rowh;
+    L->lrows = rows < fit ? rows : fit;
+    L->bw = inner + LEGEND_SAMPLE(sc) + LEGEND_GAP(sc) + lw + inner;
+    L->bh = 2 * inner + L->lrows * rowh - 4 * sc;
+}
+
+/* Puts the legend in the corner of the data area that covers the fewest
+ * points (ties: top right, top left, bottom right, bottom left); returns
+ * how many it covers there. */
+static int legend_place_inside(const plot *pl, layout *L)
+{
+    const int sc = L->sc, m = LEGEND_MARGIN(sc);
+    const int cx[4] = {L->x1 - m - L->bw, L->x0 + m, L->x1 - m - L->bw, L->x0 + m};
+    const int cy[4] = {L->y0 + m, L->y0 + m, L->y1 - m - L->bh, L->y1 - m - L->bh};
     int best = 0, bestn = -1;
     for (int i = 0; i < 4; i++) {
-        int n = crowding(pl, L, cx[i] - 4 * sc, cy[i] - 4 * sc, bw + 8 * sc, bh + 8 * sc);
+        int n = crowding(pl, L, cx[i] - 4 * sc, cy[i] - 4 * sc, L->bw + 8 * sc, L->bh + 8 * sc);
         if (bestn < 0 || n < bestn) {
             best = i;
             bestn = n;
         }
     }
-    const int bx = cx[best], by = cy[best];
-    clip_to(c, L->x0 + sc, L->y0 + sc, L->x1 - sc, L->y1 - sc);
-    fill_rect(c, bx, by, bx + bw - 1, by + bh - 1, LEGEND_EDGE);
-    fill_rect(c, bx + 1, by + 1, bx + bw - 2, by + bh - 2, WHITE);
+    L->bx = cx[best];
+    L->by = cy[best];
+    L->outside = 0;
+    return bestn;
+}
+
+/* The layout plot_render draws: margins from the text, and the legend in an
+ * empty corner of the data area, or, when every corner covers data and the
+ * legend is at most 30 % of the width, to the right of a narrower area. */
+static void full_layout(const plot *pl, layout *L)
+{
+    layout_compute(pl, 0, L);
+    L->maxlab = (L->x1 - L->x0) / 2 - LEGEND_SAMPLE(L->sc) - LEGEND_GAP(L->sc) -
+                2 * LEGEND_INNER(L->sc);
+    legend_measure(pl, L);
+    if (!L->lrows || legend_place_inside(pl, L) == 0 || L->bw > pl->w * 3 / 10)
+        return;
+    const int maxlab = L->maxlab, m = LEGEND_MARGIN(L->sc);
+    layout_compute(pl, L->bw + 2 * m, L);
+    L->maxlab = maxlab;
+    legend_measure(pl, L);
+    L->bx = L->x1 + m;
+    L->by = L->y0;
+    L->outside = 1;
+}
+
+/* The legend box of full_layout: a line and/or marker sample per labelled
+ * series, then its label (cut with ".." to L->maxlab pixels). */
+static void draw_legend(canvas *c, const plot *pl, const layout *L)
+{
+    const int sc = L->sc, inner = LEGEND_INNER(sc), sample = LEGEND_SAMPLE(sc);
+    if (L->lrows <= 0)
+        return;
+    if (L->outside)
+        clip_all(c);
+    else
+        clip_to(c, L->x0 + sc, L->y0 + sc, L->x1 - sc, L->y1 - sc);
+    const int bx = L->bx, by = L->by;
+    fill_rect(c, bx, by, bx + L->bw - 1, by + L->bh - 1, LEGEND_EDGE);
+    fill_rect(c, bx + 1, by + 1, bx + L->bw - 2, by + L->bh - 2, WHITE);
     int r = 0;
-    for (int k = 0; k < pl->nser && r < rows; k++) {
+    for (int k = 0; k < pl->nser && r < L->lrows; k++) {
         const series *s = &pl->ser[k];
         if (!s->label[0])
             continue;
-        const int ty = by + inner + r * rowh, yc = ty + GLYPH_CAP * sc / 2;
+        const int ty = by + inner + r * LEGEND_ROW(sc), yc = ty + GLYPH_CAP * sc / 2;
         const int sx = bx + inner;
         if (s->style & PLOT_LINES)
             segment(c, sx, yc, sx + sample, yc, sc, PALETTE[k % 8]);
         if (s->style & PLOT_POINTS)
             marker(c, k % MARK_KINDS, sx + sample / 2.0, yc, 3.5 * sc, sc, PALETTE[k % 8]);
-        draw_text(c, sx + sample + gap, ty, s->label, maxlab, sc, 0, -1, INK);
+        draw_text(c, sx + sample + LEGEND_GAP(sc), ty, s->label, L->maxlab, sc, 0, -1, INK);
         r++;
     }
     clip_all(c);
@@ -1345,7 +1391,7 @@ unsigned char *plot_render(const plot *pl)
     if (!pl)
         return NULL;
     layout L;
-    layout_compute(pl, &L);
+    full_layout(pl, &L);
     canvas c = {malloc((size_t)pl->w * (size_t)pl->h * 3), pl->w, pl->h, 0, 0, 0, 0};
     if (!c.p)
         return NULL;
@@ -1365,6 +1411,31 @@ unsigned char *plot_render(const plot *pl)
     draw_labels(&c, pl, &L);
     draw_legend(&c, pl, &L);
     return c.p;
+}
+
+int plot_area(const plot *pl, int *x0, int *y0, int *x1, int *y1, double xr[2], double yr[2])
+{
+    if (!pl)
+        return -1;
+    layout L;
+    full_layout(pl, &L);
+    if (x0)
+        *x0 = L.x0;
+    if (y0)
+        *y0 = L.y0;
+    if (x1)
+        *x1 = L.x1;
+    if (y1)
+        *y1 = L.y1;
+    if (xr) {
+        xr[0] = data_units(&L.ax, L.ax.lo);
+        xr[1] = data_units(&L.ax, L.ax.hi);
+    }
+    if (yr) {
+        yr[0] = data_units(&L.ay, L.ay.lo);
+        yr[1] = data_units(&L.ay, L.ay.hi);
+    }
+    return 0;
 }
 
 int plot_write_png(const plot *pl, const char *path, char *err, size_t errlen)

@@ -557,6 +557,75 @@ static void test_hline_and_legend(test_ctx *t)
     plot_free(pl);
 }
 
+/* The two demo charts of docs/plots.md, built as ripples sweep --plot and
+ * ripples bench --accuracy will build them (made-up numbers).  Checked for
+ * every series colour and for text; written to $PLOT_DEMO_DIR when set:
+ *   PLOT_DEMO_DIR=/tmp/plot-demo build/test_plot demo */
+static plot *demo_sweep(void)
+{
+    plot *pl = plot_new(800, 500, "SCA wavelength vs saltation length", "delta (sites)",
+                        "wavelength (sites)");
+    const char *lab[3] = {"beta = 0.05", "beta = 0.10", "beta = 0.20"};
+    for (int k = 0; pl && k < 3; k++) {
+        double x[8], y[8], e[8];
+        for (int i = 0; i < 8; i++) {
+            x[i] = 1 + i;
+            y[i] = 4.0 + 2.1 * x[i] * (1 + 0.15 * k) + 0.6 * sin(i * 1.7 + k);
+            e[i] = 0.4 + 0.1 * i;
+        }
+        plot_series(pl, lab[k], x, y, NULL, e, 8, PLOT_LINES | PLOT_POINTS);
+    }
+    return pl;
+}
+
+static plot *demo_accuracy(void)
+{
+    plot *pl = plot_new(800, 500, "Speed vs accuracy (SCA, 256 x 256)", "throughput (site updates / s)",
+                        "deviation from reference (standard errors)");
+    if (!pl)
+        return NULL;
+    plot_log_x(pl, 1);
+    const char *m[5] = {"serial", "coloured-2", "coloured-4", "checkerboard", "approx"};
+    const double tp[5] = {2.1e6, 3.8e6, 7.2e6, 1.3e7, 6.5e7}, dv[5] = {0.2, -0.6, 0.9, 1.4, -3.8};
+    for (int i = 0; i < 5; i++) {
+        const double xe = 0.08 * tp[i], ye = 1.0;
+        plot_series(pl, m[i], &tp[i], &dv[i], &xe, &ye, 1, PLOT_POINTS);
+        plot_text(pl, tp[i], dv[i], m[i]);
+    }
+    plot_hline(pl, 0);
+    return pl;
+}
+
+static void test_demo_charts(test_ctx *t)
+{
+    static const unsigned char pal[5][3] = {
+        {0, 114, 178}, {213, 94, 0}, {0, 158, 115}, {204, 121, 167}, {86, 180, 233}};
+    const char *dir = getenv("PLOT_DEMO_DIR");
+    for (int d = 0; d < 2; d++) {
+        plot *pl = d ? demo_accuracy() : demo_sweep();
+        CHECK(t, pl != NULL);
+        if (!pl)
+            continue;
+        int x0, y0, x1, y1;
+        plot_area(pl, &x0, &y0, &x1, &y1, NULL, NULL);
+        unsigned char *img = plot_render(pl);
+        CHECK(t, img != NULL);
+        for (int k = 0; img && k < (d ? 5 : 3); k++)
+            CHECK(t, blob(img, 800, x0, y0, x1, y1, pal[k], NULL, NULL) > 20);
+        if (img) {
+            CHECK(t, inked(img, 800, 0, 0, 799, y0 - 2) > 100); /* title */
+            CHECK(t, inked(img, 800, 0, y0, x0 - 6, y1) > 100); /* y labels */
+        }
+        free(img);
+        if (dir) {
+            char path[512], err[256];
+            snprintf(path, sizeof path, "%s/%s", dir, d ? "accuracy.png" : "sweep.png");
+            CHECK(t, plot_write_png(pl, path, err, sizeof err) == 0);
+        }
+        plot_free(pl);
+    }
+}
+
 static const test_case cases[] = {
     {"ticks_linear_125", test_ticks_linear_125},
     {"ticks_log", test_ticks_log},
@@ -573,6 +642,7 @@ static const test_case cases[] = {
     {"text_clipped", test_text_clipped},
     {"far_points", test_far_points},
     {"hline_and_legend", test_hline_and_legend},
+    {"demo_charts", test_demo_charts},
 };
 
 int main(int argc, char **argv)
