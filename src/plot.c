@@ -290,6 +290,7 @@ int plot_series(plot *pl, const char *label, const double *x, const double *y,
         return -1;
     }
     s.n = n;
+    /* a style with neither bit would draw nothing: points then */
     s.style = style & (PLOT_LINES | PLOT_POINTS) ? style & (PLOT_LINES | PLOT_POINTS) : PLOT_POINTS;
     pl->ser[pl->nser++] = s;
     return 0;

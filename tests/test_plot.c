@@ -71,6 +71,19 @@ static void expect_px(const plot *pl, double x, double y, double *ex, double *ey
     *ey = y1 - (y - yr[0]) / (yr[1] - yr[0]) * (y1 - y0);
 }
 
+/* A chart with both ranges fixed (lo == hi leaves an axis automatic), or
+ * NULL after a failed CHECK. */
+static plot *fixed_plot(test_ctx *t, int w, int h, double xlo, double xhi, double ylo, double yhi)
+{
+    plot *pl = plot_new(w, h, NULL, NULL, NULL);
+    CHECK(t, pl != NULL);
+    if (pl && xlo < xhi)
+        plot_range_x(pl, xlo, xhi);
+    if (pl && ylo < yhi)
+        plot_range_y(pl, ylo, yhi);
+    return pl;
+}
+
 /* ---- ticks -------------------------------------------------------------- */
 
 /* Multiples of s in [lo, hi], counted as plot_ticks does. */
@@ -227,14 +240,11 @@ static void test_marker_position(test_ctx *t)
 
 static void test_log_axis_placement(test_ctx *t)
 {
-    plot *pl = plot_new(500, 300, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 500, 300, 0, 0, 0, 1);
+    if (!pl)
         return;
-    }
     plot_log_x(pl, 1);
     plot_range_x(pl, 1, 1e4);
-    plot_range_y(pl, 0, 1);
     const double xa[3] = {100, -5, 0}, ya[3] = {0.5, 0.5, 0.5}; /* -5 and 0 are skipped */
     const double xb = 1000, yb = 0.25;
     CHECK(t, plot_series(pl, NULL, xa, ya, NULL, NULL, 3, PLOT_POINTS) == 0);
@@ -260,13 +270,9 @@ static void test_log_axis_placement(test_ctx *t)
 
 static void test_error_bars(test_ctx *t)
 {
-    plot *pl = plot_new(400, 400, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 400, 400, 0, 10, 0, 10);
+    if (!pl)
         return;
-    }
-    plot_range_x(pl, 0, 10);
-    plot_range_y(pl, 0, 10);
     const double x = 5, y = 5, ye = 2, xe = 1;
     plot_series(pl, NULL, &x, &y, &xe, &ye, 1, PLOT_POINTS);
     unsigned char *img = plot_render(pl);
@@ -295,13 +301,9 @@ static void test_nan_skipped(test_ctx *t)
     const double xm[3] = {NAN, 2, 5}, ym[3] = {1, INFINITY, 5};
     int counts[2] = {0, 0};
     for (int k = 0; k < 2; k++) {
-        plot *pl = plot_new(300, 300, NULL, NULL, NULL);
-        if (!pl) {
-            CHECK(t, pl != NULL);
+        plot *pl = fixed_plot(t, 300, 300, 0, 6, 0, 6);
+        if (!pl)
             return;
-        }
-        plot_range_x(pl, 0, 6);
-        plot_range_y(pl, 0, 6);
         /* lines only: one NaN leaves no pair of neighbours to join */
         CHECK(t, plot_series(pl, NULL, x, k ? ygood : ybad, NULL, NULL, 3, PLOT_LINES) == 0);
         CHECK(t, plot_series(pl, NULL, xm, ym, NULL, NULL, 3, PLOT_POINTS) == 0);
@@ -325,11 +327,9 @@ static void test_nan_skipped(test_ctx *t)
 
 static void test_auto_range(test_ctx *t)
 {
-    plot *pl = plot_new(300, 200, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 300, 200, 0, 0, 0, 0); /* automatic ranges */
+    if (!pl)
         return;
-    }
     double xr[2], yr[2];
     plot_area(pl, NULL, NULL, NULL, NULL, xr, yr); /* no data at all */
     CHECK(t, xr[0] == 0 && xr[1] == 1 && yr[0] == 0 && yr[1] == 1);
@@ -401,11 +401,9 @@ static void test_empty_plot(test_ctx *t)
 
 static void test_write_errors(test_ctx *t)
 {
-    plot *pl = plot_new(200, 200, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 200, 200, 0, 0, 0, 0); /* automatic ranges */
+    if (!pl)
         return;
-    }
     char err[256] = "";
     const char *bad = "/nonexistent_ripples_dir/sub/p.png";
     CHECK(t, plot_write_png(pl, bad, err, sizeof err) == -1);
@@ -426,11 +424,9 @@ static void test_bad_arguments(test_ctx *t)
     CHECK(t, plot_new(199, 300, NULL, NULL, NULL) == NULL);
     CHECK(t, plot_new(300, 100, NULL, NULL, NULL) == NULL);
     CHECK(t, plot_new(1 << 20, 300, NULL, NULL, NULL) == NULL);
-    plot *pl = plot_new(200, 200, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 200, 200, 0, 0, 0, 0); /* automatic ranges */
+    if (!pl)
         return;
-    }
     const double v = 1;
     CHECK(t, plot_series(pl, "x", NULL, &v, NULL, NULL, 1, PLOT_POINTS) == -1);
     CHECK(t, plot_series(pl, "x", &v, &v, NULL, NULL, -1, PLOT_POINTS) == -1);
@@ -498,13 +494,9 @@ static void test_far_points(test_ctx *t)
 {
     /* a fixed range far from the data: nothing drawn, nothing written out of
      * bounds (ASan), the lines' clipping keeps the visible part straight */
-    plot *pl = plot_new(300, 300, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 300, 300, 0, 1, 0, 1);
+    if (!pl)
         return;
-    }
-    plot_range_x(pl, 0, 1);
-    plot_range_y(pl, 0, 1);
     const double x[4] = {-1e200, 0.5, 1e200, 1e299}, y[4] = {-1e200, 0.5, 1e200, -1e299};
     const double e[4] = {1e250, 1e250, 1e250, 1e250};
     plot_series(pl, NULL, x, y, e, e, 4, PLOT_LINES | PLOT_POINTS);
@@ -521,13 +513,9 @@ static void test_far_points(test_ctx *t)
 
 static void test_hline_and_legend(test_ctx *t)
 {
-    plot *pl = plot_new(400, 300, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 400, 300, 0, 10, -5, 5);
+    if (!pl)
         return;
-    }
-    plot_range_x(pl, 0, 10);
-    plot_range_y(pl, -5, 5);
     plot_hline(pl, 0);
     int x0, y0, x1, y1;
     plot_area(pl, &x0, &y0, &x1, &y1, NULL, NULL);
