@@ -752,8 +752,14 @@ static size_t text_fit(const char *s, int maxw, int sc, int *dots)
     *dots = 1;
     const int room = maxw - text_width("..", sc) - sc;
     size_t n = 0;
-    while (n < len && text_width_n(s, n + 1, sc) <= room)
-        n++;
+    int w = 0; /* width of the first n bytes plus the gap after them, in font pixels */
+    for (; n < len; n++) {
+        int l, gw;
+        glyph_span((unsigned char)s[n], &l, &gw);
+        if ((w + gw) * sc > room)
+            break;
+        w += gw + 1;
+    }
     return n;
 }
 
@@ -1365,24 +1371,31 @@ static void draw_legend(canvas *c, const plot *pl, const layout *L)
     clip_all(c);
 }
 
-/* Title (over the data area, kept inside the image), x label below the
- * tick labels, y label rotated to read upwards at the left edge. */
+/* Draws s centred on column cx but kept within columns lo..hi (cut to fit
+ * them), top at row y. */
+static void draw_centred(canvas *c, int cx, int lo, int hi, int y, const char *s, int sc)
+{
+    const int maxw = hi - lo + 1, w = fitted_width(s, maxw, sc);
+    int x = cx - w / 2;
+    if (x + w - 1 > hi)
+        x = hi - w + 1;
+    if (x < lo)
+        x = lo;
+    draw_text(c, x, y, s, maxw, sc, 0, -1, INK);
+}
+
+/* Title (over the data area) and x label (below the tick labels), kept
+ * inside the page; the y label rotated to read upwards at the left edge. */
 static void draw_labels(canvas *c, const plot *pl, const layout *L)
 {
-    const int sc = L->sc, pad = 8 * sc, tick = 4 * sc, maxw = pl->w - 2 * pad;
+    const int sc = L->sc, pad = 8 * sc, tick = 4 * sc, mid = (L->x0 + L->x1) / 2;
     if (pl->title[0]) {
-        const int tsc = text_width(pl->title, 2 * sc) <= maxw ? 2 * sc : sc;
-        const int w = fitted_width(pl->title, maxw, tsc);
-        int x = (L->x0 + L->x1) / 2 - w / 2;
-        if (x + w > pl->w - pad)
-            x = pl->w - pad - w;
-        if (x < pad)
-            x = pad;
-        draw_text(c, x, pad, pl->title, maxw, tsc, 0, -1, INK);
+        const int tsc = text_width(pl->title, 2 * sc) <= pl->w - 2 * pad ? 2 * sc : sc;
+        draw_centred(c, mid, pad, pl->w - 1 - pad, pad, pl->title, tsc);
     }
     if (pl->xlabel[0])
-        draw_text(c, (L->x0 + L->x1) / 2, L->y1 + tick + 3 * sc + GLYPH_H * sc + pad / 2,
-                  pl->xlabel, maxw, sc, 0, 0, INK);
+        draw_centred(c, mid, pad, pl->w - 1 - pad, L->y1 + tick + 3 * sc + GLYPH_H * sc + pad / 2,
+                     pl->xlabel, sc);
     if (pl->ylabel[0])
         draw_text(c, pad, (L->y0 + L->y1) / 2, pl->ylabel, L->y1 - L->y0, sc, 1, 0, INK);
 }

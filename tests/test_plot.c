@@ -482,6 +482,10 @@ static void test_text_clipped(test_ctx *t)
         CHECK(t, inked(img, 200, 10, 0, 189, y0 - 2) > 50);
         CHECK(t, inked(img, 200, 0, 0, 3, y0 - 2) == 0);
         CHECK(t, inked(img, 200, 196, 0, 199, y0 - 2) == 0);
+        /* so is the x label (centred under the area, not the page) */
+        CHECK(t, inked(img, 200, 10, y1 + 20, 189, 199) > 50);
+        CHECK(t, inked(img, 200, 196, y1 + 1, 199, 199) == 0);
+        CHECK(t, inked(img, 200, 0, 0, 3, 199) == 0);
         /* the point label and the legend stay inside the data area */
         CHECK(t, inked(img, 200, x1 + 1, y0, 199, y1) == 0);
     }
