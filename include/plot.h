@@ -25,6 +25,11 @@ plot *plot_new(int width, int height, const char *title, const char *xlabel, con
 void plot_log_x(plot *pl, int on);
 void plot_log_y(plot *pl, int on);
 
+/* Scale of text, line widths and markers: 1 (5 x 7 pixel capitals, 2 px
+ * lines), 2, 3 or 4; 0 (the default) picks 2 when the shorter side is at
+ * least 900 px, else 1.  Other values are ignored. */
+void plot_scale(plot *pl, int scale);
+
 /* Fixes an axis range (lo < hi); otherwise it is taken from the data, padded by 5 %.
  * A range that is not finite with lo < hi is ignored, and so is one with lo <= 0
  * on a log axis (the data decide then). */

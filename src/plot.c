@@ -147,6 +147,7 @@ struct plot {
     int w, h;
     char *title, *xlabel, *ylabel;
     int logx, logy;
+    int scale;                /* plot_scale: 1..4, or 0 for automatic */
     int fixx, fixy;           /* a range set by plot_range_x / _y */
     double fx[2], fy[2];      /* those ranges, data units */
     series *ser;
@@ -213,6 +214,7 @@ static double *copy_doubles(const double *v, int n, int *ok)
     return c;
 }
 
+/* Contract in plot.h. */
 plot *plot_new(int width, int height, const char *title, const char *xlabel, const char *ylabel)
 {
     if (width < PLOT_MIN_SIDE || height < PLOT_MIN_SIDE || width > PLOT_MAX_SIDE ||
@@ -233,6 +235,7 @@ plot *plot_new(int width, int height, const char *title, const char *xlabel, con
     return pl;
 }
 
+/* Contract in plot.h (both log switches). */
 void plot_log_x(plot *pl, int on)
 {
     if (pl)
@@ -255,6 +258,14 @@ static void set_range(int *fix, double r[2], double lo, double hi)
     }
 }
 
+/* Contract in plot.h. */
+void plot_scale(plot *pl, int scale)
+{
+    if (pl && scale >= 0 && scale <= 4)
+        pl->scale = scale;
+}
+
+/* Contract in plot.h (both ranges). */
 void plot_range_x(plot *pl, double lo, double hi)
 {
     if (pl)
@@ -267,6 +278,7 @@ void plot_range_y(plot *pl, double lo, double hi)
         set_range(&pl->fixy, pl->fy, lo, hi);
 }
 
+/* Contract in plot.h. */
 int plot_series(plot *pl, const char *label, const double *x, const double *y,
                 const double *xerr, const double *yerr, int n, int style)
 {
@@ -296,6 +308,7 @@ int plot_series(plot *pl, const char *label, const double *x, const double *y,
     return 0;
 }
 
+/* Contract in plot.h. */
 int plot_text(plot *pl, double x, double y, const char *text)
 {
     if (!pl)
@@ -309,6 +322,7 @@ int plot_text(plot *pl, double x, double y, const char *text)
     return 0;
 }
 
+/* Contract in plot.h. */
 int plot_hline(plot *pl, double y)
 {
     if (!pl || grow((void **)&pl->hl, &pl->caphl, pl->nhl + 1, sizeof *pl->hl) != 0)
@@ -317,6 +331,7 @@ int plot_hline(plot *pl, double y)
     return 0;
 }
 
+/* Contract in plot.h. */
 void plot_free(plot *pl)
 {
     if (!pl)
@@ -427,6 +442,7 @@ static int ticks_ex(double lo, double hi, int log, double *ticks, int max, doubl
     return 0;
 }
 
+/* Contract in plot.h. */
 int plot_ticks(double lo, double hi, int log, double *ticks, int max)
 {
     double step;
@@ -446,6 +462,7 @@ static void strip_zeros(char *s)
         *e = '\0';
 }
 
+/* Contract in plot.h. */
 void plot_tick_label(double v, double step, char *buf, size_t n)
 {
     if (!buf || n == 0)
@@ -502,6 +519,7 @@ typedef struct {
     int cx0, cy0, cx1, cy1;
 } canvas;
 
+/* Lets drawing reach the whole image. */
 static void clip_all(canvas *c)
 {
     c->cx0 = c->cy0 = 0;
@@ -509,6 +527,7 @@ static void clip_all(canvas *c)
     c->cy1 = c->h - 1;
 }
 
+/* Limits drawing to x0..x1 x y0..y1 (inclusive), cut to the image. */
 static void clip_to(canvas *c, int x0, int y0, int x1, int y1)
 {
     c->cx0 = x0 < 0 ? 0 : x0;
@@ -736,6 +755,7 @@ static int text_width_n(const char *s, size_t len, int sc)
     return w * sc;
 }
 
+/* Width in pixels of the whole of s at scale sc. */
 static int text_width(const char *s, int sc)
 {
     return text_width_n(s, strlen(s), sc);
@@ -846,8 +866,9 @@ static void axis_label(const axis *a, double v, char *b, size_t n)
     snprintf(b, n, "%.2ge%d", m, e);
 }
 
-/* Where everything goes; sc scales text, lines and markers (2 on charts
- * whose shorter side is >= 900 px, so big charts get readable text). */
+/* Where everything goes; sc scales text, lines and markers (plot_scale, or
+ * 2 on charts whose shorter side is >= 900 px so big charts get readable
+ * text). */
 typedef struct {
     int sc;
     int x0, y0, x1, y1; /* data area, inclusive */
@@ -862,21 +883,25 @@ typedef struct {
     int any;
 } extent;
 
+/* 1 when v can be drawn on axis a: finite, not huge, > 0 on a log axis. */
 static int valid(const axis *a, double v)
 {
     return isfinite(v) && fabs(v) < PLOT_HUGE && (!a->log || v > 0);
 }
 
+/* Data units to plotted units (log10 on a log axis); v must be valid. */
 static double plotted(const axis *a, double v)
 {
     return a->log ? log10(v) : v;
 }
 
+/* Plotted units back to data units. */
 static double data_units(const axis *a, double u)
 {
     return a->log ? pow(10, u) : u;
 }
 
+/* Widens e to hold v, if v is valid on a. */
 static void extent_add(extent *e, const axis *a, double v)
 {
     if (!valid(a, v))
@@ -948,6 +973,7 @@ static void axis_range(axis *a, const extent *e, int fixed, const double fr[2])
     a->hi = hi;
 }
 
+/* At most max ticks for a's range, and whether their labels go "1e<k>". */
 static void axis_ticks(axis *a, int max)
 {
     a->nt = ticks_ex(data_units(a, a->lo), data_units(a, a->hi), a->log, a->t, max, &a->step,
@@ -958,11 +984,13 @@ static void axis_ticks(axis *a, int max)
             a->sci |= a->t[i] >= 1e5 || a->t[i] < 1e-4;
 }
 
+/* The pixel column of data x = v (valid on the x axis), unrounded. */
 static double map_x(const layout *L, double v)
 {
     return L->x0 + (plotted(&L->ax, v) - L->ax.lo) / (L->ax.hi - L->ax.lo) * (L->x1 - L->x0);
 }
 
+/* The pixel row of data y = v (valid on the y axis), unrounded. */
 static double map_y(const layout *L, double v)
 {
     return L->y1 - (plotted(&L->ay, v) - L->ay.lo) / (L->ay.hi - L->ay.lo) * (L->y1 - L->y0);
@@ -1021,7 +1049,7 @@ static void axis_fit_ticks(axis *a, int len, int sc, int vertical)
 static void layout_compute(const plot *pl, int reserve, layout *L)
 {
     memset(L, 0, sizeof *L);
-    const int sc = (pl->w < pl->h ? pl->w : pl->h) >= 900 ? 2 : 1;
+    const int sc = pl->scale ? pl->scale : (pl->w < pl->h ? pl->w : pl->h) >= 900 ? 2 : 1;
     const int pad = 8 * sc, tick = 4 * sc, lineh = GLYPH_H * sc;
     L->sc = sc;
     L->ax.log = pl->logx;
@@ -1133,6 +1161,7 @@ static void error_bar(canvas *c, const layout *L, double x, double y, double e, 
         fill_rect(c, end[0], m - (t - 1) / 2, end[1], m + t / 2, ink);
 }
 
+/* 1 when point i of s is drawn (both coordinates valid). */
 static int point_ok(const layout *L, const series *s, int i)
 {
     return valid(&L->ax, s->x[i]) && valid(&L->ay, s->y[i]);
@@ -1400,6 +1429,7 @@ static void draw_labels(canvas *c, const plot *pl, const layout *L)
         draw_text(c, pad, (L->y0 + L->y1) / 2, pl->ylabel, L->y1 - L->y0, sc, 1, 0, INK);
 }
 
+/* Contract in plot.h. */
 unsigned char *plot_render(const plot *pl)
 {
     if (!pl)
@@ -1427,6 +1457,7 @@ unsigned char *plot_render(const plot *pl)
     return c.p;
 }
 
+/* Contract in plot.h. */
 int plot_area(const plot *pl, int *x0, int *y0, int *x1, int *y1, double xr[2], double yr[2])
 {
     if (!pl)
@@ -1452,6 +1483,7 @@ int plot_area(const plot *pl, int *x0, int *y0, int *x1, int *y1, double xr[2], 
     return 0;
 }
 
+/* Contract in plot.h. */
 int plot_write_png(const plot *pl, const char *path, char *err, size_t errlen)
 {
     if (!pl || !path || !path[0]) {

@@ -235,6 +235,22 @@ static void test_marker_position(test_ctx *t)
         CHECK(t, same(px(img, 400, x1 + 2, (y0 + y1) / 2), WHITE));
     }
     free(img);
+    /* at scale 2 the marker has about 4 times the pixels, at the same place */
+    plot_scale(pl, 2);
+    img = plot_render(pl);
+    CHECK(t, img != NULL);
+    if (img) {
+        double ex, ey, cx, cy;
+        expect_px(pl, x, y, &ex, &ey);
+        int n = blob(img, 400, 0, 0, 399, 299, BLUE, &cx, &cy);
+        CHECK(t, n >= 80 && n <= 320);
+        CHECK_NEAR(t, cx, ex, 0.6);
+        CHECK_NEAR(t, cy, ey, 0.6);
+        int ax0, ay0, ax1, ay1;
+        plot_area(pl, &ax0, &ay0, &ax1, &ay1, NULL, NULL);
+        CHECK(t, ax0 > x0 && ay1 < y1); /* wider margins for bigger text */
+    }
+    free(img);
     plot_free(pl);
 }
 
