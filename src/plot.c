@@ -147,6 +147,7 @@ struct plot {
     int w, h;
     char *title, *xlabel, *ylabel;
     int logx, logy;
+    int scale;                /* plot_scale: 1..4, or 0 for automatic */
     int fixx, fixy;           /* a range set by plot_range_x / _y */
     double fx[2], fy[2];      /* those ranges, data units */
     series *ser;
@@ -213,6 +214,7 @@ static double *copy_doubles(const double *v, int n, int *ok)
     return c;
 }
 
+/* Contract in plot.h. */
 plot *plot_new(int width, int height, const char *title, const char *xlabel, const char *ylabel)
 {
     if (width < PLOT_MIN_SIDE || height < PLOT_MIN_SIDE || width > PLOT_MAX_SIDE ||
@@ -233,6 +235,7 @@ plot *plot_new(int width, int height, const char *title, const char *xlabel, con
     return pl;
 }
 
+/* Contract in plot.h (both log switches). */
 void plot_log_x(plot *pl, int on)
 {
     if (pl)
@@ -255,6 +258,14 @@ static void set_range(int *fix, double r[2], double lo, double hi)
     }
 }
 
+/* Contract in plot.h. */
+void plot_scale(plot *pl, int scale)
+{
+    if (pl && scale >= 0 && scale <= 4)
+        pl->scale = scale;
+}
+
+/* Contract in plot.h (both ranges). */
 void plot_range_x(plot *pl, double lo, double hi)
 {
     if (pl)
@@ -267,6 +278,7 @@ void plot_range_y(plot *pl, double lo, double hi)
         set_range(&pl->fixy, pl->fy, lo, hi);
 }
 
+/* Contract in plot.h. */
 int plot_series(plot *pl, const char *label, const double *x, const double *y,
                 const double *xerr, const double *yerr, int n, int style)
 {
@@ -290,11 +302,13 @@ int plot_series(plot *pl, const char *label, const double *x, const double *y,
         return -1;
     }
     s.n = n;
+    /* a style with neither bit would draw nothing: points then */
     s.style = style & (PLOT_LINES | PLOT_POINTS) ? style & (PLOT_LINES | PLOT_POINTS) : PLOT_POINTS;
     pl->ser[pl->nser++] = s;
     return 0;
 }
 
+/* Contract in plot.h. */
 int plot_text(plot *pl, double x, double y, const char *text)
 {
     if (!pl)
@@ -308,6 +322,7 @@ int plot_text(plot *pl, double x, double y, const char *text)
     return 0;
 }
 
+/* Contract in plot.h. */
 int plot_hline(plot *pl, double y)
 {
     if (!pl || grow((void **)&pl->hl, &pl->caphl, pl->nhl + 1, sizeof *pl->hl) != 0)
@@ -316,6 +331,7 @@ int plot_hline(plot *pl, double y)
     return 0;
 }
 
+/* Contract in plot.h. */
 void plot_free(plot *pl)
 {
     if (!pl)
@@ -426,6 +442,7 @@ static int ticks_ex(double lo, double hi, int log, double *ticks, int max, doubl
     return 0;
 }
 
+/* Contract in plot.h. */
 int plot_ticks(double lo, double hi, int log, double *ticks, int max)
 {
     double step;
@@ -445,6 +462,7 @@ static void strip_zeros(char *s)
         *e = '\0';
 }
 
+/* Contract in plot.h. */
 void plot_tick_label(double v, double step, char *buf, size_t n)
 {
     if (!buf || n == 0)
@@ -501,6 +519,7 @@ typedef struct {
     int cx0, cy0, cx1, cy1;
 } canvas;
 
+/* Lets drawing reach the whole image. */
 static void clip_all(canvas *c)
 {
     c->cx0 = c->cy0 = 0;
@@ -508,6 +527,7 @@ static void clip_all(canvas *c)
     c->cy1 = c->h - 1;
 }
 
+/* Limits drawing to x0..x1 x y0..y1 (inclusive), cut to the image. */
 static void clip_to(canvas *c, int x0, int y0, int x1, int y1)
 {
     c->cx0 = x0 < 0 ? 0 : x0;
@@ -735,6 +755,7 @@ static int text_width_n(const char *s, size_t len, int sc)
     return w * sc;
 }
 
+/* Width in pixels of the whole of s at scale sc. */
 static int text_width(const char *s, int sc)
 {
     return text_width_n(s, strlen(s), sc);
@@ -751,8 +772,14 @@ static size_t text_fit(const char *s, int maxw, int sc, int *dots)
     *dots = 1;
     const int room = maxw - text_width("..", sc) - sc;
     size_t n = 0;
-    while (n < len && text_width_n(s, n + 1, sc) <= room)
-        n++;
+    int w = 0; /* width of the first n bytes plus the gap after them, in font pixels */
+    for (; n < len; n++) {
+        int l, gw;
+        glyph_span((unsigned char)s[n], &l, &gw);
+        if ((w + gw) * sc > room)
+            break;
+        w += gw + 1;
+    }
     return n;
 }
 
@@ -822,14 +849,32 @@ typedef struct {
     int nt;
     double step;      /* label step for plot_tick_label (0 on log ticks) */
     int every_decade; /* log ticks at every power of ten: minor ticks too */
+    int sci;          /* log ticks reaching 1e5 or 1e-4: all read "me<k>" */
 } axis;
 
-/* Where everything goes; sc scales text, lines and markers (2 on charts
- * whose shorter side is >= 900 px, so big charts get readable text). */
+/* The label of tick value v on axis a: plot_tick_label, except that a log
+ * axis reaching 1e5 or 1e-4 writes every tick as mantissa and exponent, so
+ * "1000" and "1e5" never share an axis. */
+static void axis_label(const axis *a, double v, char *b, size_t n)
+{
+    if (!a->sci) {
+        plot_tick_label(v, a->step, b, n);
+        return;
+    }
+    int e = (int)floor(log10(v) + 1e-9);
+    double m = v / pow(10, e);
+    snprintf(b, n, "%.2ge%d", m, e);
+}
+
+/* Where everything goes; sc scales text, lines and markers (plot_scale, or
+ * 2 on charts whose shorter side is >= 900 px so big charts get readable
+ * text). */
 typedef struct {
     int sc;
     int x0, y0, x1, y1; /* data area, inclusive */
     axis ax, ay;
+    /* legend: rows shown, box bx, by, bw x bh; outside = right of the area */
+    int lrows, bx, by, bw, bh, outside, maxlab;
 } layout;
 
 /* The data extent along one axis, in plotted units. */
@@ -838,21 +883,25 @@ typedef struct {
     int any;
 } extent;
 
+/* 1 when v can be drawn on axis a: finite, not huge, > 0 on a log axis. */
 static int valid(const axis *a, double v)
 {
     return isfinite(v) && fabs(v) < PLOT_HUGE && (!a->log || v > 0);
 }
 
+/* Data units to plotted units (log10 on a log axis); v must be valid. */
 static double plotted(const axis *a, double v)
 {
     return a->log ? log10(v) : v;
 }
 
+/* Plotted units back to data units. */
 static double data_units(const axis *a, double u)
 {
     return a->log ? pow(10, u) : u;
 }
 
+/* Widens e to hold v, if v is valid on a. */
 static void extent_add(extent *e, const axis *a, double v)
 {
     if (!valid(a, v))
@@ -924,17 +973,24 @@ static void axis_range(axis *a, const extent *e, int fixed, const double fr[2])
     a->hi = hi;
 }
 
+/* At most max ticks for a's range, and whether their labels go "1e<k>". */
 static void axis_ticks(axis *a, int max)
 {
     a->nt = ticks_ex(data_units(a, a->lo), data_units(a, a->hi), a->log, a->t, max, &a->step,
                      &a->every_decade);
+    a->sci = 0;
+    if (a->log && a->step == 0)
+        for (int i = 0; i < a->nt; i++)
+            a->sci |= a->t[i] >= 1e5 || a->t[i] < 1e-4;
 }
 
+/* The pixel column of data x = v (valid on the x axis), unrounded. */
 static double map_x(const layout *L, double v)
 {
     return L->x0 + (plotted(&L->ax, v) - L->ax.lo) / (L->ax.hi - L->ax.lo) * (L->x1 - L->x0);
 }
 
+/* The pixel row of data y = v (valid on the y axis), unrounded. */
 static double map_y(const layout *L, double v)
 {
     return L->y1 - (plotted(&L->ay, v) - L->ay.lo) / (L->ay.hi - L->ay.lo) * (L->y1 - L->y0);
@@ -947,7 +1003,7 @@ static int label_widths(const axis *a, int sc, int *last)
     *last = 0;
     for (int i = 0; i < a->nt; i++) {
         char b[64];
-        plot_tick_label(a->t[i], a->step, b, sizeof b);
+        axis_label(a, a->t[i], b, sizeof b);
         int w = text_width(b, sc);
         wmax = w > wmax ? w : wmax;
         *last = w;
@@ -967,8 +1023,8 @@ static int ticks_fit(const axis *a, int len, int sc, int vertical)
             need = 2.2 * GLYPH_H * sc;
         } else {
             char b0[64], b1[64];
-            plot_tick_label(a->t[i], a->step, b0, sizeof b0);
-            plot_tick_label(a->t[i + 1], a->step, b1, sizeof b1);
+            axis_label(a, a->t[i], b0, sizeof b0);
+            axis_label(a, a->t[i + 1], b1, sizeof b1);
             need = (text_width(b0, sc) + text_width(b1, sc)) / 2.0 + 2 * (GLYPH_W + 1) * sc;
         }
         if (gap < need)
@@ -990,10 +1046,10 @@ static void axis_fit_ticks(axis *a, int len, int sc, int vertical)
 /* Margins from the text they hold: title on top, y tick labels and the
  * rotated y label on the left, x tick labels and the x label below, and on
  * the right half the last x tick label. */
-static void layout_compute(const plot *pl, layout *L)
+static void layout_compute(const plot *pl, int reserve, layout *L)
 {
     memset(L, 0, sizeof *L);
-    const int sc = (pl->w < pl->h ? pl->w : pl->h) >= 900 ? 2 : 1;
+    const int sc = pl->scale ? pl->scale : (pl->w < pl->h ? pl->w : pl->h) >= 900 ? 2 : 1;
     const int pad = 8 * sc, tick = 4 * sc, lineh = GLYPH_H * sc;
     L->sc = sc;
     L->ax.log = pl->logx;
@@ -1021,36 +1077,14 @@ static void layout_compute(const plot *pl, layout *L)
         right = last / 2 + 2 * sc > 2 * pad ? last / 2 + 2 * sc : 2 * pad;
         if (right > pl->w / 4)
             right = pl->w / 4;
+        if (right < reserve)
+            right = reserve;
     }
     L->x0 = left;
     L->x1 = pl->w - 1 - right;
     axis_fit_ticks(&L->ax, L->x1 - L->x0, sc, 0);
 }
 
-int plot_area(const plot *pl, int *x0, int *y0, int *x1, int *y1, double xr[2], double yr[2])
-{
-    if (!pl)
-        return -1;
-    layout L;
-    layout_compute(pl, &L);
-    if (x0)
-        *x0 = L.x0;
-    if (y0)
-        *y0 = L.y0;
-    if (x1)
-        *x1 = L.x1;
-    if (y1)
-        *y1 = L.y1;
-    if (xr) {
-        xr[0] = data_units(&L.ax, L.ax.lo);
-        xr[1] = data_units(&L.ax, L.ax.hi);
-    }
-    if (yr) {
-        yr[0] = data_units(&L.ay, L.ay.lo);
-        yr[1] = data_units(&L.ay, L.ay.hi);
-    }
-    return 0;
-}
 
 /* ---- drawing ------------------------------------------------------------ */
 
@@ -1127,6 +1161,7 @@ static void error_bar(canvas *c, const layout *L, double x, double y, double e, 
         fill_rect(c, end[0], m - (t - 1) / 2, end[1], m + t / 2, ink);
 }
 
+/* 1 when point i of s is drawn (both coordinates valid). */
 static int point_ok(const layout *L, const series *s, int i)
 {
     return valid(&L->ax, s->x[i]) && valid(&L->ay, s->y[i]);
@@ -1196,7 +1231,7 @@ static void draw_axes(canvas *c, const layout *L)
     for (int i = 0; i < L->ax.nt; i++) {
         const int x = pix(map_x(L, L->ax.t[i]));
         fill_rect(c, x, L->y1 + 1, x + sc - 1, L->y1 + tick, FRAME);
-        plot_tick_label(L->ax.t[i], L->ax.step, b, sizeof b);
+        axis_label(&L->ax, L->ax.t[i], b, sizeof b);
         const int w = text_width(b, sc);
         if (x - w / 2 < prev + 2 * sc)
             continue;
@@ -1207,7 +1242,7 @@ static void draw_axes(canvas *c, const layout *L)
     for (int i = 0; i < L->ay.nt; i++) {
         const int y = pix(map_y(L, L->ay.t[i]));
         fill_rect(c, L->x0 - tick, y, L->x0 - 1, y + sc - 1, FRAME);
-        plot_tick_label(L->ay.t[i], L->ay.step, b, sizeof b);
+        axis_label(&L->ay, L->ay.t[i], b, sizeof b);
         const int top = y - GLYPH_CAP * sc / 2;
         if (top + GLYPH_H * sc > prev)
             continue;
@@ -1264,88 +1299,143 @@ static int crowding(const plot *pl, const layout *L, int bx, int by, int bw, int
     return n;
 }
 
-/* The legend: one row per labelled series (line and/or marker sample, then
- * the label, cut to half the area's width), in the corner of the data area
- * that covers the fewest points; rows that do not fit the area are left out. */
-static void draw_legend(canvas *c, const plot *pl, const layout *L)
+#define LEGEND_INNER(sc) (6 * (sc))     /* padding inside the box */
+#define LEGEND_SAMPLE(sc) (22 * (sc))   /* line / marker sample */
+#define LEGEND_GAP(sc) (6 * (sc))       /* sample to label */
+#define LEGEND_ROW(sc) (13 * (sc))      /* row pitch */
+#define LEGEND_MARGIN(sc) (6 * (sc))    /* box to the frame */
+
+/* Sizes the legend for labels cut to L->maxlab pixels: one row per
+ * labelled series, as many as fit the area's height.  L->lrows = 0 when
+ * there is nothing to show or no room. */
+static void legend_measure(const plot *pl, layout *L)
 {
-    const int sc = L->sc, inner = 6 * sc, sample = 22 * sc, gap = 6 * sc, rowh = GLYPH_H * sc + 4 * sc;
-    const int margin = 6 * sc;
+    const int sc = L->sc, inner = LEGEND_INNER(sc), rowh = LEGEND_ROW(sc);
     int rows = 0, lw = 0;
-    const int maxlab = (L->x1 - L->x0) / 2 - sample - gap - 2 * inner;
-    if (maxlab < 4 * GLYPH_W * sc)
+    L->lrows = 0;
+    if (L->maxlab < 4 * GLYPH_W * sc)
         return; /* too narrow a chart for a useful legend */
     for (int k = 0; k < pl->nser; k++)
         if (pl->ser[k].label[0]) {
-            const int w = fitted_width(pl->ser[k].label, maxlab, sc);
+            const int w = fitted_width(pl->ser[k].label, L->maxlab, sc);
             lw = w > lw ? w : lw;
             rows++;
         }
-    const int fit = (L->y1 - L->y0 - 2 * margin - 2 * inner + 4 * sc) / rowh;
-    if (rows > fit)
-        rows = fit;
-    if (rows <= 0)
-        return;
-    const int bw = inner + sample + gap + lw + inner, bh = 2 * inner + rows * rowh - 4 * sc;
-    const int cx[4] = {L->x1 - margin - bw, L->x0 + margin, L->x1 - margin - bw, L->x0 + margin};
-    const int cy[4] = {L->y0 + margin, L->y0 + margin, L->y1 - margin - bh, L->y1 - margin - bh};
+    const int fit = (L->y1 - L->y0 - 2 * LEGEND_MARGIN(sc) - 2 * inner + 4 * sc) / rowh;
+    L->lrows = rows < fit ? rows : fit;
+    L->bw = inner + LEGEND_SAMPLE(sc) + LEGEND_GAP(sc) + lw + inner;
+    L->bh = 2 * inner + L->lrows * rowh - 4 * sc;
+}
+
+/* Puts the legend in the corner of the data area that covers the fewest
+ * points (ties: top right, top left, bottom right, bottom left); returns
+ * how many it covers there. */
+static int legend_place_inside(const plot *pl, layout *L)
+{
+    const int sc = L->sc, m = LEGEND_MARGIN(sc);
+    const int cx[4] = {L->x1 - m - L->bw, L->x0 + m, L->x1 - m - L->bw, L->x0 + m};
+    const int cy[4] = {L->y0 + m, L->y0 + m, L->y1 - m - L->bh, L->y1 - m - L->bh};
     int best = 0, bestn = -1;
     for (int i = 0; i < 4; i++) {
-        int n = crowding(pl, L, cx[i] - 4 * sc, cy[i] - 4 * sc, bw + 8 * sc, bh + 8 * sc);
+        int n = crowding(pl, L, cx[i] - 4 * sc, cy[i] - 4 * sc, L->bw + 8 * sc, L->bh + 8 * sc);
         if (bestn < 0 || n < bestn) {
             best = i;
             bestn = n;
         }
     }
-    const int bx = cx[best], by = cy[best];
-    clip_to(c, L->x0 + sc, L->y0 + sc, L->x1 - sc, L->y1 - sc);
-    fill_rect(c, bx, by, bx + bw - 1, by + bh - 1, LEGEND_EDGE);
-    fill_rect(c, bx + 1, by + 1, bx + bw - 2, by + bh - 2, WHITE);
+    L->bx = cx[best];
+    L->by = cy[best];
+    L->outside = 0;
+    return bestn;
+}
+
+/* The layout plot_render draws: margins from the text, and the legend in an
+ * empty corner of the data area, or, when every corner covers data and the
+ * legend is at most 30 % of the width, to the right of a narrower area. */
+static void full_layout(const plot *pl, layout *L)
+{
+    layout_compute(pl, 0, L);
+    L->maxlab = (L->x1 - L->x0) / 2 - LEGEND_SAMPLE(L->sc) - LEGEND_GAP(L->sc) -
+                2 * LEGEND_INNER(L->sc);
+    legend_measure(pl, L);
+    if (!L->lrows || legend_place_inside(pl, L) == 0 || L->bw > pl->w * 3 / 10)
+        return;
+    const int maxlab = L->maxlab, m = LEGEND_MARGIN(L->sc);
+    layout_compute(pl, L->bw + 2 * m, L);
+    L->maxlab = maxlab;
+    legend_measure(pl, L);
+    L->bx = L->x1 + m;
+    L->by = L->y0;
+    L->outside = 1;
+}
+
+/* The legend box of full_layout: a line and/or marker sample per labelled
+ * series, then its label (cut with ".." to L->maxlab pixels). */
+static void draw_legend(canvas *c, const plot *pl, const layout *L)
+{
+    const int sc = L->sc, inner = LEGEND_INNER(sc), sample = LEGEND_SAMPLE(sc);
+    if (L->lrows <= 0)
+        return;
+    if (L->outside)
+        clip_all(c);
+    else
+        clip_to(c, L->x0 + sc, L->y0 + sc, L->x1 - sc, L->y1 - sc);
+    const int bx = L->bx, by = L->by;
+    fill_rect(c, bx, by, bx + L->bw - 1, by + L->bh - 1, LEGEND_EDGE);
+    fill_rect(c, bx + 1, by + 1, bx + L->bw - 2, by + L->bh - 2, WHITE);
     int r = 0;
-    for (int k = 0; k < pl->nser && r < rows; k++) {
+    for (int k = 0; k < pl->nser && r < L->lrows; k++) {
         const series *s = &pl->ser[k];
         if (!s->label[0])
             continue;
-        const int ty = by + inner + r * rowh, yc = ty + GLYPH_CAP * sc / 2;
+        const int ty = by + inner + r * LEGEND_ROW(sc), yc = ty + GLYPH_CAP * sc / 2;
         const int sx = bx + inner;
         if (s->style & PLOT_LINES)
             segment(c, sx, yc, sx + sample, yc, sc, PALETTE[k % 8]);
         if (s->style & PLOT_POINTS)
             marker(c, k % MARK_KINDS, sx + sample / 2.0, yc, 3.5 * sc, sc, PALETTE[k % 8]);
-        draw_text(c, sx + sample + gap, ty, s->label, maxlab, sc, 0, -1, INK);
+        draw_text(c, sx + sample + LEGEND_GAP(sc), ty, s->label, L->maxlab, sc, 0, -1, INK);
         r++;
     }
     clip_all(c);
 }
 
-/* Title (over the data area, kept inside the image), x label below the
- * tick labels, y label rotated to read upwards at the left edge. */
+/* Draws s centred on column cx but kept within columns lo..hi (cut to fit
+ * them), top at row y. */
+static void draw_centred(canvas *c, int cx, int lo, int hi, int y, const char *s, int sc)
+{
+    const int maxw = hi - lo + 1, w = fitted_width(s, maxw, sc);
+    int x = cx - w / 2;
+    if (x + w - 1 > hi)
+        x = hi - w + 1;
+    if (x < lo)
+        x = lo;
+    draw_text(c, x, y, s, maxw, sc, 0, -1, INK);
+}
+
+/* Title (over the data area) and x label (below the tick labels), kept
+ * inside the page; the y label rotated to read upwards at the left edge. */
 static void draw_labels(canvas *c, const plot *pl, const layout *L)
 {
-    const int sc = L->sc, pad = 8 * sc, tick = 4 * sc, maxw = pl->w - 2 * pad;
+    const int sc = L->sc, pad = 8 * sc, tick = 4 * sc, mid = (L->x0 + L->x1) / 2;
     if (pl->title[0]) {
-        const int tsc = text_width(pl->title, 2 * sc) <= maxw ? 2 * sc : sc;
-        const int w = fitted_width(pl->title, maxw, tsc);
-        int x = (L->x0 + L->x1) / 2 - w / 2;
-        if (x + w > pl->w - pad)
-            x = pl->w - pad - w;
-        if (x < pad)
-            x = pad;
-        draw_text(c, x, pad, pl->title, maxw, tsc, 0, -1, INK);
+        const int tsc = text_width(pl->title, 2 * sc) <= pl->w - 2 * pad ? 2 * sc : sc;
+        draw_centred(c, mid, pad, pl->w - 1 - pad, pad, pl->title, tsc);
     }
     if (pl->xlabel[0])
-        draw_text(c, (L->x0 + L->x1) / 2, L->y1 + tick + 3 * sc + GLYPH_H * sc + pad / 2,
-                  pl->xlabel, maxw, sc, 0, 0, INK);
+        draw_centred(c, mid, pad, pl->w - 1 - pad, L->y1 + tick + 3 * sc + GLYPH_H * sc + pad / 2,
+                     pl->xlabel, sc);
     if (pl->ylabel[0])
         draw_text(c, pad, (L->y0 + L->y1) / 2, pl->ylabel, L->y1 - L->y0, sc, 1, 0, INK);
 }
 
+/* Contract in plot.h. */
 unsigned char *plot_render(const plot *pl)
 {
     if (!pl)
         return NULL;
     layout L;
-    layout_compute(pl, &L);
+    full_layout(pl, &L);
     canvas c = {malloc((size_t)pl->w * (size_t)pl->h * 3), pl->w, pl->h, 0, 0, 0, 0};
     if (!c.p)
         return NULL;
@@ -1367,6 +1457,33 @@ unsigned char *plot_render(const plot *pl)
     return c.p;
 }
 
+/* Contract in plot.h. */
+int plot_area(const plot *pl, int *x0, int *y0, int *x1, int *y1, double xr[2], double yr[2])
+{
+    if (!pl)
+        return -1;
+    layout L;
+    full_layout(pl, &L);
+    if (x0)
+        *x0 = L.x0;
+    if (y0)
+        *y0 = L.y0;
+    if (x1)
+        *x1 = L.x1;
+    if (y1)
+        *y1 = L.y1;
+    if (xr) {
+        xr[0] = data_units(&L.ax, L.ax.lo);
+        xr[1] = data_units(&L.ax, L.ax.hi);
+    }
+    if (yr) {
+        yr[0] = data_units(&L.ay, L.ay.lo);
+        yr[1] = data_units(&L.ay, L.ay.hi);
+    }
+    return 0;
+}
+
+/* Contract in plot.h. */
 int plot_write_png(const plot *pl, const char *path, char *err, size_t errlen)
 {
     if (!pl || !path || !path[0]) {

@@ -71,6 +71,19 @@ static void expect_px(const plot *pl, double x, double y, double *ex, double *ey
     *ey = y1 - (y - yr[0]) / (yr[1] - yr[0]) * (y1 - y0);
 }
 
+/* A chart with both ranges fixed (lo == hi leaves an axis automatic), or
+ * NULL after a failed CHECK. */
+static plot *fixed_plot(test_ctx *t, int w, int h, double xlo, double xhi, double ylo, double yhi)
+{
+    plot *pl = plot_new(w, h, NULL, NULL, NULL);
+    CHECK(t, pl != NULL);
+    if (pl && xlo < xhi)
+        plot_range_x(pl, xlo, xhi);
+    if (pl && ylo < yhi)
+        plot_range_y(pl, ylo, yhi);
+    return pl;
+}
+
 /* ---- ticks -------------------------------------------------------------- */
 
 /* Multiples of s in [lo, hi], counted as plot_ticks does. */
@@ -222,19 +235,32 @@ static void test_marker_position(test_ctx *t)
         CHECK(t, same(px(img, 400, x1 + 2, (y0 + y1) / 2), WHITE));
     }
     free(img);
+    /* at scale 2 the marker has about 4 times the pixels, at the same place */
+    plot_scale(pl, 2);
+    img = plot_render(pl);
+    CHECK(t, img != NULL);
+    if (img) {
+        double ex, ey, cx, cy;
+        expect_px(pl, x, y, &ex, &ey);
+        int n = blob(img, 400, 0, 0, 399, 299, BLUE, &cx, &cy);
+        CHECK(t, n >= 80 && n <= 320);
+        CHECK_NEAR(t, cx, ex, 0.6);
+        CHECK_NEAR(t, cy, ey, 0.6);
+        int ax0, ay0, ax1, ay1;
+        plot_area(pl, &ax0, &ay0, &ax1, &ay1, NULL, NULL);
+        CHECK(t, ax0 > x0 && ay1 < y1); /* wider margins for bigger text */
+    }
+    free(img);
     plot_free(pl);
 }
 
 static void test_log_axis_placement(test_ctx *t)
 {
-    plot *pl = plot_new(500, 300, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 500, 300, 0, 0, 0, 1);
+    if (!pl)
         return;
-    }
     plot_log_x(pl, 1);
     plot_range_x(pl, 1, 1e4);
-    plot_range_y(pl, 0, 1);
     const double xa[3] = {100, -5, 0}, ya[3] = {0.5, 0.5, 0.5}; /* -5 and 0 are skipped */
     const double xb = 1000, yb = 0.25;
     CHECK(t, plot_series(pl, NULL, xa, ya, NULL, NULL, 3, PLOT_POINTS) == 0);
@@ -260,13 +286,9 @@ static void test_log_axis_placement(test_ctx *t)
 
 static void test_error_bars(test_ctx *t)
 {
-    plot *pl = plot_new(400, 400, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 400, 400, 0, 10, 0, 10);
+    if (!pl)
         return;
-    }
-    plot_range_x(pl, 0, 10);
-    plot_range_y(pl, 0, 10);
     const double x = 5, y = 5, ye = 2, xe = 1;
     plot_series(pl, NULL, &x, &y, &xe, &ye, 1, PLOT_POINTS);
     unsigned char *img = plot_render(pl);
@@ -295,13 +317,9 @@ static void test_nan_skipped(test_ctx *t)
     const double xm[3] = {NAN, 2, 5}, ym[3] = {1, INFINITY, 5};
     int counts[2] = {0, 0};
     for (int k = 0; k < 2; k++) {
-        plot *pl = plot_new(300, 300, NULL, NULL, NULL);
-        if (!pl) {
-            CHECK(t, pl != NULL);
+        plot *pl = fixed_plot(t, 300, 300, 0, 6, 0, 6);
+        if (!pl)
             return;
-        }
-        plot_range_x(pl, 0, 6);
-        plot_range_y(pl, 0, 6);
         /* lines only: one NaN leaves no pair of neighbours to join */
         CHECK(t, plot_series(pl, NULL, x, k ? ygood : ybad, NULL, NULL, 3, PLOT_LINES) == 0);
         CHECK(t, plot_series(pl, NULL, xm, ym, NULL, NULL, 3, PLOT_POINTS) == 0);
@@ -325,11 +343,9 @@ static void test_nan_skipped(test_ctx *t)
 
 static void test_auto_range(test_ctx *t)
 {
-    plot *pl = plot_new(300, 200, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 300, 200, 0, 0, 0, 0); /* automatic ranges */
+    if (!pl)
         return;
-    }
     double xr[2], yr[2];
     plot_area(pl, NULL, NULL, NULL, NULL, xr, yr); /* no data at all */
     CHECK(t, xr[0] == 0 && xr[1] == 1 && yr[0] == 0 && yr[1] == 1);
@@ -401,11 +417,9 @@ static void test_empty_plot(test_ctx *t)
 
 static void test_write_errors(test_ctx *t)
 {
-    plot *pl = plot_new(200, 200, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 200, 200, 0, 0, 0, 0); /* automatic ranges */
+    if (!pl)
         return;
-    }
     char err[256] = "";
     const char *bad = "/nonexistent_ripples_dir/sub/p.png";
     CHECK(t, plot_write_png(pl, bad, err, sizeof err) == -1);
@@ -426,11 +440,9 @@ static void test_bad_arguments(test_ctx *t)
     CHECK(t, plot_new(199, 300, NULL, NULL, NULL) == NULL);
     CHECK(t, plot_new(300, 100, NULL, NULL, NULL) == NULL);
     CHECK(t, plot_new(1 << 20, 300, NULL, NULL, NULL) == NULL);
-    plot *pl = plot_new(200, 200, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 200, 200, 0, 0, 0, 0); /* automatic ranges */
+    if (!pl)
         return;
-    }
     const double v = 1;
     CHECK(t, plot_series(pl, "x", NULL, &v, NULL, NULL, 1, PLOT_POINTS) == -1);
     CHECK(t, plot_series(pl, "x", &v, &v, NULL, NULL, -1, PLOT_POINTS) == -1);
@@ -486,6 +498,10 @@ static void test_text_clipped(test_ctx *t)
         CHECK(t, inked(img, 200, 10, 0, 189, y0 - 2) > 50);
         CHECK(t, inked(img, 200, 0, 0, 3, y0 - 2) == 0);
         CHECK(t, inked(img, 200, 196, 0, 199, y0 - 2) == 0);
+        /* so is the x label (centred under the area, not the page) */
+        CHECK(t, inked(img, 200, 10, y1 + 20, 189, 199) > 50);
+        CHECK(t, inked(img, 200, 196, y1 + 1, 199, 199) == 0);
+        CHECK(t, inked(img, 200, 0, 0, 3, 199) == 0);
         /* the point label and the legend stay inside the data area */
         CHECK(t, inked(img, 200, x1 + 1, y0, 199, y1) == 0);
     }
@@ -498,13 +514,9 @@ static void test_far_points(test_ctx *t)
 {
     /* a fixed range far from the data: nothing drawn, nothing written out of
      * bounds (ASan), the lines' clipping keeps the visible part straight */
-    plot *pl = plot_new(300, 300, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 300, 300, 0, 1, 0, 1);
+    if (!pl)
         return;
-    }
-    plot_range_x(pl, 0, 1);
-    plot_range_y(pl, 0, 1);
     const double x[4] = {-1e200, 0.5, 1e200, 1e299}, y[4] = {-1e200, 0.5, 1e200, -1e299};
     const double e[4] = {1e250, 1e250, 1e250, 1e250};
     plot_series(pl, NULL, x, y, e, e, 4, PLOT_LINES | PLOT_POINTS);
@@ -521,13 +533,9 @@ static void test_far_points(test_ctx *t)
 
 static void test_hline_and_legend(test_ctx *t)
 {
-    plot *pl = plot_new(400, 300, NULL, NULL, NULL);
-    if (!pl) {
-        CHECK(t, pl != NULL);
+    plot *pl = fixed_plot(t, 400, 300, 0, 10, -5, 5);
+    if (!pl)
         return;
-    }
-    plot_range_x(pl, 0, 10);
-    plot_range_y(pl, -5, 5);
     plot_hline(pl, 0);
     int x0, y0, x1, y1;
     plot_area(pl, &x0, &y0, &x1, &y1, NULL, NULL);
@@ -557,6 +565,75 @@ static void test_hline_and_legend(test_ctx *t)
     plot_free(pl);
 }
 
+/* The two demo charts of docs/plots.md, built as ripples sweep --plot and
+ * ripples bench --accuracy will build them (made-up numbers).  Checked for
+ * every series colour and for text; written to $PLOT_DEMO_DIR when set:
+ *   PLOT_DEMO_DIR=/tmp/plot-demo build/test_plot demo */
+static plot *demo_sweep(void)
+{
+    plot *pl = plot_new(800, 500, "SCA wavelength vs saltation length", "delta (sites)",
+                        "wavelength (sites)");
+    const char *lab[3] = {"beta = 0.05", "beta = 0.10", "beta = 0.20"};
+    for (int k = 0; pl && k < 3; k++) {
+        double x[8], y[8], e[8];
+        for (int i = 0; i < 8; i++) {
+            x[i] = 1 + i;
+            y[i] = 4.0 + 2.1 * x[i] * (1 + 0.15 * k) + 0.6 * sin(i * 1.7 + k);
+            e[i] = 0.4 + 0.1 * i;
+        }
+        plot_series(pl, lab[k], x, y, NULL, e, 8, PLOT_LINES | PLOT_POINTS);
+    }
+    return pl;
+}
+
+static plot *demo_accuracy(void)
+{
+    plot *pl = plot_new(800, 500, "Speed vs accuracy (SCA, 256 x 256)", "throughput (site updates / s)",
+                        "deviation from reference (standard errors)");
+    if (!pl)
+        return NULL;
+    plot_log_x(pl, 1);
+    const char *m[5] = {"serial", "coloured-2", "coloured-4", "checkerboard", "approx"};
+    const double tp[5] = {2.1e6, 3.8e6, 7.2e6, 1.3e7, 6.5e7}, dv[5] = {0.2, -0.6, 0.9, 1.4, -3.8};
+    for (int i = 0; i < 5; i++) {
+        const double xe = 0.08 * tp[i], ye = 1.0;
+        plot_series(pl, m[i], &tp[i], &dv[i], &xe, &ye, 1, PLOT_POINTS);
+        plot_text(pl, tp[i], dv[i], m[i]);
+    }
+    plot_hline(pl, 0);
+    return pl;
+}
+
+static void test_demo_charts(test_ctx *t)
+{
+    static const unsigned char pal[5][3] = {
+        {0, 114, 178}, {213, 94, 0}, {0, 158, 115}, {204, 121, 167}, {86, 180, 233}};
+    const char *dir = getenv("PLOT_DEMO_DIR");
+    for (int d = 0; d < 2; d++) {
+        plot *pl = d ? demo_accuracy() : demo_sweep();
+        CHECK(t, pl != NULL);
+        if (!pl)
+            continue;
+        int x0, y0, x1, y1;
+        plot_area(pl, &x0, &y0, &x1, &y1, NULL, NULL);
+        unsigned char *img = plot_render(pl);
+        CHECK(t, img != NULL);
+        for (int k = 0; img && k < (d ? 5 : 3); k++)
+            CHECK(t, blob(img, 800, x0, y0, x1, y1, pal[k], NULL, NULL) > 20);
+        if (img) {
+            CHECK(t, inked(img, 800, 0, 0, 799, y0 - 2) > 100); /* title */
+            CHECK(t, inked(img, 800, 0, y0, x0 - 6, y1) > 100); /* y labels */
+        }
+        free(img);
+        if (dir) {
+            char path[512], err[256];
+            snprintf(path, sizeof path, "%s/%s", dir, d ? "accuracy.png" : "sweep.png");
+            CHECK(t, plot_write_png(pl, path, err, sizeof err) == 0);
+        }
+        plot_free(pl);
+    }
+}
+
 static const test_case cases[] = {
     {"ticks_linear_125", test_ticks_linear_125},
     {"ticks_log", test_ticks_log},
@@ -573,6 +650,7 @@ static const test_case cases[] = {
     {"text_clipped", test_text_clipped},
     {"far_points", test_far_points},
     {"hline_and_legend", test_hline_and_legend},
+    {"demo_charts", test_demo_charts},
 };
 
 int main(int argc, char **argv)
