@@ -13,9 +13,9 @@
  *     that null case, measured: its |z| shows the noise floor;
  *   - observables (ensemble.h): relief and hmax at 4 times and averaged over
  *     them, the final wavelength and sigma, topples per iteration (SCA), the
- *     defect density when a counter is hooked in (NAN until then), and the L1
+ *     final defect density (crests.h: kinks + antikinks per cell), and the L1
  *     distance between the mean normalised final spectra;
- *   - the headline deviation is max |z| over relief_avg, hmax_avg,
+ *   - the headline deviation is max |z| over relief_avg, hmax_avg, defects,
  *     wavelength, sigma and topples/iter (SCA), with an error bar of 1 (z has
  *     unit variance); the null method gives the multiple-comparison floor;
  *   - throughput: iterations per second of the sim_advance calls of each
@@ -32,6 +32,7 @@
 #include <string.h>
 
 #include "config.h"
+#include "crests.h"
 #include "ensemble.h"
 #include "fsutil.h"
 #include "plot.h"
@@ -268,6 +269,19 @@ static int cmp_dbl(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+/* The ens_defect_fn of the accuracy bench: kinks + antikinks per cell of the
+ * final lattice (crests_measure, default prominence); NAN if it fails. */
+static double defect_density(const double *h, int W, int H, void *ctx)
+{
+    (void)ctx;
+    crests_result r;
+    if (crests_measure(h, W, H, -1.0, &r) != 0)
+        return NAN;
+    const double d = r.defect_density;
+    crests_result_free(&r);
+    return d;
+}
+
 /* Runs the ensemble of row r (seeds seed0 + i) and fills its means, standard
  * errors, rates, mass drift and mean spectrum.  Returns 0, or -1 with r->why. */
 static int run_row(const acc_opts *o, acc_row *r, uint64_t seed0)
@@ -286,7 +300,7 @@ static int run_row(const acc_opts *o, acc_row *r, uint64_t seed0)
         ripples_params p = r->p;
         p.seed = seed0 + (uint64_t)i;
         ens_obs ob;
-        if (ens_member(&p, &ob, spec, NULL, NULL, r->why, sizeof r->why) != 0) {
+        if (ens_member(&p, &ob, spec, defect_density, NULL, r->why, sizeof r->why) != 0) {
             rc = -1;
             break;
         }
@@ -326,7 +340,8 @@ static int run_row(const acc_opts *o, acc_row *r, uint64_t seed0)
 /* Fills r's z scores, headline deviation and spectrum distance against ref. */
 static void compare_row(const acc_opts *o, const acc_row *ref, acc_row *r)
 {
-    static const int headline[] = {Z_RELIEF_AVG, Z_HMAX_AVG, Z_WAVELENGTH, Z_SIGMA, Z_TOPPLES};
+    static const int headline[] = {Z_RELIEF_AVG, Z_HMAX_AVG, Z_WAVELENGTH, Z_SIGMA, Z_TOPPLES,
+                                   Z_DEFECTS};
     for (int k = 0; k < NZ; k++)
         r->z[k] = ens_z(ref->mean[k], ref->se[k], r->mean[k], r->se[k]);
     r->zmax = 0;

@@ -52,7 +52,7 @@ static void usage_run(FILE *f)
             "  --size WxH         --set W=... --set H=...\n"
             "  --iters N          --set iters=N (1e7 and 10000000 both work)\n"
             "  --seed S           --set seed=S\n"
-            "  --scheme serial|coloured, --threads N, --frames N, --init FILE.npy: the same keys\n"
+            "  --scheme serial|coloured|sync, --threads N, --frames N, --init FILE.npy: the same keys\n"
             "  --out DIR          run folder (default runs/MODEL-WxH-sSEED)\n"
             "  --force            replace an existing run folder (only once the new run is done)\n"
             "  --quiet            no configuration banner, no progress bar\n"
