@@ -431,8 +431,10 @@ static int write_acc_csv(const acc_opts *o, const acc_row *rows, int n, char *er
     return afile_commit(&a, err, en);
 }
 
-/* Draws throughput (log x) against max |z| (error bar 1), one series per
- * model, each point labelled.  Returns 0, or -1 with a message. */
+/* Draws throughput (log x) against max |z| (log y, so that the 1..4 band of
+ * the good methods is not squashed by a z of 100; floored at 0.3; error bar
+ * 1, dropped where it would reach 0), one series per model, each point
+ * labelled.  Returns 0, or -1 with a message. */
 static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *err, size_t en)
 {
     if (fs_mkdir_parents(o->png, err, en) != 0)
@@ -441,12 +443,13 @@ static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *er
     snprintf(title, sizeof title, "speed vs accuracy, %dx%d, %d+%d seeds, against serial", o->W,
              o->H, o->seeds, o->seeds);
     plot *pl = plot_new(1100, 720, title, "iterations per second (log)",
-                        "max |z| over observables (standard errors)");
+                        "max |z| over observables (standard errors, log)");
     if (!pl) {
         snprintf(err, en, "out of memory for the chart");
         return -1;
     }
     plot_log_x(pl, 1);
+    plot_log_y(pl, 1);
     int rc = 0;
     double *x = calloc((size_t)n, sizeof *x), *y = calloc((size_t)n, sizeof *y);
     double *xe = calloc((size_t)n, sizeof *xe), *ye = calloc((size_t)n, sizeof *ye);
@@ -459,9 +462,9 @@ static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *er
             if (r->model != o->models[mi] || r->failed || r->m == &METHODS[0])
                 continue;
             x[k] = r->rate_med;
-            y[k] = r->zmax;
+            y[k] = r->zmax > 0.3 ? r->zmax : 0.3;
             xe[k] = 0.5 * (r->rate_max - r->rate_min);
-            ye[k] = 1.0;
+            ye[k] = y[k] > 1.5 ? 1.0 : 0.0;
             char lab[64];
             snprintf(lab, sizeof lab, "%s", r->m->name);
             if (plot_text(pl, x[k], y[k], lab) != 0)
