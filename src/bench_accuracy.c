@@ -622,17 +622,18 @@ int bench_accuracy_main(int argc, char **argv)
 
     /* ---- phase 3: results ---- */
     printf("=== deviation from the serial reference (z in combined standard errors) ===\n");
-    printf("%-3s %-22s %11s %7s %8s %8s %8s %8s %8s %8s\n", "mdl", "method", "it/s", "max|z|",
-           "z_relief", "z_hmax", "z_lambda", "z_sigma", "z_topp", "spec_L1");
+    printf("%-3s %-22s %11s %7s %8s %8s %8s %8s %8s %8s %8s\n", "mdl", "method", "it/s", "max|z|",
+           "z_relief", "z_hmax", "z_lambda", "z_sigma", "z_topp", "z_defect", "spec_L1");
     for (int i = 0; i < n; i++) {
         const acc_row *r = &rows[i];
         if (r->failed) {
             printf("%-3s %-22s FAILED: %s\n", mname(r->model), r->m->name, r->why);
             continue;
         }
-        printf("%-3s %-22s %11.4g %7.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.4f\n", mname(r->model),
-               r->m->name, r->rate_med, r->zmax, r->z[Z_RELIEF_AVG], r->z[Z_HMAX_AVG],
-               r->z[Z_WAVELENGTH], r->z[Z_SIGMA], r->z[Z_TOPPLES], r->spec_l1);
+        printf("%-3s %-22s %11.4g %7.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.4f\n",
+               mname(r->model), r->m->name, r->rate_med, r->zmax, r->z[Z_RELIEF_AVG],
+               r->z[Z_HMAX_AVG], r->z[Z_WAVELENGTH], r->z[Z_SIGMA], r->z[Z_TOPPLES],
+               r->z[Z_DEFECTS], r->spec_l1);
     }
     if (write_acc_csv(&o, rows, n, err, sizeof err) != 0) {
         fprintf(stderr, "ripples bench --accuracy: %s\n", err);
