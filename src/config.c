@@ -442,10 +442,10 @@ void config_write(FILE *f, const ripples_params *p)
 void config_print_help(FILE *f)
 {
     char range[96];
-    fprintf(f, "%-12s %-10s %-22s %s\n", "KEY", "DEFAULT", "VALID", "MEANING");
+    fprintf(f, "%-15s %-10s %-22s %s\n", "KEY", "DEFAULT", "VALID", "MEANING");
     for (int i = 0; i < NKEYS; i++) {
         range_text(&KEYS[i], range, sizeof range);
-        fprintf(f, "%-12s %-10s %-22s %s\n", KEYS[i].name, KEYS[i].def[0] ? KEYS[i].def : "\"\"",
+        fprintf(f, "%-15s %-10s %-22s %s\n", KEYS[i].name, KEYS[i].def[0] ? KEYS[i].def : "\"\"",
                 range, KEYS[i].help);
     }
 }
