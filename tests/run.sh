@@ -8,10 +8,12 @@ total_f=0
 for t in "$build/test_model" "$build/test_stats" "$build/test_io" "$build/test_analysis" "$build/test_fit" "$build/test_render" "$build/test_capture" "$build/test_crests" "$build/test_plot" "$build/test_accuracy" "tests/cli.sh $build/ripples" "tests/sweep.sh $build/ripples" "tests/stability.sh $build/ripples"; do
     echo "== $t"
     log=$(mktemp)
+    t0=$(date +%s)
     # shellcheck disable=SC2086
     $t >"$log" 2>&1
     rc=$?
     cat "$log"
+    echo "-- $t: $(( $(date +%s) - t0 )) s"   # wall time, to keep the suite short
     line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$log" | tail -n 1)
     rm -f "$log"
     if [ -z "$line" ]; then

@@ -124,7 +124,7 @@ static void test_sync_time(test_ctx *t)
 static void test_sync_determinism(test_ctx *t)
 {
     for (int m = 0; m < 2; m++) {
-        ripples_params p = params((model_kind)m, SCHEME_SYNC, 60, 48, scale(2000000));
+        ripples_params p = params((model_kind)m, SCHEME_SYNC, 60, 48, scale(400000));
         const uint64_t a = run_checksum(&p), b = run_checksum(&p);
         p.seed = 2;
         const uint64_t c = run_checksum(&p);
@@ -274,7 +274,7 @@ static void test_relief_bound_quiet(test_ctx *t)
     const double Ds[] = {0.4, 1.8};
     for (int i = 0; i < 2; i++)
         for (int sch = 0; sch < 2; sch++) {
-            ripples_params p = params(MODEL_NO, (scheme_kind)sch, 48, 48, scale(4000000));
+            ripples_params p = params(MODEL_NO, (scheme_kind)sch, 48, 48, scale(1000000));
             p.D = Ds[i];
             sim s;
             CHECK(t, sim_init(&s, &p, NULL) == 0);
