@@ -4,6 +4,7 @@
 # with one total line "N passed, N failed" and a non-zero exit on any failure.
 # The builds are made by the Makefile before this runs.
 set -u
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"  # as tests/run.sh
 tp=0
 tf=0
 tally() {  # tally LOGFILE: adds the last summary line of LOGFILE

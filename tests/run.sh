@@ -3,6 +3,10 @@
 # "N passed, N failed" lines into one closing line; exits non-zero on failure.
 set -u
 build=${1:-build}
+# Barrier waits sleep instead of spin: results do not depend on it, and on a
+# shared machine spinning threads can slow the coloured tests 100x
+# (docs/performance.md, "On a busy machine").
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 total_p=0
 total_f=0
 for t in "$build/test_model" "$build/test_stats" "$build/test_io" "$build/test_analysis" "$build/test_fit" "$build/test_render" "$build/test_capture" "$build/test_crests" "$build/test_plot" "$build/test_accuracy" "tests/cli.sh $build/ripples" "tests/sweep.sh $build/ripples" "tests/stability.sh $build/ripples"; do
