@@ -14,6 +14,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "crests.h"
+
 typedef struct {
     int W, H, rows, nbands;
     int *count;  /* [nbands] counts at the last check; -1 before the first */
@@ -34,6 +36,31 @@ int merge_detector_update(merge_detector *d, const double *h, double prominence,
                           int *after);
 
 void merge_detector_free(merge_detector *d);
+
+/* The defect trigger of merge capture: a tracker (crests.h) fed at every
+ * check, which reports defects that disappear after living at least
+ * `min_life` time units, so that the noise's flickering defects (most live
+ * one check: docs/observables.md) do not trigger bursts.  Manifest: was
+ * holds cap bytes, the alive flags of the tracks before an update. */
+typedef struct {
+    defect_tracker tr;
+    double min_life;
+    unsigned char *was;
+    int cap;
+} defect_watch;
+
+/* Returns 0 or -1 (bad sizes or grace, no memory). */
+int defect_watch_init(defect_watch *w, int W, int H, int grace, double min_life);
+
+/* Measures the defects of h (crests_measure with `prominence`, < 0: its
+ * default) at time t (increasing), moving the match window by `drift` cells
+ * per time unit, and returns how many tracks died at this update having
+ * lived >= min_life; for the first of them (*kind, *y) are its kind and the
+ * row where it was last seen.  Returns -1 on no memory. */
+int defect_watch_update(defect_watch *w, const double *h, double prominence, double t,
+                        double drift, int *kind, int *y);
+
+void defect_watch_free(defect_watch *w);
 
 /* A ring of the last `cap` snapshots of `sites` heights each, with times. */
 typedef struct {

@@ -47,6 +47,7 @@ typedef struct {
     int track_grace;       /* snapshots a missing defect stays matchable */
     /* merge capture (docs/frames.md) */
     int capture;           /* bursts at most; 0: off */
+    int capture_defects;   /* 1: a lasting defect's disappearance also begins a burst */
     uint64_t capture_every;/* iterations between checks and between burst frames; 0: 1 MCS */
     uint64_t capture_from; /* no burst begins before this iteration */
     int capture_before, capture_after; /* frames before / after the detected merge */

@@ -66,6 +66,59 @@ void merge_detector_free(merge_detector *d)
     memset(d, 0, sizeof *d);
 }
 
+int defect_watch_init(defect_watch *w, int W, int H, int grace, double min_life)
+{
+    memset(w, 0, sizeof *w);
+    tracker_opts o = tracker_opts_default();
+    o.grace = grace;
+    w->min_life = min_life;
+    return tracker_init(&w->tr, W, H, &o);
+}
+
+int defect_watch_update(defect_watch *w, const double *h, double prominence, double t,
+                        double drift, int *kind, int *y)
+{
+    crests_result r;
+    if (crests_measure(h, w->tr.W, w->tr.H, prominence, &r) != 0)
+        return -1;
+    const int before = w->tr.ntracks;
+    if (before > w->cap) {
+        const int cap = 2 * before + 16;
+        unsigned char *p = realloc(w->was, (size_t)cap);
+        if (!p) {
+            crests_result_free(&r);
+            return -1;
+        }
+        w->was = p;
+        w->cap = cap;
+    }
+    for (int i = 0; i < before; i++)
+        w->was[i] = (unsigned char)w->tr.tracks[i].alive;
+    w->tr.opts.drift = drift;
+    const int rc = tracker_update(&w->tr, &r, t);
+    crests_result_free(&r);
+    if (rc != 0)
+        return -1;
+    int deaths = 0;
+    for (int i = 0; i < before; i++) {
+        const defect_track *k = &w->tr.tracks[i];
+        if (w->was[i] && !k->alive && k->t_death - k->t_birth >= w->min_life) {
+            if (deaths++ == 0) {
+                *kind = (int)k->kind;
+                *y = k->y;
+            }
+        }
+    }
+    return deaths;
+}
+
+void defect_watch_free(defect_watch *w)
+{
+    tracker_free(&w->tr);
+    free(w->was);
+    memset(w, 0, sizeof *w);
+}
+
 int snap_ring_init(snap_ring *r, int cap, size_t sites)
 {
     memset(r, 0, sizeof *r);

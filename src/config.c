@@ -82,6 +82,9 @@ static const config_key KEYS[] = {
      "defect if it comes back (noise hides defects now and then)"},
     {"capture", KT_INT, OFF(capture), "0", 0, 10000, 0, 0, "bursts",
      "merge capture: up to this many bursts of frames around ripple merges (docs/frames.md); 0: off"},
+    {"capture_defects", KT_INT, OFF(capture_defects), "0", 0, 1, 0, 0, "0|1",
+     "merge capture: 1: a burst also begins when a kink or antikink that lived 3 checks or more "
+     "disappears (costs a crest tracing per check)"},
     {"capture_every", KT_U64, OFF(capture_every), "0", 0, 9.2e18, 0, 0, "iterations",
      "merge capture: iterations between checks of the ripple count, also the frame spacing "
      "of a burst; 0: 1 MCS"},

@@ -82,11 +82,13 @@ typedef struct {
     sampler sm;                        /* observables.csv, tracking */
     /* merge capture */
     merge_detector md;
+    defect_watch dw;                   /* capture_defects */
     snap_ring ring;
     afile merges;                      /* merges.csv */
     int bursts;                        /* bursts begun */
     int burst_left;                    /* frames still to write after the merge; 0: no burst */
     int burst_frames, burst_band, burst_before, burst_after;
+    const char *burst_trigger;         /* "merge", "kink" or "antikink" */
     uint64_t burst_t;                  /* iteration at which the merge was seen */
     uint64_t last_topples, last_t;
     char err[4 * RIPPLES_PATH_MAX];
@@ -99,6 +101,7 @@ static void free_outputs(outputs *o)
     framer_free(&o->fr);
     sampler_free(&o->sm);
     merge_detector_free(&o->md);
+    defect_watch_free(&o->dw);
     snap_ring_free(&o->ring);
 }
 
@@ -226,7 +229,9 @@ static int open_capture(outputs *o)
     if (p->capture == 0)
         return 0;
     if (merge_detector_init(&o->md, p->W, p->H, p->capture_rows) != 0 ||
-        snap_ring_init(&o->ring, p->capture_before, (size_t)p->W * (size_t)p->H) != 0) {
+        snap_ring_init(&o->ring, p->capture_before, (size_t)p->W * (size_t)p->H) != 0 ||
+        (p->capture_defects && defect_watch_init(&o->dw, p->W, p->H, p->track_grace,
+                                                 3.0 * (double)p->capture_every) != 0)) {
         snprintf(o->err, sizeof o->err, "out of memory for merge capture (a ring of %d lattices)",
                  p->capture_before);
         return -1;
@@ -234,7 +239,7 @@ static int open_capture(outputs *o)
     join(path, sizeof path, o->stage, "merges.csv");
     if (afile_open(&o->merges, path, o->err, sizeof o->err) != 0)
         return -1;
-    fprintf(o->merges.f, "merge,t,band,row0,row1,count_before,count_after,frames,folder\n");
+    fprintf(o->merges.f, "merge,t,trigger,band,row0,row1,count_before,count_after,frames,folder\n");
     return 0;
 }
 
@@ -255,8 +260,8 @@ static void burst_end(outputs *o)
 {
     const int r0 = o->burst_band * o->p->capture_rows;
     const int r1 = o->burst_band == o->md.nbands - 1 ? o->p->H : r0 + o->p->capture_rows;
-    fprintf(o->merges.f, "%d,%llu,%d,%d,%d,%d,%d,%d,merges/merge_%03d\n", o->bursts,
-            (unsigned long long)o->burst_t, o->burst_band, r0, r1, o->burst_before,
+    fprintf(o->merges.f, "%d,%llu,%s,%d,%d,%d,%d,%d,%d,merges/merge_%03d\n", o->bursts,
+            (unsigned long long)o->burst_t, o->burst_trigger, o->burst_band, r0, r1, o->burst_before,
             o->burst_after, o->burst_frames, o->bursts);
     fflush(o->merges.f);
     o->burst_left = 0;
@@ -270,7 +275,23 @@ static int capture_check(outputs *o, const sim *s, const observables *ob)
     lattice_export(&s->L, o->dense);
     int before = 0, after = 0;
     /* half the rms roughness: analyze's default, above cell-scale noise */
-    const int band = merge_detector_update(&o->md, o->dense, 0.5 * ob->rough, &before, &after);
+    int band = merge_detector_update(&o->md, o->dense, 0.5 * ob->rough, &before, &after);
+    const char *trigger = "merge";
+    if (o->p->capture_defects) { /* fed at every check, so that lives are known */
+        const double drift = o->sm.drift_time > 0 ? o->sm.drift_sum / o->sm.drift_time : 0.0;
+        int kind = 0, y = 0;
+        const int died = defect_watch_update(&o->dw, o->dense, 0.5 * ob->rough, (double)s->t,
+                                             drift, &kind, &y);
+        if (died < 0) {
+            snprintf(o->err, sizeof o->err, "out of memory tracking defects for merge capture");
+            return -1;
+        }
+        if (band < 0 && died > 0) {
+            band = y / o->p->capture_rows < o->md.nbands ? y / o->p->capture_rows : o->md.nbands - 1;
+            trigger = kind == DEFECT_KINK ? "kink" : "antikink";
+            before = after = o->md.count[band];
+        }
+    }
     if (o->burst_left > 0) {
         if (burst_frame(o, o->dense, s->t) != 0)
             return -1;
@@ -289,6 +310,7 @@ static int capture_check(outputs *o, const sim *s, const observables *ob)
     o->bursts++;
     o->burst_frames = 0;
     o->burst_band = band;
+    o->burst_trigger = trigger;
     o->burst_before = before;
     o->burst_after = after;
     o->burst_t = s->t;

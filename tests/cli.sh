@@ -142,7 +142,7 @@ expect_fail frame_scale_bad 2 "frame_scale = 'auto' is not one of run\|frame" \
     "$R" run $SMALL --set frame_scale=auto --out scale_bad
 [ ! -e cap_bad ] && [ ! -e scale_bad ] && ok capture_bad_no_folder || bad capture_bad_no_folder
 if "$R" run $SMALL --model sca --set capture=2 --set capture_every=960 --out cap >cap.log 2>&1 &&
-    head -n 1 cap/merges.csv | grep -q '^merge,t,band,row0,row1,count_before,count_after,frames,folder$'; then
+    head -n 1 cap/merges.csv | grep -q '^merge,t,trigger,band,row0,row1,count_before,count_after,frames,folder$'; then
     ok capture_run; else bad capture_run "$(cat cap.log)"; fi
 [ "$(checksum cap.log)" = "$(checksum r1.log)" ] && ok capture_does_not_change_run ||
     bad capture_does_not_change_run "$(checksum cap.log) vs $(checksum r1.log)"

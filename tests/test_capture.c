@@ -62,6 +62,47 @@ static void test_detector_counts(test_ctx *t)
     free(h3);
 }
 
+/* Cosine crests of wavelength 20 on a 60 x 40 lattice, with (branch = 1) a
+ * 20-row crest in the trough at x = 10 over rows 10..29: a line with two
+ * free ends, i.e. two antikinks. */
+static void branch_lattice(double *h, int branch)
+{
+    enum { W = 60, H = 40 };
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const double dx = x - 10.0;
+            h[y * W + x] = cos(2 * PI * x / 20.0) +
+                           (branch && y >= 10 && y < 30 ? 1.5 * exp(-dx * dx / 8.0) : 0.0);
+        }
+}
+
+/* The defect trigger: a crest ending that lived 5 checks and disappears is
+ * reported (an antikink, in its rows); one that lived a single check is not. */
+static void test_defect_watch(test_ctx *t)
+{
+    double *h = malloc(sizeof(double) * 60 * 40);
+    defect_watch w;
+    CHECK(t, defect_watch_init(&w, 60, 40, 0, 3.0) == 0);
+    int kind = -1, y = -1, died = 0, late = 0;
+    for (int k = 0; k < 9; k++) {
+        branch_lattice(h, k < 5 || k == 6); /* there at 0..4, gone, back at 6 only */
+        const int n = defect_watch_update(&w, h, -1.0, (double)k, 0.0, &kind, &y);
+        CHECK(t, n >= 0);
+        if (k == 5)
+            died = n;
+        else if (n > 0 && k > 5)
+            late += n;
+        if (k == 5)
+            CHECK(t, n > 0 && kind == DEFECT_ANTIKINK && y >= 8 && y <= 31);
+        if (k == 0)
+            CHECK(t, w.tr.nactive >= 2);
+    }
+    CHECK(t, died >= 1 && late == 0);
+    defect_watch_free(&w);
+    CHECK(t, defect_watch_init(&w, 60, 40, -1, 3.0) == -1);
+    free(h);
+}
+
 static void test_ring(test_ctx *t)
 {
     snap_ring r;
@@ -168,13 +209,14 @@ static void test_merge_burst(test_ctx *t)
     CHECK(t, f != NULL);
     int rows = 0, ev = 0, band = -1, r0 = -1, r1 = -1, before = -1, after = -1, nframes = -1;
     unsigned long long tm = 0;
+    char trigger[16] = "";
     while (f && fgets(line, sizeof line, f))
         if (rows++ == 1)
-            ev = sscanf(line, "%*d,%llu,%d,%d,%d,%d,%d,%d", &tm, &band, &r0, &r1, &before,
-                        &after, &nframes);
+            ev = sscanf(line, "%*d,%llu,%15[^,],%d,%d,%d,%d,%d,%d", &tm, trigger, &band, &r0,
+                        &r1, &before, &after, &nframes);
     if (f)
         fclose(f);
-    CHECK(t, rows >= 2 && ev == 7);
+    CHECK(t, rows >= 2 && ev == 8 && strcmp(trigger, "merge") == 0);
     CHECK(t, before == 2 && after == 1 && band == 0 && r0 == 0 && r1 == 8);
     /* the ring's 3 snapshots, the state where the drop was seen, 3 after */
     CHECK(t, tm > 0 && tm <= 2000 && nframes == 7);
@@ -311,6 +353,7 @@ static const test_case cases[] = {
     {"aval_bins", test_aval_bins},
     {"aval_run", test_aval_run},
     {"detector_counts", test_detector_counts},
+    {"defect_watch", test_defect_watch},
     {"ring", test_ring},
     {"merge_burst", test_merge_burst},
     {"run_scale", test_run_scale},
