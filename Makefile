@@ -5,6 +5,8 @@
 #   make check-fast           the tests once, without the sanitizer pass
 #   make check-tsan           the parallel tests under ThreadSanitizer
 #   make bench                the benchmark harness (ripples bench)
+#   make float                ./ripples-float: heights stored as float (-DRIPPLES_FLOAT,
+#                             in build-float); arithmetic stays double
 #   make video RUN=DIR        a run's frames as a video (needs ffmpeg)
 # Knobs: CC, OPT (-O2), OPENMP (1), SANITIZE (address,undefined | thread), BUILD (build dir).
 
@@ -37,7 +39,7 @@ TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_
          $(BUILD)/test_crests $(BUILD)/test_plot \
          $(BUILD)/test_accuracy
 
-.PHONY: all check check-fast check-tsan san-tests tsan-tests bench video clean tests FORCE
+.PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests FORCE
 
 all: ripples
 
@@ -76,12 +78,21 @@ tsan-tests:
 san-tests:
 	$(MAKE) BUILD=build-san SANITIZE=address,undefined tests
 
-check: tests san-tests tsan-tests
+check: tests san-tests tsan-tests float-tests
 	tests/check.sh
 
 check-tsan: tsan-tests
 	RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
 	  build-tsan/test_model parallel
+
+# the single-precision build: its own build folder (every object differs)
+float:
+	$(MAKE) BUILD=build-float CFLAGS="$(CFLAGS) -DRIPPLES_FLOAT" build-float/ripples
+	cp build-float/ripples ripples-float.tmp && mv -f ripples-float.tmp ripples-float
+
+float-tests: float
+	$(MAKE) BUILD=build-float CFLAGS="$(CFLAGS) -DRIPPLES_FLOAT" build-float/test_model \
+	  build-float/test_float
 
 bench: ripples
 	./ripples bench
@@ -92,6 +103,6 @@ video:
 	sh tools/video.sh $(RUN)
 
 clean:
-	rm -rf build build-san build-tsan ripples
+	rm -rf build build-san build-tsan build-float ripples ripples-float
 
 FORCE:

@@ -56,7 +56,17 @@ int config_load_file(ripples_params *p, const char *path, char *err, size_t errl
  * fills the whole of s.  Returns 0, or -1 (nothing stored). */
 int config_parse_number(const char *s, double *out);
 
-/* Checks the rules that involve more than one key.  Returns 0 or -1 + message. */
+/* The smallest SCA tau the build can honour: 0 for double heights; for float
+ * heights the largest ulp of any |h| <= |h0| + noise + 8, 2^(floor(log2 X) - 23)
+ * (9.5e-7 at the defaults).  Below it a bond at tan(theta_r) + (tau, ulp] is
+ * unstable but its move m < ulp/2 rounds away on both ends, so the cascade
+ * re-topples it until max_topples (docs/speed-vs-accuracy.md, measured).  The
+ * "+ 8" bounds the excursion of the heights from their start: relief reaches
+ * ~6 after 1e7 iterations and ~9 after 1e8 of the paper's scene. */
+double params_tau_floor(const ripples_params *p);
+
+/* Checks the rules that involve more than one key (the precision must be the
+ * build's; float SCA needs tau >= params_tau_floor).  Returns 0 or -1 + message. */
 int params_validate(const ripples_params *p, char *err, size_t errlen);
 
 /* Formats key `k` of *p as text that config_set reads back bit for bit. */

@@ -1,9 +1,11 @@
 /* lattice.h - the height field and its periodic neighbour tables.
  *
  * Data structure manifest (one lattice):
- *   h      [H * stride] double, 64-byte aligned.  Row y is h[y*stride .. y*stride+W);
- *          stride is W rounded up to 8 doubles so that every row starts on a cache
- *          line and row loops vectorise; the pad entries stay 0 and no rule reads them.
+ *   h      [H * stride] height_t (double, or float in a -DRIPPLES_FLOAT build),
+ *          64-byte aligned.  Row y is h[y*stride .. y*stride+W); stride is W
+ *          rounded up to LAT_ROW_ALIGN heights (8 doubles or 16 floats: 64 bytes)
+ *          so that every row starts on a cache line and row loops vectorise; the
+ *          pad entries stay 0 and no rule reads them.
  *   flags  [H * stride] uint8: worklist bookkeeping of the avalanche cascade
  *          (bit 0: queued, bit 1: deferred); all 0 between iterations.
  *   xp, xm [W] int32: x+1 and x-1 wrapped periodically,
@@ -18,10 +20,26 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* The stored height type, fixed at compile time.  Only the storage changes:
+ * every rule loads heights into doubles, computes in double and rounds to
+ * height_t on the store, so a float build differs from the double one by the
+ * store roundings alone (docs/speed-vs-accuracy.md, "Single precision").
+ * Everything outside the core sees dense double arrays (lattice_export). */
+#ifdef RIPPLES_FLOAT
+typedef float height_t;
+#define RIPPLES_PRECISION_NAME "float"
+#else
+typedef double height_t;
+#define RIPPLES_PRECISION_NAME "double"
+#endif
+
+/* Heights per 64-byte cache line: the row stride is a multiple of it. */
+#define LAT_ROW_ALIGN ((ptrdiff_t)(64 / sizeof(height_t)))
+
 typedef struct {
     int W, H;
     ptrdiff_t stride;
-    double *h;
+    height_t *h;
     uint8_t *flags;
     int32_t *xp, *xm, *yp, *ym;
 } lattice;
@@ -37,17 +55,20 @@ void lattice_free(lattice *L);
 void *calloc_lines(size_t bytes);
 
 /* Pointer to h(x, y), 0 <= x < W, 0 <= y < H. */
-static inline double *lat_at(const lattice *L, int x, int y)
+static inline height_t *lat_at(const lattice *L, int x, int y)
 {
     return L->h + (ptrdiff_t)y * L->stride + x;
 }
 
-/* Copies the W x H heights out to / in from a dense row-major array. */
+/* Copies the W x H heights out to / in from a dense row-major double array
+ * (the float build widens on export, exactly, and rounds to nearest on import). */
 void lattice_export(const lattice *L, double *dense);
 void lattice_import(lattice *L, const double *dense);
 
-/* FNV-1a 64-bit hash of the heights' bytes in row-major order (padding excluded):
- * equal lattices, equal checksum, whatever the stride. */
+/* FNV-1a 64-bit hash of the stored heights' bytes in row-major order (padding
+ * excluded): equal lattices, equal checksum, whatever the stride.  The bytes
+ * are those of height_t, so a float build hashes 4 bytes per site and its
+ * checksums are never comparable with a double build's (nor meant to be). */
 uint64_t lattice_checksum(const lattice *L);
 
 #endif

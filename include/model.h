@@ -92,19 +92,23 @@ static inline int model_saltation(const model_coeffs *c, int W, int x, double s,
 /* Applies steps 1-3 of MODEL.md (slope, saltation with split landing, creep) at
  * site (x, y), with tanh_fast when `fast` (a constant) is 1.  If `touched` is non-NULL it receives the sites the update
  * changed (the site, its two landing cells, its 8 neighbours), in that order,
- * for the avalanche cascade.  Mass is conserved up to round-off. */
+ * for the avalanche cascade.  Mass is conserved up to round-off (of the
+ * stores: 11 roundings of height_t per update in a float build). */
 static inline void model_update_k(const lattice *L, const model_coeffs *c, int x, int y,
                                   touched_sites *touched, const int fast)
 {
     const ptrdiff_t st = L->stride;
-    double *r = L->h + (ptrdiff_t)y * st;
-    double *ru = L->h + (ptrdiff_t)L->yp[y] * st;
-    double *rd = L->h + (ptrdiff_t)L->ym[y] * st;
+    height_t *r = L->h + (ptrdiff_t)y * st;
+    height_t *ru = L->h + (ptrdiff_t)L->yp[y] * st;
+    height_t *rd = L->h + (ptrdiff_t)L->ym[y] * st;
     const int xl = L->xm[x], xr = L->xp[x];
 
-    /* 1-2. slope and saltation */
+    /* 1-2. slope and saltation.  The difference is taken in double: with
+     * float heights a float subtraction would round before the halving (a
+     * no-op cast in the double build).  Every `r[i] -= v` below computes in
+     * double (v is double) and rounds once, on the store. */
     double q, f;
-    const int k0 = model_saltation(c, L->W, x, 0.5 * (r[xr] - r[xl]), &q, &f, fast);
+    const int k0 = model_saltation(c, L->W, x, 0.5 * ((double)r[xr] - r[xl]), &q, &f, fast);
     const int k1 = L->xp[k0];
     r[x] -= q;
     r[k0] += q * (1.0 - f);

@@ -14,6 +14,7 @@
 typedef enum { MODEL_NO = 0, MODEL_SCA = 1 } model_kind;
 typedef enum { SCHEME_SERIAL = 0, SCHEME_COLOURED = 1, SCHEME_SYNC = 2 } scheme_kind;
 typedef enum { TANH_EXACT = 0, TANH_FAST = 1 } tanh_kind;
+typedef enum { PRECISION_DOUBLE = 0, PRECISION_FLOAT = 1 } precision_kind;
 enum { FRAME_SCALE_RUN = 0, FRAME_SCALE_FRAME = 1 };
 
 typedef struct {
@@ -31,6 +32,9 @@ typedef struct {
     int shift;             /* coloured: random band origin each sweep (0/1) */
     uint64_t max_topples;  /* SCA: a single cascade longer than this is a blow-up */
     int tanh_mode;         /* tanh_kind: libm tanh (the reference) or model.h's tanh_fast */
+    int precision;         /* precision_kind of the stored heights: must be the build's
+                            * (lattice.h height_t); recorded so that no float result can
+                            * pass for a double one or be rerun by the other binary */
     /* outputs */
     uint64_t series_every; /* iterations between series rows; 0: iters/500 */
     int frames;            /* PNG frames evenly spaced in time; 0: none */

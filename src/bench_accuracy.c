@@ -22,6 +22,12 @@
  *     member (2 threads for coloured and sync; serial is 1 thread by design),
  *     median, min and max over the S members.
  * Writes a CSV and a PNG chart (throughput, log x, against the deviation).
+ *
+ * --compare REF.csv METHOD.csv runs nothing: it takes the means and standard
+ * errors the two CSVs hold (e.g. the double binary's and ripples-float's, same
+ * options) and scores every row of METHOD.csv against the serial-reference row
+ * of REF.csv, then writes the table, CSV and chart as above (the per-time z
+ * columns and spectrum_l1 stay empty: the CSV keeps neither series nor spectra).
  */
 #include "bench.h"
 
@@ -83,6 +89,8 @@ typedef struct {
     double iters_scale;
     char csv[RIPPLES_PATH_MAX], png[RIPPLES_PATH_MAX];
     char replot[RIPPLES_PATH_MAX]; /* non-empty: only redraw the chart of this CSV */
+    char cmp_ref[RIPPLES_PATH_MAX], cmp_m[RIPPLES_PATH_MAX]; /* --compare REF METHOD */
+    char cmp_builds[2][600];       /* the "# build:" lines of REF and METHOD */
     char cmdline[1024];
 } acc_opts;
 
@@ -123,6 +131,11 @@ static void usage_accuracy(FILE *f)
             "  --png FILE         default bench/accuracy.png\n"
             "  --replot CSV       run nothing: redraw the chart (--png) from a CSV this\n"
             "                     command wrote\n"
+            "  --compare REF.csv METHOD.csv\n"
+            "                     run nothing: z of every row of METHOD.csv against the\n"
+            "                     serial (reference) row of REF.csv, from their means and\n"
+            "                     standard errors (e.g. ripples-float's CSV against the double\n"
+            "                     build's, same options); writes the table, --csv and --png\n"
             "\n"
             "exit status: 0 every method ran, 1 a method failed (its row says why), 2 bad options.\n",
             ACC_MAX_SEEDS);
@@ -158,7 +171,7 @@ static int parse_acc_options(acc_opts *o, int argc, char **argv)
         const int known = strcmp(a, "--seeds") == 0 || strcmp(a, "--size") == 0 ||
                           strcmp(a, "--models") == 0 || strcmp(a, "--iters-scale") == 0 ||
                           strcmp(a, "--csv") == 0 || strcmp(a, "--png") == 0 ||
-                          strcmp(a, "--replot") == 0;
+                          strcmp(a, "--replot") == 0 || strcmp(a, "--compare") == 0;
         if (!known) {
             fprintf(stderr, "ripples bench --accuracy: unknown option '%s' (--help lists them)\n", a);
             return EXIT_USAGE;
@@ -169,6 +182,17 @@ static int parse_acc_options(acc_opts *o, int argc, char **argv)
         }
         const char *v = argv[++i];
         char *end;
+        if (strcmp(a, "--compare") == 0) {
+            if (i + 1 >= argc || !v[0] || !argv[i + 1][0] || strlen(v) >= RIPPLES_PATH_MAX - 16 ||
+                strlen(argv[i + 1]) >= RIPPLES_PATH_MAX - 16) {
+                fprintf(stderr, "ripples bench --accuracy: --compare needs two CSV paths, "
+                        "REF.csv METHOD.csv\n");
+                return EXIT_USAGE;
+            }
+            strcpy(o->cmp_ref, v);
+            strcpy(o->cmp_m, argv[++i]);
+            continue;
+        }
         errno = 0;
         if (strcmp(a, "--seeds") == 0) {
             const long n = strtol(v, &end, 10);
@@ -355,6 +379,13 @@ static void compare_row(const acc_opts *o, const acc_row *ref, acc_row *r)
 
 static const char *mname(model_kind m) { return m == MODEL_NO ? "no" : "sca"; }
 
+/* The observables whose mean and se the CSV keeps, in column order after the z
+ * columns, and their column names (mean; the se column adds "_se"). */
+static const int SHOWN[] = {Z_RELIEF_AVG, Z_WAVELENGTH, Z_SIGMA, Z_TOPPLES, Z_HMAX_AVG, Z_DEFECTS};
+static const char *const SHOWN_NAME[] = {"relief_avg", "wavelength", "sigma", "topples",
+                                         "hmax_avg", "defects"};
+#define NSHOWN ((int)(sizeof SHOWN / sizeof SHOWN[0]))
+
 /* Writes x with %.6g, or nothing when it is not finite. */
 static void csv_num(FILE *f, double x)
 {
@@ -374,6 +405,11 @@ static int write_acc_csv(const acc_opts *o, const acc_row *rows, int n, char *er
     fprintf(f, "# ripples %s bench --accuracy: every method against the serial reference\n",
             RIPPLES_VERSION);
     fprintf(f, "# build: %s\n# command: %s\n", ripples_build(), o->cmdline);
+    if (o->cmp_ref[0])
+        fprintf(f, "# compare: every row of %s against the serial (reference) row of %s, from "
+                "their means and se (per-time z and spectrum_l1 not available)\n"
+                "# reference %s\n# methods   %s\n", o->cmp_m, o->cmp_ref, o->cmp_builds[0],
+                o->cmp_builds[1]);
     fprintf(f, "# ensembles: %d seeds per method (reference seeds %d+i, others %d+i), %dx%d, "
             "paper defaults; z = (mean - mean_ref) / sqrt(se^2 + se_ref^2); max_abs_z over "
             "relief_avg, hmax_avg, wavelength, sigma, topples (SCA); spectrum_l1 = L1 distance "
@@ -387,7 +423,8 @@ static int write_acc_csv(const acc_opts *o, const acc_row *rows, int n, char *er
     for (int k = 0; k < ENS_NTIME; k++)
         fprintf(f, ",z_hmax_t%d", k + 1);
     fprintf(f, ",z_relief_avg,z_hmax_avg,z_wavelength,z_sigma,z_topples,z_defects,"
-            "relief_avg,relief_avg_se,wavelength,wavelength_se,sigma,sigma_se,topples,topples_se\n");
+            "relief_avg,relief_avg_se,wavelength,wavelength_se,sigma,sigma_se,topples,topples_se,"
+            "hmax_avg,hmax_avg_se,defects,defects_se\n");
     for (int i = 0; i < n; i++) {
         const acc_row *r = &rows[i];
         const ripples_params *p = &r->p;
@@ -398,8 +435,8 @@ static int write_acc_csv(const acc_opts *o, const acc_row *rows, int n, char *er
                 p->tanh_mode == TANH_FAST ? "fast" : "exact", o->seeds, p->W, p->H,
                 (unsigned long long)p->iters, r->failed ? "failed" : "ok");
         if (r->failed) {
-            fprintf(f, ",,,,,");  /* with the loop: the 28 fields after status */
-            for (int k = 0; k < NZ + 8; k++)
+            fprintf(f, ",,,,,");  /* with the loop: the NZ + 18 fields after status */
+            for (int k = 0; k < NZ + 2 * NSHOWN; k++)
                 fputc(',', f);
             fputc('\n', f);
             continue;
@@ -419,12 +456,11 @@ static int write_acc_csv(const acc_opts *o, const acc_row *rows, int n, char *er
             fputc(',', f);
             csv_num(f, r->z[k]);
         }
-        static const int shown[] = {Z_RELIEF_AVG, Z_WAVELENGTH, Z_SIGMA, Z_TOPPLES};
-        for (int k = 0; k < 4; k++) {
+        for (int k = 0; k < NSHOWN; k++) {
             fputc(',', f);
-            csv_num(f, r->mean[shown[k]]);
+            csv_num(f, r->mean[SHOWN[k]]);
             fputc(',', f);
-            csv_num(f, r->se[shown[k]]);
+            csv_num(f, r->se[SHOWN[k]]);
         }
         fputc('\n', f);
     }
@@ -489,53 +525,107 @@ static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *er
     return rc;
 }
 
-/* Reads the rows of a CSV written by write_acc_csv back into rows (model,
- * method, status, rates, max_abs_z) and o's size and seeds, for --replot.
- * rows holds 2 * NMETHODS.  Returns the number of rows, or -1 with a message. */
-static int read_acc_csv(acc_opts *o, acc_row *rows, char *err, size_t en)
+/* Splits line at commas in place, keeping empty fields and dropping the
+ * newline; returns the number of fields (at most max). */
+static int split_csv(char *line, char **fld, int max)
 {
-    FILE *f = fopen(o->replot, "r");
+    line[strcspn(line, "\r\n")] = '\0';
+    int k = 0;
+    for (char *c = line; k < max;) {
+        fld[k++] = c;
+        char *comma = strchr(c, ',');
+        if (!comma)
+            break;
+        *comma = '\0';
+        c = comma + 1;
+    }
+    return k;
+}
+
+/* A number of a CSV field; NAN when empty (csv_num writes nothing for it). */
+static double fld_num(const char *s) { return s[0] ? atof(s) : NAN; }
+
+/* Reads the rows of a CSV written by write_acc_csv back into rows: model,
+ * method, settings (into r->p), status, rates, max_abs_z, mass drift and the
+ * means and se of the SHOWN columns the header names (NAN where a column is
+ * missing, as in CSVs from before hmax_avg and defects were kept); o's size
+ * and seeds and models; the "# build:" line into build.  rows holds
+ * 2 * NMETHODS.  Returns the number of rows, or -1 with a message. */
+static int read_acc_csv(const char *path, acc_opts *o, acc_row *rows, char *build, size_t bn,
+                        char *err, size_t en)
+{
+    FILE *f = fopen(path, "r");
     if (!f) {
-        snprintf(err, en, "cannot read %.300s: %s", o->replot, strerror(errno));
+        snprintf(err, en, "cannot read %.300s: %s", path, strerror(errno));
         return -1;
     }
     char line[4096];
-    int n = 0;
+    char *fld[64];
+    int n = 0, col[NSHOWN];
+    for (int j = 0; j < NSHOWN; j++)
+        col[j] = -1;
+    snprintf(build, bn, "build: unknown");
     while (n < 2 * NMETHODS && fgets(line, sizeof line, f)) {
+        if (strncmp(line, "# build: ", 9) == 0) {
+            line[strcspn(line, "\r\n")] = '\0';
+            snprintf(build, bn, "%.590s", line + 2);
+            continue;
+        }
+        if (strncmp(line, "model,", 6) == 0) {
+            const int k = split_csv(line, fld, 64);
+            for (int j = 0; j < NSHOWN; j++)
+                for (int i = 0; i < k; i++)
+                    if (strcmp(fld[i], SHOWN_NAME[j]) == 0 && i + 1 < k)
+                        col[j] = i;
+            continue;
+        }
         if (strncmp(line, "no,", 3) != 0 && strncmp(line, "sca,", 4) != 0)
             continue;
-        char *fld[20], *c = line;
-        int k = 0;
-        while (k < 20) {  /* split at commas, keeping empty fields */
-            fld[k++] = c;
-            char *comma = strchr(c, ',');
-            if (!comma)
-                break;
-            *comma = '\0';
-            c = comma + 1;
-        }
-        if (k < 18)
+        const int k = split_csv(line, fld, 64);
+        if (k < 20)
             continue;
         acc_row *r = &rows[n];
+        memset(r, 0, sizeof *r);
         r->model = strcmp(fld[0], "no") == 0 ? MODEL_NO : MODEL_SCA;
         for (int j = 0; j < NMETHODS; j++)
             if (strcmp(METHODS[j].name, fld[1]) == 0)
                 r->m = &METHODS[j];
         if (!r->m)
             continue;
+        ripples_params *p = &r->p;
+        params_defaults(p);
+        p->model = r->model;
+        p->scheme = strcmp(fld[3], "coloured") == 0 ? SCHEME_COLOURED
+                    : strcmp(fld[3], "sync") == 0   ? SCHEME_SYNC
+                                                    : SCHEME_SERIAL;
+        p->threads = atoi(fld[4]);
+        p->bands = atoi(fld[5]);
+        p->phase_len = strtoull(fld[6], NULL, 10);
+        p->tau = atof(fld[7]);
+        p->tanh_mode = strcmp(fld[8], "fast") == 0 ? TANH_FAST : TANH_EXACT;
         o->seeds = atoi(fld[9]);
-        o->W = atoi(fld[10]);
-        o->H = atoi(fld[11]);
+        o->W = p->W = atoi(fld[10]);
+        o->H = p->H = atoi(fld[11]);
+        p->iters = strtoull(fld[12], NULL, 10);
         r->failed = strcmp(fld[13], "ok") != 0;
         r->rate_med = atof(fld[14]);
         r->rate_min = atof(fld[15]);
         r->rate_max = atof(fld[16]);
         r->zmax = atof(fld[17]);
+        r->spec_l1 = fld_num(fld[18]);
+        r->mass_drift = fld_num(fld[19]);
+        for (int j = 0; j < NZ; j++)
+            r->mean[j] = r->se[j] = r->z[j] = NAN;
+        for (int j = 0; j < NSHOWN; j++)
+            if (col[j] >= 0 && col[j] + 1 < k) {
+                r->mean[SHOWN[j]] = fld_num(fld[col[j]]);
+                r->se[SHOWN[j]] = fld_num(fld[col[j] + 1]);
+            }
         n++;
     }
     fclose(f);
     if (n == 0) {
-        snprintf(err, en, "%s holds no rows of ripples bench --accuracy", o->replot);
+        snprintf(err, en, "%s holds no rows of ripples bench --accuracy", path);
         return -1;
     }
     o->nmodels = 0;
@@ -543,6 +633,107 @@ static int read_acc_csv(acc_opts *o, acc_row *rows, char *err, size_t en)
         if (o->nmodels == 0 || o->models[o->nmodels - 1] != rows[i].model)
             o->models[o->nmodels++] = rows[i].model;
     return n;
+}
+
+/* Prints the table of deviations of rows[0..n) (z columns, spectrum L1). */
+static void print_acc_table(const acc_row *rows, int n)
+{
+    printf("%-3s %-22s %11s %7s %8s %8s %8s %8s %8s %8s %8s\n", "mdl", "method", "it/s", "max|z|",
+           "z_relief", "z_hmax", "z_lambda", "z_sigma", "z_topp", "z_defect", "spec_L1");
+    for (int i = 0; i < n; i++) {
+        const acc_row *r = &rows[i];
+        if (r->failed) {
+            printf("%-3s %-22s FAILED: %s\n", mname(r->model), r->m->name, r->why);
+            continue;
+        }
+        printf("%-3s %-22s %11.4g %7.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.4f\n",
+               mname(r->model), r->m->name, r->rate_med, r->zmax, r->z[Z_RELIEF_AVG],
+               r->z[Z_HMAX_AVG], r->z[Z_WAVELENGTH], r->z[Z_SIGMA], r->z[Z_TOPPLES],
+               r->z[Z_DEFECTS], r->spec_l1);
+    }
+}
+
+/* --compare: every row of o->cmp_m scored against the serial (reference) row
+ * of o->cmp_ref of the same model; table, CSV and chart.  The METHOD CSV's own
+ * reference row shares the reference seeds (1000 + i): it is listed, but the
+ * independent test of the two builds is its "serial other seeds" row.
+ * Returns an exit status. */
+static int compare_main(acc_opts *o)
+{
+    acc_row *ref = calloc((size_t)(2 * NMETHODS), sizeof *ref);
+    acc_row *rows = calloc((size_t)(2 * NMETHODS), sizeof *rows);
+    char err[1400];
+    int rc = EXIT_OK;
+    if (!ref || !rows) {
+        fprintf(stderr, "ripples bench --accuracy: out of memory\n");
+        free(ref);
+        free(rows);
+        return EXIT_FAIL;
+    }
+    acc_opts ro = *o;
+    const int nref = read_acc_csv(o->cmp_ref, &ro, ref, o->cmp_builds[0], sizeof o->cmp_builds[0],
+                                  err, sizeof err);
+    const int n = nref < 0 ? -1
+                           : read_acc_csv(o->cmp_m, o, rows, o->cmp_builds[1],
+                                          sizeof o->cmp_builds[1], err, sizeof err);
+    if (n < 0) {
+        fprintf(stderr, "ripples bench --accuracy: %s\n", err);
+        free(ref);
+        free(rows);
+        return EXIT_FAIL;
+    }
+    if (ro.W != o->W || ro.H != o->H || ro.seeds != o->seeds)
+        printf("warning: %s is %dx%d with %d seeds, %s %dx%d with %d: the z scores compare "
+               "different ensembles\n", o->cmp_ref, ro.W, ro.H, ro.seeds, o->cmp_m, o->W, o->H,
+               o->seeds);
+    printf("ripples %s bench --accuracy --compare\nreference %s (%s)\nmethods   %s (%s)\n",
+           RIPPLES_VERSION, o->cmp_ref, o->cmp_builds[0], o->cmp_m, o->cmp_builds[1]);
+    for (int i = 0; i < n; i++) {
+        acc_row *r = &rows[i];
+        const acc_row *rr = NULL;
+        for (int j = 0; j < nref; j++)
+            if (ref[j].model == r->model && ref[j].m == &METHODS[0] && !ref[j].failed)
+                rr = &ref[j];
+        if (r->failed) {
+            snprintf(r->why, sizeof r->why, "failed in %.200s", o->cmp_m);
+            rc = EXIT_FAIL;
+            continue;
+        }
+        if (!rr) {
+            r->failed = 1;
+            snprintf(r->why, sizeof r->why, "%.200s has no %s reference row", o->cmp_ref,
+                     mname(r->model));
+            rc = EXIT_FAIL;
+            continue;
+        }
+        for (int k = 0; k < NZ; k++)
+            r->z[k] = ens_z(rr->mean[k], rr->se[k], r->mean[k], r->se[k]);
+        r->zmax = 0;
+        static const int headline[] = {Z_RELIEF_AVG, Z_HMAX_AVG, Z_WAVELENGTH, Z_SIGMA,
+                                       Z_TOPPLES, Z_DEFECTS};
+        for (size_t k = 0; k < sizeof headline / sizeof *headline; k++)
+            if (isfinite(r->z[headline[k]]) && fabs(r->z[headline[k]]) > r->zmax)
+                r->zmax = fabs(r->z[headline[k]]);
+        r->spec_l1 = NAN;  /* a CSV keeps no spectra */
+    }
+    printf("=== %s against the serial reference of %s (z in combined standard errors; "
+           "the reference row shares its seeds) ===\n", o->cmp_m, o->cmp_ref);
+    print_acc_table(rows, n);
+    if (write_acc_csv(o, rows, n, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples bench --accuracy: %s\n", err);
+        rc = EXIT_FAIL;
+    } else {
+        printf("csv       %s\n", o->csv);
+    }
+    if (write_acc_png(o, rows, n, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples bench --accuracy: %s\n", err);
+        rc = EXIT_FAIL;
+    } else {
+        printf("chart     %s\n", o->png);
+    }
+    free(ref);
+    free(rows);
+    return rc;
 }
 
 int bench_accuracy_main(int argc, char **argv)
@@ -562,8 +753,13 @@ int bench_accuracy_main(int argc, char **argv)
     }
     int n = 0;
     char err[1400];
+    if (o.cmp_ref[0]) {
+        free(rows);
+        return compare_main(&o);
+    }
     if (o.replot[0]) {
-        n = read_acc_csv(&o, rows, err, sizeof err);
+        char build[600];
+        n = read_acc_csv(o.replot, &o, rows, build, sizeof build, err, sizeof err);
         const int rc = n < 0 || write_acc_png(&o, rows, n, err, sizeof err) != 0;
         if (rc)
             fprintf(stderr, "ripples bench --accuracy: %s\n", err);
@@ -579,7 +775,16 @@ int bench_accuracy_main(int argc, char **argv)
             acc_row *r = &rows[n++];
             r->model = o.models[mi];
             r->m = &METHODS[j];
-            if (method_params(&o, r->model, r->m, &r->p, err, sizeof err) != 0) {
+            const int mrc = method_params(&o, r->model, r->m, &r->p, err, sizeof err);
+            if (mrc != 0 && r->model == MODEL_SCA && r->p.tau < params_tau_floor(&r->p)) {
+                /* float heights: a tau the build cannot honour (config.h) is left out */
+                printf("skipped   %-3s %-22s tau = %g is below this build's floor %.3g\n",
+                       mname(r->model), r->m->name, r->p.tau, params_tau_floor(&r->p));
+                memset(r, 0, sizeof *r);
+                n--;
+                continue;
+            }
+            if (mrc != 0) {
                 fprintf(stderr, "ripples bench --accuracy: %s %s: %s\n", mname(r->model),
                         r->m->name, err);
                 free(rows);
@@ -622,19 +827,7 @@ int bench_accuracy_main(int argc, char **argv)
 
     /* ---- phase 3: results ---- */
     printf("=== deviation from the serial reference (z in combined standard errors) ===\n");
-    printf("%-3s %-22s %11s %7s %8s %8s %8s %8s %8s %8s %8s\n", "mdl", "method", "it/s", "max|z|",
-           "z_relief", "z_hmax", "z_lambda", "z_sigma", "z_topp", "z_defect", "spec_L1");
-    for (int i = 0; i < n; i++) {
-        const acc_row *r = &rows[i];
-        if (r->failed) {
-            printf("%-3s %-22s FAILED: %s\n", mname(r->model), r->m->name, r->why);
-            continue;
-        }
-        printf("%-3s %-22s %11.4g %7.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.4f\n",
-               mname(r->model), r->m->name, r->rate_med, r->zmax, r->z[Z_RELIEF_AVG],
-               r->z[Z_HMAX_AVG], r->z[Z_WAVELENGTH], r->z[Z_SIGMA], r->z[Z_TOPPLES],
-               r->z[Z_DEFECTS], r->spec_l1);
-    }
+    print_acc_table(rows, n);
     if (write_acc_csv(&o, rows, n, err, sizeof err) != 0) {
         fprintf(stderr, "ripples bench --accuracy: %s\n", err);
         rc = EXIT_FAIL;

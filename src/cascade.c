@@ -52,7 +52,9 @@ static void drain(worklist *w, const lattice *L)
 
 /* The served site's height lives in a register (hv) across its 4 bonds; a
  * topple moves m between hv and the neighbour, then queues the served site (on
- * its first topple) and the neighbour, the same order as cascade.h states. */
+ * its first topple) and the neighbour, the same order as cascade.h states.
+ * hv, hn and m are doubles whatever height_t is: a float build rounds only
+ * when h[j_] and h[i] are stored. */
 #define BOND(J, CODE_J)                                                        \
     do {                                                                       \
         const ptrdiff_t j_ = (J);                                              \
@@ -84,7 +86,7 @@ int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *
     const ptrdiff_t st = L->stride;
     const uint8_t *rows_ok = w->rows_ok;
     const double thresh = c->thresh, tan_r = c->tan_r;
-    double *const h = L->h;
+    height_t *const h = L->h;
     uint8_t *const flags = L->flags;
     uint64_t n = 0;
     double moved = 0.0;

@@ -7,7 +7,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "lattice.h"
 #include "scheme.h"
+
+/* The float build's default tau is its floor for the default scene
+ * (params_tau_floor: 2^-20 = 9.5e-7 for |h| < 8), rounded up; the double
+ * build keeps MODEL.md's 1e-9. */
+#ifdef RIPPLES_FLOAT
+#define TAU_DEFAULT "1e-6"
+#define BUILD_PRECISION PRECISION_FLOAT
+#else
+#define TAU_DEFAULT "1e-9"
+#define BUILD_PRECISION PRECISION_DOUBLE
+#endif
 
 #define OFF(field) offsetof(ripples_params, field)
 #define INF HUGE_VAL
@@ -28,8 +40,9 @@ static const config_key KEYS[] = {
     {"theta_r", KT_DOUBLE, OFF(theta_r), "37", 0, 90, 1, 1, "degrees", "angle of repose (SCA)"},
     {"q0", KT_DOUBLE, OFF(q0), "1", 0, 1e6, 0, 0, "height units",
      "sand lifted per iteration at zero slope (MODEL.md: provisional, the paper gives none)"},
-    {"tau", KT_DOUBLE, OFF(tau), "1e-9", 0, 1e6, 0, 0, "height units",
-     "avalanche tolerance: a bond topples when |dh| > tan(theta_r) + tau"},
+    {"tau", KT_DOUBLE, OFF(tau), TAU_DEFAULT, 0, 1e6, 0, 0, "height units",
+     "avalanche tolerance: a bond topples when |dh| > tan(theta_r) + tau (float build: "
+     "default 1e-6, at least the float resolution of the heights)"},
     {"h0", KT_DOUBLE, OFF(h0), "0", -1e12, 1e12, 0, 0, "height units", "initial mean height"},
     {"noise", KT_DOUBLE, OFF(noise), "0.01", 0, 1e12, 0, 0, "height units",
      "initial noise amplitude a: h = h0 + a u, u uniform on [0,1)"},
@@ -40,6 +53,9 @@ static const config_key KEYS[] = {
      "at once from the old state (a different dynamics, docs/speed-vs-accuracy.md)"},
     {"tanh", KT_ENUM, OFF(tanh_mode), "exact", 0, 0, 0, 0, "exact|fast",
      "exact: libm tanh (the reference); fast: a rational form, |error| <= 1.1e-8 (docs/speed-vs-accuracy.md)"},
+    {"precision", KT_ENUM, OFF(precision), RIPPLES_PRECISION_NAME, 0, 0, 0, 0, "double|float",
+     "storage of the heights, fixed when the binary is built: ripples has double, ripples-float "
+     "(make float) float; a run must ask for its binary's own (docs/speed-vs-accuracy.md)"},
     {"threads", KT_INT, OFF(threads), "0", 0, 4096, 0, 0, "",
      "threads of the coloured scheme; 0: OMP_NUM_THREADS, else all cores (results do not depend on it)"},
     {"bands", KT_INT, OFF(bands), "0", 0, 65535, 0, 0, "even",
@@ -370,8 +386,34 @@ int config_load_file(ripples_params *p, const char *path, char *err, size_t errl
     return rc;
 }
 
+double params_tau_floor(const ripples_params *p)
+{
+#ifdef RIPPLES_FLOAT
+    int e;
+    frexp(fabs(p->h0) + p->noise + 8.0, &e);  /* X = f 2^e, f in [0.5, 1) */
+    return ldexp(1.0, e - 24);                /* 2^(floor(log2 X) - 23) */
+#else
+    (void)p;
+    return 0.0;
+#endif
+}
+
 int params_validate(const ripples_params *p, char *err, size_t errlen)
 {
+    if (p->precision != BUILD_PRECISION) {
+        snprintf(err, errlen, "precision = %s, but this binary stores heights as %s: use %s",
+                 p->precision == PRECISION_FLOAT ? "float" : "double", RIPPLES_PRECISION_NAME,
+                 p->precision == PRECISION_FLOAT ? "ripples-float (make float)" : "ripples (make)");
+        return -1;
+    }
+    if (p->model == MODEL_SCA && p->tau < params_tau_floor(p)) {
+        snprintf(err, errlen, "tau = %g is below the float resolution of the heights: with float "
+                 "heights a bond left at tan(theta_r) + one ulp re-topples forever (the move "
+                 "rounds to nothing) where |h| 2^-23 > tau; this build needs tau >= %.3g "
+                 "(safe while |h| < |h0| + noise + 8) or the double build", p->tau,
+                 params_tau_floor(p));
+        return -1;
+    }
     if (p->capture > 0 && p->capture_rows > p->H) {
         snprintf(err, errlen, "capture_rows = %d is more than the lattice's H = %d rows; "
                  "use capture_rows <= %d (0: automatic)", p->capture_rows, p->H, p->H);

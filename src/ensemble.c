@@ -17,7 +17,7 @@ double ens_mean_wavenumber(const lattice *L)
     for (int k = 1; k <= K; k++) {
         double pk = 0;
         for (int y = 0; y < L->H; y++) {
-            const double *r = lat_at(L, 0, y);
+            const height_t *r = lat_at(L, 0, y);
             double re = 0, im = 0;
             for (int x = 0; x < W; x++) {
                 const double a = 2 * 3.14159265358979323846 * k * x / W;

@@ -20,9 +20,9 @@ int lattice_init(lattice *L, int W, int H)
         return -1;
     L->W = W;
     L->H = H;
-    L->stride = ((ptrdiff_t)W + 7) / 8 * 8;
+    L->stride = ((ptrdiff_t)W + LAT_ROW_ALIGN - 1) / LAT_ROW_ALIGN * LAT_ROW_ALIGN;
     size_t n = (size_t)L->stride * (size_t)H;
-    L->h = calloc_lines(n * sizeof(double));
+    L->h = calloc_lines(n * sizeof(height_t));
     L->flags = calloc_lines(n);
     L->xp = calloc_lines((size_t)W * sizeof(int32_t));
     L->xm = calloc_lines((size_t)W * sizeof(int32_t));
@@ -54,6 +54,28 @@ void lattice_free(lattice *L)
     memset(L, 0, sizeof *L);
 }
 
+#ifdef RIPPLES_FLOAT
+void lattice_export(const lattice *L, double *dense)
+{
+    for (int y = 0; y < L->H; y++) {
+        const height_t *r = lat_at(L, 0, y);
+        double *d = dense + (size_t)y * L->W;
+        for (int x = 0; x < L->W; x++)
+            d[x] = r[x];
+    }
+}
+
+void lattice_import(lattice *L, const double *dense)
+{
+    for (int y = 0; y < L->H; y++) {
+        height_t *r = lat_at(L, 0, y);
+        const double *d = dense + (size_t)y * L->W;
+        for (int x = 0; x < L->W; x++)
+            r[x] = (height_t)d[x];
+    }
+}
+#else
+/* double storage: the rows are the dense rows, byte for byte */
 void lattice_export(const lattice *L, double *dense)
 {
     for (int y = 0; y < L->H; y++)
@@ -65,13 +87,14 @@ void lattice_import(lattice *L, const double *dense)
     for (int y = 0; y < L->H; y++)
         memcpy(lat_at(L, 0, y), dense + (size_t)y * L->W, (size_t)L->W * sizeof(double));
 }
+#endif
 
 uint64_t lattice_checksum(const lattice *L)
 {
     uint64_t hash = UINT64_C(0xcbf29ce484222325);
     for (int y = 0; y < L->H; y++) {
         const unsigned char *p = (const unsigned char *)lat_at(L, 0, y);
-        size_t n = (size_t)L->W * sizeof(double);
+        size_t n = (size_t)L->W * sizeof(height_t);
         for (size_t i = 0; i < n; i++) {
             hash ^= p[i];
             hash *= UINT64_C(0x100000001b3);

@@ -9,7 +9,7 @@ void observe(const lattice *L, observables *o)
     double sum = 0.0, comp = 0.0;  /* Kahan sum over row sums: mass drift is a test */
     int finite = 1;
     for (int y = 0; y < L->H; y++) {
-        const double *r = lat_at(L, 0, y);
+        const height_t *r = lat_at(L, 0, y);
         double rs = 0.0, rmax = -HUGE_VAL, rmin = HUGE_VAL;
         for (int x = 0; x < L->W; x++) {
             rs += r[x];
@@ -29,7 +29,7 @@ void observe(const lattice *L, observables *o)
     const double mean = sum / n;
     double ss = 0.0;
     for (int y = 0; y < L->H; y++) {
-        const double *r = lat_at(L, 0, y);
+        const height_t *r = lat_at(L, 0, y);
         double rss = 0.0;
         for (int x = 0; x < L->W; x++)
             rss += (r[x] - mean) * (r[x] - mean);
@@ -48,11 +48,13 @@ double max_bond_slope(const lattice *L)
 {
     double m = 0.0;
     for (int y = 0; y < L->H; y++) {
-        const double *r = lat_at(L, 0, y);
-        const double *u = lat_at(L, 0, L->yp[y]);
+        const height_t *r = lat_at(L, 0, y);
+        const height_t *u = lat_at(L, 0, L->yp[y]);
         for (int x = 0; x < L->W; x++) {
-            double dx = fabs(r[L->xp[x]] - r[x]);
-            double dy = fabs(u[x] - r[x]);
+            /* differences in double: exact for float heights, which a float
+             * subtraction would not always be */
+            double dx = fabs((double)r[L->xp[x]] - r[x]);
+            double dy = fabs((double)u[x] - r[x]);
             m = dx > m ? dx : m;
             m = dy > m ? dy : m;
         }

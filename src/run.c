@@ -331,6 +331,8 @@ static int write_summary(outputs *o, const sim *s, double t_update)
     fprintf(a.f, "t = %llu\nmcs = %.6g\ntopples = %llu\ntopples_per_iter = %.6g\n",
             (unsigned long long)s->t, (double)s->t / ((double)s->L.W * s->L.H),
             (unsigned long long)s->topples, s->t ? (double)s->topples / (double)s->t : 0.0);
+    /* precision first: a float run's checksum hashes float bytes (lattice.h) */
+    fprintf(a.f, "precision = %s\n", RIPPLES_PRECISION_NAME);
     fprintf(a.f, "update_seconds = %.6g\nrate = %.6g\nchecksum = %016llx\n", t_update,
             t_update > 0 ? (double)s->t / t_update : 0.0,
             (unsigned long long)lattice_checksum(&s->L));

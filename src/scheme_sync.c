@@ -30,7 +30,9 @@
 #include <omp.h>
 #endif
 
-/* Manifest: g [H * stride] double, the post-saltation heights of a step. */
+/* Manifest: g [H * stride] double, the post-saltation heights of a step
+ * (double even in a float build: the step computes in double and rounds to
+ * height_t once, when creep stores the new heights). */
 struct sync_state {
     double *g;
     int nthreads;
@@ -71,12 +73,14 @@ static inline void salt_row(const lattice *L, const model_coeffs *c, double *g, 
                             const int fast)
 {
     const int W = L->W;
-    const double *h = L->h + (ptrdiff_t)y * L->stride;
+    const height_t *h = L->h + (ptrdiff_t)y * L->stride;
     double *o = g + (ptrdiff_t)y * L->stride;
-    memcpy(o, h, (size_t)W * sizeof *o);
+    for (int x = 0; x < W; x++)  /* widening copy (a memcpy for double heights) */
+        o[x] = h[x];
     for (int x = 0; x < W; x++) {
         double q, f;
-        const int k0 = model_saltation(c, W, x, 0.5 * (h[L->xp[x]] - h[L->xm[x]]), &q, &f, fast);
+        const int k0 = model_saltation(c, W, x, 0.5 * ((double)h[L->xp[x]] - h[L->xm[x]]), &q,
+                                       &f, fast);
         o[x] -= q;
         o[k0] += q * (1.0 - f);
         o[L->xp[k0]] += q * f;
@@ -95,7 +99,7 @@ static inline double creep_site(const double *r, const double *u, const double *
 }
 
 /* Step 2 on row y: h row = g + 2 D (K g - g); the periodic ends apart, a
- * contiguous loop that vectorises. */
+ * contiguous loop that vectorises; the store rounds to height_t. */
 static void creep_row(const lattice *L, const model_coeffs *c, const double *g, int y)
 {
     const int W = L->W;
@@ -103,7 +107,7 @@ static void creep_row(const lattice *L, const model_coeffs *c, const double *g, 
     const double *r = g + (ptrdiff_t)y * st;
     const double *u = g + (ptrdiff_t)L->yp[y] * st;
     const double *d = g + (ptrdiff_t)L->ym[y] * st;
-    double *h = L->h + (ptrdiff_t)y * st;
+    height_t *h = L->h + (ptrdiff_t)y * st;
     const double e = c->c_edge, di = c->c_diag, D = c->D;
     h[0] = creep_site(r, u, d, 0, W - 1, 1, e, di, D);
     for (int x = 1; x < W - 1; x++)

@@ -27,7 +27,7 @@ int sim_init(sim *s, const ripples_params *p, const double *init)
         rng_derive(&r, p->seed, STREAM_INIT, 0);
         for (int y = 0; y < p->H; y++)
             for (int x = 0; x < p->W; x++)
-                *lat_at(&s->L, x, y) = p->h0 + p->noise * rng_uniform(&r);
+                *lat_at(&s->L, x, y) = (height_t)(p->h0 + p->noise * rng_uniform(&r));
     }
     if (s->c.sca && cascade_relax_all(&s->wl, &s->L, &s->c, &s->relax_topples) != 0) {
         snprintf(s->err, sizeof s->err,

@@ -26,7 +26,14 @@
 #define OMP_NOTE "no OpenMP"
 #endif
 
+/* the height storage leads, so that no float result passes for a double one */
+#ifdef RIPPLES_FLOAT
+#define PRECISION_NOTE "float heights"
+#else
+#define PRECISION_NOTE "double heights"
+#endif
+
 const char *ripples_build(void)
 {
-    return COMPILER "; " OMP_NOTE "; flags: " RIPPLES_CFLAGS "; commit " RIPPLES_COMMIT;
+    return PRECISION_NOTE "; " COMPILER "; " OMP_NOTE "; flags: " RIPPLES_CFLAGS "; commit " RIPPLES_COMMIT;
 }

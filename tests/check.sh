@@ -1,6 +1,7 @@
 #!/bin/sh
 # tests/check.sh - the whole suite behind `make check`: the default build, the
-# ASan+UBSan build, and the parallel tests under TSan (clang + libomp); ends
+# ASan+UBSan build, the parallel tests under TSan (clang + libomp) and the
+# float build (ripples-float); ends
 # with one total line "N passed, N failed" and a non-zero exit on any failure.
 # The builds are made by the Makefile before this runs.
 set -u
@@ -33,6 +34,18 @@ rc=$?
 cat "$log"
 tally "$log"
 [ "$rc" -eq 0 ] || grep -q ' [1-9][0-9]* failed' "$log" || tf=$((tf + 1))
-echo "== make check: default build, ASan+UBSan build, TSan parallel tests"
+# float pass (make float-tests built build-float and ./ripples-float): the
+# invariants with their float tolerances (RIPPLES_SANITIZED=1 shortens the runs
+# 10x, to keep this pass cheap), the float tests and the CLI smoke
+for t in "build-float/test_model invariant" "build-float/test_float" "tests/float.sh ./ripples-float build/ripples"; do
+    echo "== $t (float heights)"
+    # shellcheck disable=SC2086
+    RIPPLES_SANITIZED=1 $t >"$log" 2>&1
+    rc=$?
+    cat "$log"
+    tally "$log"
+    [ "$rc" -eq 0 ] || grep -q ' [1-9][0-9]* failed' "$log" || tf=$((tf + 1))
+done
+echo "== make check: default build, ASan+UBSan build, TSan parallel tests, float build"
 echo "$tp passed, $tf failed"
 [ "$tf" -eq 0 ]

@@ -5,6 +5,7 @@
 # and that `ripples bench --accuracy` writes its CSV and chart.
 set -u
 R=$(realpath "${1:-./ripples}")
+HERE=$(realpath "$(dirname "$0")")
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 cd "$T" || exit 1
@@ -59,6 +60,33 @@ bad_width=$(grep -E '^(no|sca),' acc/a.csv | awk -F, -v n="$hdr" 'NF != n' | wc 
 [ "$bad_width" -eq 0 ] && ok bench_accuracy_csv_columns || bad bench_accuracy_csv_columns "$bad_width rows differ from $hdr columns"
 head -c 8 acc/a.png 2>/dev/null | od -An -c | grep -q 'P   N   G' && ok bench_accuracy_png || bad bench_accuracy_png
 expect_rc bench_accuracy_bad_option 2 "unknown option '--bogus'" "$R" bench --accuracy --bogus
+
+# --- bench --accuracy --compare: a float CSV scored against a double one (needs
+# ./ripples-float from `make float`; skipped without it)
+RF=${RIPPLES_FLOAT_BIN:-$HERE/../ripples-float}
+if [ -x "$RF" ]; then
+    QA="bench --accuracy --quick --seeds 2 --size 16 --iters-scale 0.2"
+    "$R" $QA --csv cmp/d.csv --png cmp/d.png >cmp.log 2>&1
+    "$RF" $QA --csv cmp/f.csv --png cmp/f.png >>cmp.log 2>&1
+    if "$R" bench --accuracy --compare cmp/d.csv cmp/f.csv --csv cmp/c.csv --png cmp/c.png \
+        >cmp.out 2>&1; then ok compare_runs; else bad compare_runs "$(tail -n 20 cmp.log cmp.out)"; fi
+    nf=$(grep -cE '^(no|sca),.*,ok,' cmp/f.csv 2>/dev/null)
+    nc=$(grep -cE '^(no|sca),.*,ok,' cmp/c.csv 2>/dev/null)
+    # every float row is scored (tau=1e-12 is below the float floor: left out)
+    [ "${nf:-0}" -eq 24 ] && [ "$nc" -eq "$nf" ] && grep -q '^# compare: ' cmp/c.csv \
+        && grep -q 'float heights' cmp/c.csv && ok compare_csv_rows || bad compare_csv_rows "f $nf c $nc"
+    # the z of a compared row is recomputed from the two CSVs' means and se
+    zc=$(awk -F, '$1 == "no" && $2 == "serial other seeds" {print $29}' cmp/c.csv)
+    zr=$(awk -F, 'NR == FNR && $1 == "no" && $2 == "serial (reference)" {m = $35; s = $36}
+                  NR != FNR && $1 == "no" && $2 == "serial other seeds" {
+                      printf "%.4f", ($35 - m) / sqrt(s * s + $36 * $36) }' cmp/d.csv cmp/f.csv)
+    [ -n "$zc" ] && awk -v a="$zc" -v b="$zr" 'BEGIN { d = a - b; exit !(d < 1e-3 && d > -1e-3) }' \
+        && ok compare_z_relief || bad compare_z_relief "csv z '$zc', recomputed '$zr'"
+    head -c 8 cmp/c.png 2>/dev/null | od -An -c | grep -q 'P   N   G' && ok compare_png || bad compare_png
+else
+    echo "skip compare tests: $RF not built (make float)"
+fi
+expect_rc compare_needs_two 2 "--compare needs two CSV paths" "$R" bench --accuracy --compare only.csv
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -253,7 +253,42 @@ static void test_cascade(test_ctx *t)
  * magnitude <= relief, each rounded by <= 2^-53 relative; 1e9 such errors in a
  * random walk sum to ~sqrt(1e9) * 1.1e-16 * relief = 3.5e-12 * relief (measured:
  * 2.5e-12 * relief).  The tolerance 1e-10 * relief leaves a factor 30 and still
- * fails for any real leak (one lost landing is ~1 height unit). */
+ * fails for any real leak (one lost landing is ~1 height unit).
+ *
+ * Float heights (-DRIPPLES_FLOAT) round every store instead: an error of at
+ * most half an ulp, <= 2^-24 max|h|, std <= 2^-24 max|h| / sqrt(3).  A store
+ * count of 11 per update + 2 per topple gives a random walk of
+ * sqrt(stores) * 2^-24 max|h| / sqrt(3); the tolerance is 8 sqrt(stores)
+ * 2^-24 max|h| (~14 sigma: the roundings are not quite unbiased, measured
+ * drift at 1e7 iterations is 2-12x below it), ~0.05 here: still 20x under
+ * one lost landing (q0 = 1). */
+static double mass_tol(const sim *s, const observables *o1)
+{
+#ifdef RIPPLES_FLOAT
+    const double stores = 11.0 * (double)s->t + 2.0 * (double)(s->topples + s->relax_topples);
+    return 8.0 * sqrt(stores) * ldexp(fmax(fabs(o1->hmax), fabs(o1->hmin)), -24);
+#else
+    (void)s;
+    return 1e-10 * o1->relief;
+#endif
+}
+
+/* The rounding slack of a stored bond over the cascade's threshold: 0 for
+ * double heights.  Float: the cascade tests a served site's bonds with its
+ * height in a double register and stores it once, after its 4 bonds, so a bond
+ * it left at <= thresh may read up to half an ulp steeper, <= 2^-24 max|h|. */
+static double bond_slack(const lattice *L)
+{
+#ifdef RIPPLES_FLOAT
+    observables o;
+    observe(L, &o);
+    return ldexp(fmax(fabs(o.hmax), fabs(o.hmin)), -24);
+#else
+    (void)L;
+    return 0.0;
+#endif
+}
+
 static void check_mass(test_ctx *t, model_kind m, scheme_kind sch, uint64_t iters)
 {
     ripples_params p = base_params(m, 150, 150);
@@ -267,7 +302,7 @@ static void check_mass(test_ctx *t, model_kind m, scheme_kind sch, uint64_t iter
     CHECK(t, sim_advance(&s, p.iters, p.iters) == 0);
     CHECK(t, s.t == p.iters);
     observe(&s.L, &o1);
-    const double tol = 1e-10 * o1.relief;
+    const double tol = mass_tol(&s, &o1);
     printf("     mass %s/%s: %.17g -> %.17g (drift %.3g, tol %.3g, relief %.4g)\n",
            m == MODEL_NO ? "no" : "sca", sch == SCHEME_SERIAL ? "serial" : "coloured", o0.mass,
            o1.mass, o1.mass - o0.mass, tol, o1.relief);
@@ -293,11 +328,11 @@ static void test_stable_every_iteration(test_ctx *t)
     double worst = 0;
     for (uint64_t i = 1; i <= p.iters; i++) {
         sim_advance(&s, i, p.iters);
-        double m = max_bond_slope(&s.L);
+        double m = max_bond_slope(&s.L) - bond_slack(&s.L);
         worst = m > worst ? m : worst;
     }
-    printf("     steepest bond %.17g, threshold %.17g, %llu topples\n", worst, s.c.thresh,
-           (unsigned long long)s.topples);
+    printf("     steepest bond (less rounding slack) %.17g, threshold %.17g, %llu topples\n",
+           worst, s.c.thresh, (unsigned long long)s.topples);
     CHECK(t, worst <= s.c.thresh);
     CHECK(t, worst > s.c.tan_r - 1e-6);  /* bonds do reach the angle of repose */
     CHECK(t, s.topples > p.iters);
@@ -318,7 +353,7 @@ static void test_stable_every_phase(test_ctx *t)
     uint64_t phases = 0;
     while (s.t < p.iters) {
         sim_advance(&s, s.t + 1, p.iters);  /* one phase */
-        double m = max_bond_slope(&s.L);
+        double m = max_bond_slope(&s.L) - bond_slack(&s.L);
         worst = m > worst ? m : worst;
         phases++;
     }
