@@ -61,8 +61,9 @@ int config_parse_number(const char *s, double *out);
  * (9.5e-7 at the defaults).  Below it a bond at tan(theta_r) + (tau, ulp] is
  * unstable but its move m < ulp/2 rounds away on both ends, so the cascade
  * re-topples it until max_topples (docs/speed-vs-accuracy.md, measured).  The
- * "+ 8" bounds the excursion of the heights from their start: relief reaches
- * ~6 after 1e7 iterations and ~9 after 1e8 of the paper's scene. */
+ * "+ 8" bounds the excursion of the heights from their start (the paper's SCA
+ * scene: -2.6..3.2 after 1e7 iterations); a longer excursion with tau below
+ * its ulp ends at the max_topples guard (exit 3), never a wrong lattice. */
 double params_tau_floor(const ripples_params *p);
 
 /* Checks the rules that involve more than one key (the precision must be the
