@@ -613,8 +613,10 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob.relief, ob.hmax,
                ob.hmin, ob.mass);
         printf("checksum        %016llx\n", (unsigned long long)lattice_checksum(&s.L));
-        printf("outputs         %s/{params.ini,series.csv,observables.csv,summary.ini,final.npy%s%s}\n", ro->out,
-               p->frames > 0 ? ",frames/" : "", p->capture > 0 ? ",merges.csv,merges/" : "");
+        printf("outputs         %s/{params.ini,series.csv,observables.csv,summary.ini,final.npy%s%s%s%s}\n",
+               ro->out, p->model == MODEL_SCA ? ",avalanches.csv" : "",
+               p->track_every > 0 ? ",defects.csv" : "", p->frames > 0 ? ",frames/" : "",
+               p->capture > 0 ? ",merges.csv,merges/" : "");
         if (p->capture > 0)
             printf("merge capture   %d burst%s of frames (at most %d) in %s/merges/\n", o.bursts,
                    o.bursts == 1 ? "" : "s", p->capture, ro->out);
