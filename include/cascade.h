@@ -11,6 +11,8 @@
  * are queued (if not queued already), the served site included, since a topple
  * on a later bond can destabilise an earlier one.  FIFO serves the oldest
  * disturbance first; HPC-NOTES measured ~4x fewer topples than LIFO for it.
+ * (`order = lifo` serves the newest entry first instead, on the same ring,
+ * as a charted alternative: docs/speed-vs-accuracy.md.)
  *
  * Windowed mode (the coloured scheme): the cascade may only touch the rows for
  * which `rows_ok[y]` is 1.  A served site whose +y or -y neighbour lies outside

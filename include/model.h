@@ -25,6 +25,7 @@ typedef struct {
     int sca;                /* 1: run the avalanche cascade after each update */
     uint64_t max_topples;   /* bound on one cascade (blow-up guard) */
     int fast_tanh;          /* 1: tanh_fast instead of libm tanh (tanh = fast) */
+    int lifo;               /* 1: the cascade serves its newest entry first (order = lifo) */
 } model_coeffs;
 
 /* Fills *c from the model parameters of *p. */

@@ -16,6 +16,7 @@ typedef enum { SCHEME_SERIAL = 0, SCHEME_COLOURED = 1, SCHEME_SYNC = 2 } scheme_
 typedef enum { TANH_EXACT = 0, TANH_FAST = 1 } tanh_kind;
 typedef enum { PRECISION_DOUBLE = 0, PRECISION_FLOAT = 1 } precision_kind;
 enum { FRAME_SCALE_RUN = 0, FRAME_SCALE_FRAME = 1 };
+enum { CASCADE_FIFO = 0, CASCADE_LIFO = 1 };
 
 typedef struct {
     /* model (../shared/MODEL.md) */
@@ -31,6 +32,7 @@ typedef struct {
     uint64_t phase_len;    /* coloured: iterations per band per phase; 0: auto */
     int shift;             /* coloured: random band origin each sweep (0/1) */
     uint64_t max_topples;  /* SCA: a single cascade longer than this is a blow-up */
+    int cascade_order;     /* CASCADE_FIFO (the reference) or CASCADE_LIFO */
     int tanh_mode;         /* tanh_kind: libm tanh (the reference) or model.h's tanh_fast */
     int precision;         /* precision_kind of the stored heights: must be the build's
                             * (lattice.h height_t); recorded so that no float result can

@@ -72,6 +72,7 @@ static const acc_method METHODS[] = {
     {"tau=1e-12", "scheme=serial tau=1e-12", 0, 0, 1},
     {"tau=1e-6", "scheme=serial tau=1e-6", 0, 0, 1},
     {"tau=1e-3", "scheme=serial tau=1e-3", 0, 0, 1},
+    {"order=lifo", "scheme=serial order=lifo", 0, 0, 1},
     {"tanh=fast", "scheme=serial tanh=fast", 0, 0, 0},
     {"coloured tanh=fast", "scheme=coloured tanh=fast", 0, 0, 0},
     {"sync", "scheme=sync", 0, 0, 0},

@@ -81,7 +81,10 @@ static void drain(worklist *w, const lattice *L)
         }                                                                      \
     } while (0)
 
-int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *topples)
+/* The cascade of cascade_run for one serving order (`lifo`, a constant at
+ * both calls, so that the reference FIFO loop carries no test of it). */
+static inline int cascade_loop(worklist *w, const lattice *L, const model_coeffs *c,
+                               uint64_t *topples, const int lifo)
 {
     const ptrdiff_t st = L->stride;
     const uint8_t *rows_ok = w->rows_ok;
@@ -91,9 +94,15 @@ int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *
     uint64_t n = 0;
     double moved = 0.0;
     while (w->count) {
-        const uint32_t code = w->ring[w->head];
-        w->head = (w->head + 1) & (w->cap - 1);
-        w->count--;
+        uint32_t code;
+        if (lifo) { /* a stack on the same ring: take the newest entry */
+            w->count--;
+            code = w->ring[(w->head + w->count) & (w->cap - 1)];
+        } else {
+            code = w->ring[w->head];
+            w->head = (w->head + 1) & (w->cap - 1);
+            w->count--;
+        }
         const uint32_t x = code & 0xffff, y = code >> 16;
         const ptrdiff_t row = (ptrdiff_t)y * st, i = row + x;
         flags[i] &= (uint8_t)~FLAG_QUEUED;
@@ -124,6 +133,11 @@ int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *
     *topples += n;
     w->moved = moved;
     return 0;
+}
+
+int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *topples)
+{
+    return c->lifo ? cascade_loop(w, L, c, topples, 1) : cascade_loop(w, L, c, topples, 0);
 }
 
 void aval_add(aval_stats *a, const aval_stats *b)

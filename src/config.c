@@ -51,6 +51,9 @@ static const config_key KEYS[] = {
     {"scheme", KT_SCHEME, OFF(scheme), "coloured", 0, 0, 0, 0, "serial|coloured|sync",
      "serial: the random-sequential reference; coloured: parallel row bands; sync: every site "
      "at once from the old state (a different dynamics, docs/speed-vs-accuracy.md)"},
+    {"order", KT_ENUM, OFF(cascade_order), "fifo", 0, 0, 0, 0, "fifo|lifo",
+     "SCA: serving order of the avalanche worklist: fifo (the reference, oldest disturbance "
+     "first) or lifo (a stack, newest first: docs/speed-vs-accuracy.md)"},
     {"tanh", KT_ENUM, OFF(tanh_mode), "exact", 0, 0, 0, 0, "exact|fast",
      "exact: libm tanh (the reference); fast: a rational form, |error| <= 1.1e-8 (docs/speed-vs-accuracy.md)"},
     {"precision", KT_ENUM, OFF(precision), RIPPLES_PRECISION_NAME, 0, 0, 0, 0, "double|float",

@@ -19,4 +19,5 @@ void model_coeffs_init(model_coeffs *c, const ripples_params *p)
     c->sca = p->model == MODEL_SCA;
     c->max_topples = p->max_topples;
     c->fast_tanh = p->tanh_mode == TANH_FAST;
+    c->lifo = p->cascade_order == CASCADE_LIFO;
 }

@@ -293,7 +293,49 @@ static void test_relief_bound_quiet(test_ctx *t)
         }
 }
 
+/* order = lifo: a valid deterministic serving order, so it must end every
+ * cascade stable, conserve mass, differ from FIFO, and (HPC-NOTES) topple
+ * several times more; the coloured scheme stays thread-count independent. */
+static void test_order_lifo(test_ctx *t)
+{
+    uint64_t topples[2], sums[2];
+    for (int lifo = 0; lifo < 2; lifo++) {
+        ripples_params p = params(MODEL_SCA, SCHEME_SERIAL, 48, 40, scale(200000));
+        p.cascade_order = lifo ? CASCADE_LIFO : CASCADE_FIFO;
+        sim s;
+        CHECK(t, sim_init(&s, &p, NULL) == 0);
+        observables o0, o1;
+        observe(&s.L, &o0);
+        const uint64_t step = p.iters / 50;
+        double worst = 0;
+        while (s.t < p.iters) {
+            CHECK(t, sim_advance(&s, s.t + step, p.iters) == 0);
+            const double b = max_bond_slope(&s.L);
+            worst = b > worst ? b : worst;
+        }
+        observe(&s.L, &o1);
+        CHECK(t, worst <= s.c.thresh);
+        CHECK(t, fabs(o1.mass - o0.mass) <= 1e-10 * (1 + o1.relief) * 48 * 40);
+        topples[lifo] = s.topples;
+        sums[lifo] = lattice_checksum(&s.L);
+        sim_free(&s);
+    }
+    CHECK(t, sums[0] != sums[1]);
+    CHECK(t, topples[1] > 2 * topples[0]);
+    printf("     topples per iteration: fifo %.2f, lifo %.2f\n",
+           (double)topples[0] / scale(200000), (double)topples[1] / scale(200000));
+    uint64_t c[2];
+    for (int k = 0; k < 2; k++) {
+        ripples_params p = params(MODEL_SCA, SCHEME_COLOURED, 48, 40, scale(100000));
+        p.cascade_order = CASCADE_LIFO;
+        p.threads = k + 1;
+        c[k] = run_checksum(&p);
+    }
+    CHECK(t, c[0] == c[1] && c[0] != 0);
+}
+
 static const test_case cases[] = {
+    {"order_lifo", test_order_lifo},
     {"tanh_exact_bit_identical", test_exact_is_bit_identical},
     {"tanh_fast_error", test_tanh_fast_error},
     {"sync_time", test_sync_time},
