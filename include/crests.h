@@ -114,12 +114,14 @@ typedef struct {
     int born_seen, alive;
     int missed;
     double t_miss;
+    double t_seen;   /* time of the last snapshot it was seen in */
 } defect_track;
 
 /* Match window of the tracker, cells: a defect at (x, y) seen at time t may
  * become the defect at (x + dx, y + dy) of the next snapshot, at t' (minimum
- * image dx, dy), when -back <= dx - drift (t' - t) <= ahead and |dy| <= side;
- * the pairs are ranked by (dx - drift (t' - t))^2 + dy^2.  drift is the
+ * image dx, dy), when -back <= dx - drift (t' - t) <= ahead and |dy| <= side
+ * (t: when the track was last seen, earlier than the last snapshot for a
+ * track in its grace); the pairs are ranked by (dx - drift (t' - t))^2 + dy^2.  drift is the
  * expected pattern speed in cells per time unit (pattern_shift / dt; the
  * caller may update t->opts.drift between snapshots).  Defaults: ahead 3,
  * back 3, side 3, drift 0 (docs/observables.md: the paper-default SCA

@@ -5,7 +5,8 @@
  *   fixed  (vmin < vmax)        every frame drawn at once with [vmin, vmax];
  *   frame  (frame_scale=frame)  every frame drawn at once with its own range;
  *   run    (frame_scale=run)    the heights of each frame are kept (float32,
- *                               in a scratch file of the run folder) and all
+ *                               minus the frame's mean, in a scratch file of
+ *                               the run folder; kept if drawing fails) and all
  *                               frames are drawn by framer_finish with one
  *                               range: the lowest and highest finite height of
  *                               all frames, so growth and merging stay visible.

@@ -32,6 +32,11 @@ int afile_open(afile *a, const char *path, char *err, size_t errlen);
 /* Writes n bytes; returns 0, or -1 with a message in err. */
 int afile_write(afile *a, const void *buf, size_t n, char *err, size_t errlen);
 
+/* Flushes what was written so far and checks the stream for an earlier
+ * write error, so that a full disk is reported at once, not at the commit.
+ * Returns 0, or -1 with a message in err (the file stays open). */
+int afile_flush(afile *a, char *err, size_t errlen);
+
 /* Flushes, closes and renames to the final path.  On any failure removes the
  * .part file and returns -1 with a message in err; returns 0 on success. */
 int afile_commit(afile *a, char *err, size_t errlen);

@@ -767,9 +767,9 @@ int tracker_update(defect_tracker *t, const crests_result *r, double time)
         t->active = p, t->cap_active = 2 * (nd + na);
     }
     size_t np = 0;
-    const double pred = t->nsnap > 0 ? t->opts.drift * (time - t->t_last) : 0.0;
     for (int i = 0; i < na; i++) {
         const defect_track *k = &t->tracks[t->active[i]];
+        const double pred = t->opts.drift * (time - k->t_seen);
         for (int j = 0; j < nd; j++) {
             const crest_defect *d = &r->defects[j];
             if (d->kind != k->kind)
@@ -804,10 +804,10 @@ int tracker_update(defect_tracker *t, const crests_result *r, double time)
         if (dtrack[j] < 0) {
             dtrack[j] = t->ntracks++;
             t->tracks[dtrack[j]] = (defect_track){d->kind, time, NAN, d->x, d->y, d->branch,
-                                                  d->x, d->y, t->nsnap > 0, 1, 0, 0.0};
+                                                  d->x, d->y, t->nsnap > 0, 1, 0, 0.0, time};
         }
         defect_track *k = &t->tracks[dtrack[j]];
-        k->x = d->x, k->y = d->y, k->missed = 0;
+        k->x = d->x, k->y = d->y, k->missed = 0, k->t_seen = time;
         t->active[kept + j] = dtrack[j];
     }
     t->nactive = kept + nd;

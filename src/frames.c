@@ -13,6 +13,7 @@ struct pending_frame {
     char relpath[96];
     uint64_t t;
     int profile_row;
+    double offset;  /* the frame's mean height, subtracted before the float32 store */
 };
 
 int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, size_t errlen)
@@ -28,6 +29,10 @@ int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, 
     f->ro.vmin = p->vmin;
     f->ro.vmax = p->vmax;
     f->deferred = !(p->vmin < p->vmax) && p->frame_scale == FRAME_SCALE_RUN;
+    if (p->zoom < 1 || p->zoom > 64) { /* found now, not after the run */
+        snprintf(err, errlen, "zoom = %d is out of range 1..64", p->zoom);
+        return -1;
+    }
     f->lo = HUGE_VAL;
     f->hi = -HUGE_VAL;
     snprintf(f->params, sizeof f->params,
@@ -97,14 +102,22 @@ int framer_add(framer *f, const char *relpath, const double *h, uint64_t t, int 
         f->pend = np;
         f->cap = cap;
     }
+    /* float32 keeps 24 bits: relative to the frame's mean, that is far finer
+     * than a colour level whatever h0 is (stored absolute, h0 = 1e6 would
+     * leave steps of 0.06) */
     const size_t n = (size_t)f->W * (size_t)f->H;
-    for (size_t i = 0; i < n; i++) {
-        f->row[i] = (float)h[i];
+    double sum = 0;
+    size_t nfin = 0;
+    for (size_t i = 0; i < n; i++)
         if (isfinite(h[i])) {
+            sum += h[i];
+            nfin++;
             f->lo = h[i] < f->lo ? h[i] : f->lo;
             f->hi = h[i] > f->hi ? h[i] : f->hi;
         }
-    }
+    const double offset = nfin ? sum / (double)nfin : 0.0;
+    for (size_t i = 0; i < n; i++)
+        f->row[i] = (float)(h[i] - offset);
     if (fwrite(f->row, sizeof *f->row, n, f->store) != n) {
         snprintf(err, errlen, "%s: %s", f->store_path, strerror(errno));
         return -1;
@@ -113,6 +126,7 @@ int framer_add(framer *f, const char *relpath, const double *h, uint64_t t, int 
     snprintf(pf->relpath, sizeof pf->relpath, "%s", relpath);
     pf->t = t;
     pf->profile_row = profile_row;
+    pf->offset = offset;
     return 0;
 }
 
@@ -135,13 +149,18 @@ int framer_finish(framer *f, char *err, size_t errlen)
             break;
         }
         for (size_t i = 0; i < n; i++)
-            f->back[i] = f->row[i];
+            f->back[i] = (double)f->row[i] + f->pend[k].offset;
         rc = draw(f, f->pend[k].relpath, f->back, f->pend[k].t, f->pend[k].profile_row, lo, hi,
                   err, errlen);
     }
     fclose(f->store);
     f->store = NULL;
-    remove(f->store_path);
+    if (rc == 0)
+        remove(f->store_path);
+    else /* the heights of the frames not drawn stay on disk */
+        snprintf(err + strlen(err), errlen > strlen(err) ? errlen - strlen(err) : 0,
+                 "; the frames' heights are kept in %s (float32, W*H per frame, minus each "
+                 "frame's mean)", f->store_path);
     f->npend = 0;
     return rc;
 }

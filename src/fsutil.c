@@ -112,6 +112,16 @@ int afile_commit(afile *a, char *err, size_t errlen)
     return rc;
 }
 
+int afile_flush(afile *a, char *err, size_t errlen)
+{
+    errno = 0;
+    if (!a->f || fflush(a->f) != 0 || ferror(a->f)) {
+        fs_set_err(err, errlen, "cannot write %s: %s", a->tmp, why(errno));
+        return -1;
+    }
+    return 0;
+}
+
 /* Contract in fsutil.h.  Idempotent, and safe after a failed afile_open or
  * after afile_commit, so error paths can call it unconditionally. */
 void afile_abort(afile *a)

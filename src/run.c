@@ -68,6 +68,7 @@ void run_resolve(ripples_params *p)
     if (p->zoom == 0) {
         int big = p->W > p->H ? p->W : p->H;
         p->zoom = 600 / big > 1 ? 600 / big : 1;
+        p->zoom = p->zoom < 64 ? p->zoom : 64; /* render's limit */
     }
 }
 
@@ -94,9 +95,15 @@ typedef struct {
     char err[4 * RIPPLES_PATH_MAX];
 } outputs;
 
-/* Frees what the outputs hold (files already committed or closed). */
+/* Frees what the outputs hold.  CSV files still open (a run that did not
+ * finish) are closed and left as NAME.part: readable, visibly unfinished. */
 static void free_outputs(outputs *o)
 {
+    if (o->series.f)
+        fclose(o->series.f);
+    if (o->merges.f)
+        fclose(o->merges.f);
+    o->series.f = o->merges.f = NULL;
     free(o->dense);
     framer_free(&o->fr);
     sampler_free(&o->sm);
@@ -195,7 +202,8 @@ static int open_series(outputs *o)
     return 0;
 }
 
-static void series_row(outputs *o, const sim *s, const observables *ob)
+/* Appends one series.csv row; -1 with o->err when the file cannot be written. */
+static int series_row(outputs *o, const sim *s, const observables *ob)
 {
     const double n = (double)s->L.W * (double)s->L.H;
     const uint64_t dt = s->t - o->last_t;
@@ -204,9 +212,9 @@ static void series_row(outputs *o, const sim *s, const observables *ob)
             (unsigned long long)s->t, (double)s->t / n, ob->hmax, ob->hmin, ob->relief, ob->mean,
             ob->mass, ob->rough, (unsigned long long)s->topples, tpi,
             (unsigned long long)s->deferred);
-    fflush(o->series.f);
     o->last_t = s->t;
     o->last_topples = s->topples;
+    return afile_flush(&o->series, o->err, sizeof o->err);
 }
 
 static int write_frame(outputs *o, const sim *s)
@@ -243,11 +251,19 @@ static int open_capture(outputs *o)
     return 0;
 }
 
+/* One past the last row of the current burst's band (the last band takes
+ * the remainder of H). */
+static int burst_row1(const outputs *o)
+{
+    const int r0 = o->burst_band * o->p->capture_rows;
+    return o->burst_band == o->md.nbands - 1 ? o->p->H : r0 + o->p->capture_rows;
+}
+
 /* Writes frame number burst_frames of the current burst from heights h. */
 static int burst_frame(outputs *o, const double *h, uint64_t t)
 {
     char name[96];
-    const int mid = o->burst_band * o->p->capture_rows + o->p->capture_rows / 2;
+    const int mid = (o->burst_band * o->p->capture_rows + burst_row1(o)) / 2;
     snprintf(name, sizeof name, "merges/merge_%03d/frame_%03d.png", o->bursts, o->burst_frames);
     if (framer_add(&o->fr, name, h, t, mid, o->err, sizeof o->err) != 0)
         return -1;
@@ -255,16 +271,17 @@ static int burst_frame(outputs *o, const double *h, uint64_t t)
     return 0;
 }
 
-/* Logs the finished (or, at the end of the run, cut short) burst. */
-static void burst_end(outputs *o)
+/* Logs the finished (or, at the end of the run, cut short) burst.  Returns
+ * 0, or -1 with o->err when merges.csv cannot be written. */
+static int burst_end(outputs *o)
 {
     const int r0 = o->burst_band * o->p->capture_rows;
-    const int r1 = o->burst_band == o->md.nbands - 1 ? o->p->H : r0 + o->p->capture_rows;
+    const int r1 = burst_row1(o);
     fprintf(o->merges.f, "%d,%llu,%s,%d,%d,%d,%d,%d,%d,merges/merge_%03d\n", o->bursts,
             (unsigned long long)o->burst_t, o->burst_trigger, o->burst_band, r0, r1, o->burst_before,
             o->burst_after, o->burst_frames, o->bursts);
-    fflush(o->merges.f);
     o->burst_left = 0;
+    return afile_flush(&o->merges, o->err, sizeof o->err);
 }
 
 /* One check of the ripple counts at the current state: continues a burst,
@@ -296,7 +313,7 @@ static int capture_check(outputs *o, const sim *s, const observables *ob)
         if (burst_frame(o, o->dense, s->t) != 0)
             return -1;
         if (--o->burst_left == 0)
-            burst_end(o);
+            return burst_end(o);
         return 0;
     }
     if (band < 0 || o->bursts >= o->p->capture || s->t < o->p->capture_from) {
@@ -325,7 +342,7 @@ static int capture_check(outputs *o, const sim *s, const observables *ob)
         return -1;
     o->burst_left = o->p->capture_after;
     if (o->burst_left == 0)
-        burst_end(o);
+        return burst_end(o);
     return 0;
 }
 
@@ -454,6 +471,7 @@ static void print_banner(const ripples_params *p, const run_opts *ro)
 int run_simulation(const ripples_params *p, const double *init, const run_opts *ro)
 {
     /* ---- phase 1: run folder ---- */
+    interrupted = 0; /* a second run in the same process starts afresh */
     outputs o;
     memset(&o, 0, sizeof o);
     o.p = p;
@@ -504,7 +522,8 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         const double to0 = wall_seconds();
         if (s.t >= next_sample || s.t == iters) {
             observe(&s.L, &ob);
-            series_row(&o, &s, &ob);
+            if (series_row(&o, &s, &ob) != 0)
+                rc = EXIT_FAIL;
             next_sample = (s.t / every + 1) * every;
             if (!ob.finite) {
                 snprintf(s.err, sizeof s.err, "non-finite heights at iteration %llu (a blow-up)",
@@ -557,7 +576,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         t_update += wall_seconds() - tu0;
         if (rc != EXIT_OK) {
             observe(&s.L, &ob);
-            series_row(&o, &s, &ob);
+            series_row(&o, &s, &ob); /* best effort: the blow-up is the error */
             break;
         }
     }
@@ -566,12 +585,19 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
 
     /* ---- phase 4: results ---- */
     const double to0 = wall_seconds();
-    if (o.burst_left > 0)
-        burst_end(&o);  /* cut short by the end of the run */
-    /* stored frames are drawn whatever happened: no frame taken is lost */
-    if (framer_finish(&o.fr, o.err, sizeof o.err) != 0 && rc != EXIT_FAIL) {
-        fprintf(stderr, "ripples: %s\n", o.err);
+    /* stored frames are drawn whatever happened: no frame taken is lost.  A
+     * failure here is reported at once and turns a finished run into a
+     * failed one, but never hides an earlier error nor the last.npy that a
+     * blow-up or an interruption keeps. */
+    char ferr[4 * RIPPLES_PATH_MAX];
+    if (o.burst_left > 0 && burst_end(&o) != 0 && rc == EXIT_OK) /* cut short by the end */
         rc = EXIT_FAIL;
+    if (framer_finish(&o.fr, ferr, sizeof ferr) != 0) {
+        fprintf(stderr, "ripples: %s\n", ferr);
+        if (rc == EXIT_OK) {
+            rc = EXIT_FAIL;
+            snprintf(o.err, sizeof o.err, "the frames could not be drawn (above)");
+        }
     }
     if (rc == EXIT_OK) {
         if (write_npy(&o, &s, "final.npy") != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
@@ -585,13 +611,9 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     } else {
         /* keep what there is, under names that do not look finished */
         fprintf(stderr, "ripples: %s\n", rc == EXIT_FAIL ? o.err : s.err);
-        if (rc != EXIT_FAIL && write_npy(&o, &s, "last.npy") == 0)
+        if (write_npy(&o, &s, "last.npy") == 0) /* also after an I/O error: it may fit */
             fprintf(stderr, "ripples: the lattice at iteration %llu is in %s/last.npy, the series "
                     "so far in %s/series.csv.part\n", (unsigned long long)s.t, o.stage, o.stage);
-        fclose(o.series.f);  /* left as series.csv.part: readable, visibly unfinished */
-        if (o.merges.f)
-            fclose(o.merges.f);
-        o.merges.f = NULL;
     }
     t_output += wall_seconds() - to0;
 

@@ -102,10 +102,9 @@ static int sample_row(sampler *sm, const sim *s, char *err, size_t errlen)
         fprintf(sm->csv.f, ",,\n");
     else
         fprintf(sm->csv.f, "%llu,%.6g,%.6g\n", (unsigned long long)from, drift, speed);
-    fflush(sm->csv.f);
     crests_result_free(&cr);
     sm->samples++;
-    return 0;
+    return afile_flush(&sm->csv, err, errlen);
 }
 
 int sampler_step(sampler *sm, const sim *s, char *err, size_t errlen)
@@ -193,8 +192,8 @@ int sampler_commit(sampler *sm, const char *dir, char *err, size_t errlen)
     for (int i = 0; i < sm->tr.ntracks; i++) {
         const defect_track *k = &sm->tr.tracks[i];
         fprintf(a.f, "%d,%s,%.17g,", i, k->kind == DEFECT_KINK ? "kink" : "antikink", k->t_birth);
-        if (k->alive)
-            fprintf(a.f, ",,");
+        if (k->alive) /* no death, no life yet: two empty fields */
+            fprintf(a.f, ",");
         else
             fprintf(a.f, "%.17g,%.17g", k->t_death, k->t_death - k->t_birth);
         fprintf(a.f, ",%d,%d,%d,%d,%d,%d,%d\n", k->x0, k->y0, k->branch0, k->x, k->y,

@@ -92,7 +92,7 @@ expect_fail bad_model 2 "model = 'foo' is not one of no\|sca" "$R" run --model f
 [ ! -e x ] && [ ! -e x.part ] && ok bad_input_writes_nothing || bad bad_input_writes_nothing
 
 # --- an interrupted run leaves DIR.part, never DIR; rerun needs --force
-"$R" run --size 150x150 --iters 1e12 --frames 0 --quiet --out long >long.log 2>&1 &
+"$R" run --size 150x150 --iters 1e12 --frames 3 --quiet --out long >long.log 2>&1 &
 pid=$!
 sleep 1
 kill -INT $pid
@@ -100,6 +100,9 @@ wait $pid
 rc=$?
 [ $rc -eq 130 ] && [ ! -e long ] && [ -e long.part/last.npy ] && [ -e long.part/series.csv.part ] &&
     ok interrupt_keeps_partial || bad interrupt_keeps_partial "exit $rc: $(cat long.log)"
+# the frame taken before the interrupt (t = 0; run-wide scale) is drawn, its scratch file gone
+[ -s long.part/frames/frame_000000.png ] && [ ! -e long.part/.frames.raw ] &&
+    ok interrupt_draws_stored_frames || bad interrupt_draws_stored_frames "$(ls -a long.part long.part/frames)"
 expect_fail interrupted_part_exists 2 'long.part exists' "$R" run --iters 1000 --out long
 
 # --- ripples analyze on a saved lattice
@@ -169,6 +172,8 @@ grep -qE '^ripple_speed = -?[0-9]' r1/summary.ini && grep -q '^kinks = ' r1/summ
 [ "$(tail -n +2 trk/observables.csv | wc -l)" -eq 51 ] && grep -qE '^defect_snapshots = 2(0[89]|1[0-9])$' trk/summary.ini &&
     grep -q '^defect_mean_life = ' trk/summary.ini && ok tracking_summary || bad tracking_summary "$(grep defect_ trk/summary.ini)"
 ntr=$(sed -n 's/^defect_tracks = //p' trk/summary.ini)
+awk -F, 'NF != 12 { bad = 1 } END { exit bad }' trk/defects.csv && ok defects_csv_columns ||
+    bad defects_csv_columns "$(awk -F, '{ print NF }' trk/defects.csv | sort | uniq -c)"
 [ "$(head -n 1 trk/defects.csv)" = "track,kind,t_birth,t_death,life,x0,y0,branch0,x,y,born_seen,alive" ] &&
     [ "$(tail -n +2 trk/defects.csv | wc -l)" = "$ntr" ] && [ ! -e r1/defects.csv ] && ok defects_csv ||
     bad defects_csv "$ntr tracks: $(head -3 trk/defects.csv)"
@@ -176,6 +181,11 @@ ntr=$(sed -n 's/^defect_tracks = //p' trk/summary.ini)
 [ "$(grep -c '^defect_[0-9]* = \(kink\|antikink\) [0-9]* [0-9]* [0-9]*$' trk.an)" = \
   "$(( $(sed -n 's/^kinks = //p' trk.an) + $(sed -n 's/^antikinks = //p' trk.an) ))" ] && ok analyze_defects_list ||
     bad analyze_defects_list "$(grep -E '^(kinks|antikinks|defect_)' trk.an | head)"
+
+# --- a lattice under 10 cells across: the automatic zoom stays within render's 1..64
+"$R" run --size 8x8 --scheme serial --iters 2e4 --frames 2 --out tiny --quiet >tiny.log 2>&1 &&
+    [ -s tiny/frames/frame_000001.png ] && grep -q '^zoom *= 64$' tiny/params.ini && ok tiny_lattice_frames ||
+    bad tiny_lattice_frames "$(cat tiny.log)"
 
 # --- the video recipe: a clear message without frames or ffmpeg, a video with it
 VIDEO=$HERE/../tools/video.sh
