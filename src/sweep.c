@@ -561,6 +561,9 @@ static pid_t launch(const launcher *L, long i, char *err, size_t errlen)
         dup2(fd, STDERR_FILENO);
         signal(SIGINT, SIG_DFL);
         signal(SIGTERM, SIG_DFL);
+        /* the running image itself, not its path: a binary rebuilt or deleted
+         * during the sweep must not change or break the remaining runs */
+        execv("/proc/self/exe", (char *const *)args);
         if (strchr(L->exe, '/'))
             execv(L->exe, (char *const *)args);
         else
@@ -701,6 +704,9 @@ static void schedule(const launcher *L, const long *todo, long ntodo, int jobs, 
             last_show = wall_seconds();
         }
     }
+    if (sweep_signal) /* a signal after the last child was reaped still stops the sweep */
+        t->interrupted = 1;
+
     if (progress) {
         show_progress(t, running, ntodo, t0);
         fputc('\n', stderr);
@@ -807,7 +813,7 @@ static int emit_jobs(const sweep_cli *c, const launcher *L, const long *todo, lo
 /* Rebuilds DIR/results.csv, draws the plots and prints the summary; returns
  * the exit status for the counts found (0 all ok, 1 otherwise). */
 static int finish(const sweep_cli *c, const sweep_def *d, const tally *t, double wall, int jobs,
-                  int threads, int ran)
+                  int threads, const long *todo, long ntodo)
 {
     sweep_table tab;
     char err[2048], path[RIPPLES_PATH_MAX + 64];
@@ -821,10 +827,11 @@ static int finish(const sweep_cli *c, const sweep_def *d, const tally *t, double
         fprintf(stderr, "ripples sweep: %s\n", err);
     long count[RS_INTERRUPTED + 1] = {0};
     double iters = 0;
-    for (long i = 0; i < tab.nrows; i++) {
+    for (long i = 0; i < tab.nrows; i++)
         count[tab.status[i]]++;
-        iters += tab.iters_done[i];
-    }
+    for (long k = 0; k < ntodo; k++) /* this invocation's runs only, not the resumed ones */
+        if (todo[k] >= 0 && todo[k] < tab.nrows)
+            iters += tab.iters_done[todo[k]];
     for (int k = 0; k < c->nplots; k++) {
         char spec[256], *y = spec, *x, *line;  /* the syntax was checked in parse_cli */
         snprintf(spec, sizeof spec, "%s", c->plots[k]);
@@ -850,7 +857,7 @@ static int finish(const sweep_cli *c, const sweep_def *d, const tally *t, double
         if (!c->collect)
             printf(" (%ld ran now, %ld had finished before)", t->done, t->skipped);
         printf("\n");
-        if (ran && wall > 0)
+        if (ntodo > 0 && wall > 0)
             printf("throughput: %ld runs in %.2f s on %d job%s x %d thread%s: %.1f runs/min, "
                    "%.4g iterations/s summed over runs\n", t->done, wall, jobs, jobs == 1 ? "" : "s",
                    threads, threads == 1 ? "" : "s", 60.0 * (double)t->done / wall,
@@ -920,7 +927,7 @@ int sweep_main(int argc, char **argv, const char *argv0)
     find_exe(L.exe, sizeof L.exe, argv0);
 
     if (c.collect) {
-        rc = finish(&c, &d, &t, 0, 0, 0, 0);
+        rc = finish(&c, &d, &t, 0, 0, 0, NULL, 0);
     } else if (c.emit_jobs) {
         rc = emit_jobs(&c, &L, todo, ntodo);
     } else if (c.job_index >= 0) {
@@ -949,7 +956,7 @@ int sweep_main(int argc, char **argv, const char *argv0)
         fflush(stdout);
         const double t0 = wall_seconds();
         schedule(&L, todo, ntodo, jobs, progress, &t);
-        rc = finish(&c, &d, &t, wall_seconds() - t0, jobs, threads, ntodo > 0);
+        rc = finish(&c, &d, &t, wall_seconds() - t0, jobs, threads, todo, ntodo);
         if (t.interrupted) {
             fprintf(stderr, "ripples sweep: interrupted; rerun the same command to resume\n");
             rc = EXIT_INTERRUPTED;

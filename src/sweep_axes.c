@@ -155,7 +155,10 @@ static int axis_range(sweep_axis *ax, char *spec, int integer, char *err, size_t
         if (integer)
             v = floor(v + 0.5);
         char text[64];
-        snprintf(text, sizeof text, "%.12g", v);
+        if (integer) /* every digit: %.12g would merge integers above 1e12 */
+            snprintf(text, sizeof text, "%.0f", v);
+        else
+            snprintf(text, sizeof text, "%.12g", v);
         if (axis_add(ax, text, integer, err, errlen) != 0)
             return -1;
     }

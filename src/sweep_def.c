@@ -185,16 +185,18 @@ int sweep_def_read(sweep_def *d, const char *path, char *err, size_t errlen)
             rc = sweep_parse_seeds(l + 7, &d->seeds, &d->nseeds, msg, sizeof msg);
             have_seeds = rc == 0;
         } else if (section == 2 && d->naxes < SWEEP_MAX_AXES) {
-            char pair[8192];
+            /* sized to the line: an axis may hold up to 100000 values */
             char *eq = strstr(l, " = ");
-            if (!eq || strlen(l) >= sizeof pair) {
-                snprintf(msg, sizeof msg, "expected 'key = a,b,c'");
+            char *pair = eq ? malloc(strlen(l) + 1) : NULL;
+            if (!eq || !pair) {
+                snprintf(msg, sizeof msg, eq ? "out of memory" : "expected 'key = a,b,c'");
                 rc = -1;
             } else {
-                snprintf(pair, sizeof pair, "%.*s=%s", (int)(eq - l), l, eq + 3);
+                snprintf(pair, strlen(l) + 1, "%.*s=%s", (int)(eq - l), l, eq + 3);
                 rc = sweep_axis_parse(&d->axes[d->naxes], pair, msg, sizeof msg);
                 d->naxes += rc == 0;
             }
+            free(pair);
         } else {
             snprintf(msg, sizeof msg, "unexpected line '%.100s'", l);
             rc = -1;
@@ -364,6 +366,7 @@ static int collect_row(const sweep_def *d, const char *dir, long i, sweep_table 
         ini_get(status, "exit", cell, sizeof cell);
         code = atoi(cell);
         t->status[i] = code == 3 ? RS_BLOWUP : code == 130 ? RS_INTERRUPTED : RS_FAILED;
+
         sweep_run_path(path, sizeof path, dir, i, ".log");
         log = slurp(path);
         if (log)
@@ -371,6 +374,11 @@ static int collect_row(const sweep_def *d, const char *dir, long i, sweep_table 
         ini_get(status, "signal", cell, sizeof cell);
         if (!error[0] && atoi(cell) > 0)
             snprintf(error, sizeof error, "killed by signal %.32s", cell);
+        if (code == 0) { /* it finished once, but its folder is gone (deleted by hand) */
+            t->status[i] = RS_PENDING;
+            code = -1;
+            snprintf(error, sizeof error, "run folder missing; rerun the sweep to redo it");
+        }
     }
     row[c++] = dup_str(sweep_status_name(t->status[i]));
     if (code >= 0)
