@@ -165,5 +165,19 @@ expect_fail plot_unknown_column 1 "no column 'nope' in results.csv" "$R" sweep -
 expect_fail plot_bad_spec 2 "--plot 'wavelength': expected Y:X" "$R" sweep --collect s2 --plot wavelength
 expect_fail plot_no_paths 2 "expected Y:X" "$R" sweep --collect s2 --plot ../x:delta
 
+# --- a run folder deleted by hand: pending in --collect, redone (alone) by a rerun;
+#     a long axis (2000 values) is read back from sweep.ini (--collect exits 1: all pending)
+"$R" sweep --out del --set W=16 --set H=16 --set iters=1000 --grid delta=1,2,3 --quiet >/dev/null 2>&1
+rm -rf del/runs/0001
+"$R" sweep --collect del --quiet >/dev/null 2>&1
+grep -q '^1,runs/0001,.*,pending,,run folder missing' del/results.csv && ok deleted_run_pending ||
+    bad deleted_run_pending "$(sed -n 3p del/results.csv)"
+"$R" sweep --out del --set W=16 --set H=16 --set iters=1000 --grid delta=1,2,3 >del.log 2>&1 &&
+    grep -q '(1 ran now, 2 had finished before)' del.log && [ -s del/runs/0001/summary.ini ] &&
+    ok deleted_run_redone || bad deleted_run_redone "$(cat del.log)"
+"$R" sweep --out long --set W=8 --set H=8 --set iters=0 --grid delta=1:2000:1 --emit-jobs long.txt >/dev/null 2>&1 &&
+    { "$R" sweep --collect long --quiet; [ $? -eq 1 ]; } && [ "$(tail -n +2 long/results.csv | wc -l)" -eq 2000 ] &&
+    ok long_axis_read_back || bad long_axis_read_back
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
