@@ -13,8 +13,9 @@
 
 /* Parameters that every results row carries, swept or not: the ones that
  * decide what a run simulates (the output keys do not). */
-static const char *const PARAM_COLS[] = {"model", "W", "H", "iters", "delta", "eps", "D",
-                                         "theta_r", "q0", "tau", "noise", "scheme"};
+static const char *const PARAM_COLS[] = {
+    "model", "W", "H", "iters", "delta", "eps", "D", "theta_r", "q0", "tau", "h0", "noise",
+    "scheme", "tanh", "order", "precision", "bands", "phase_len", "shift", "max_topples", "init"};
 /* summary.ini keys copied into results.csv, read by name: a key a run's
  * summary lacks (an older build) gives an empty cell. */
 static const char *const MEAS_COLS[] = {
