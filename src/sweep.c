@@ -543,8 +543,18 @@ static pid_t launch(const launcher *L, long i, char *err, size_t errlen)
         return -1;
     }
     fflush(NULL);
+    /* SIGINT/SIGTERM held back across the fork: one arriving in between is
+     * neither swallowed by the child's copy of the sweep's handler nor lost
+     * (it is delivered, with the default action, once the child unblocks) */
+    sigset_t hold, old;
+    sigemptyset(&hold);
+    sigaddset(&hold, SIGINT);
+    sigaddset(&hold, SIGTERM);
+    sigprocmask(SIG_BLOCK, &hold, &old);
+    const pid_t parent = getpid();
     pid_t pid = fork();
     if (pid < 0) {
+        sigprocmask(SIG_SETMASK, &old, NULL);
         snprintf(err, errlen, "cannot start a run: fork: %s", strerror(errno));
         close(fd);
         return -1;
@@ -553,6 +563,10 @@ static pid_t launch(const launcher *L, long i, char *err, size_t errlen)
         setpgid(0, 0);
 #ifdef __linux__
         prctl(PR_SET_PDEATHSIG, SIGTERM);  /* a killed sweep takes its runs along */
+        if (getppid() != parent)           /* it died before the line above */
+            _exit(130);
+#else
+        (void)parent;
 #endif
         int null = open("/dev/null", O_RDONLY);
         if (null >= 0)
@@ -561,6 +575,7 @@ static pid_t launch(const launcher *L, long i, char *err, size_t errlen)
         dup2(fd, STDERR_FILENO);
         signal(SIGINT, SIG_DFL);
         signal(SIGTERM, SIG_DFL);
+        sigprocmask(SIG_SETMASK, &old, NULL);
         /* the running image itself, not its path: a binary rebuilt or deleted
          * during the sweep must not change or break the remaining runs */
         execv("/proc/self/exe", (char *const *)args);
@@ -573,6 +588,7 @@ static pid_t launch(const launcher *L, long i, char *err, size_t errlen)
     }
     close(fd);
     setpgid(pid, pid);  /* also from here, so a signal right after fork finds the group */
+    sigprocmask(SIG_SETMASK, &old, NULL);
     return pid;
 }
 
