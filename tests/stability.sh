@@ -49,12 +49,13 @@ grep -qE '^scheme += sync' t1/params.ini && grep -qE '^tanh += exact' t1/params.
 expect_rc bad_tanh_value 2 "tanh = 'approx' is not one of exact\|fast" "$R" run --set tanh=approx --out x
 expect_rc bad_scheme_value 2 "scheme = 'async' is not one of serial\|coloured\|sync" "$R" run --set scheme=async --out x
 
-# --- bench --accuracy: a tiny ensemble runs every method and writes CSV and chart
+# --- bench --accuracy: a tiny ensemble runs every method (26 rows: 11 NO + 15 SCA)
+#     and writes CSV and chart
 if "$R" bench --accuracy --quick --seeds 2 --size 16 --iters-scale 0.2 --csv acc/a.csv --png acc/a.png >acc.log 2>&1; then
     ok bench_accuracy_runs; else bad bench_accuracy_runs "$(tail -n 20 acc.log)"; fi
 rows=$(grep -cE '^(no|sca),' acc/a.csv 2>/dev/null)
 okrows=$(grep -cE '^(no|sca),.*,ok,' acc/a.csv 2>/dev/null)
-[ "${rows:-0}" -eq 25 ] && [ "$okrows" -eq 25 ] && ok bench_accuracy_csv_rows || bad bench_accuracy_csv_rows "rows $rows ok $okrows"
+[ "${rows:-0}" -eq 26 ] && [ "$okrows" -eq 26 ] && ok bench_accuracy_csv_rows || bad bench_accuracy_csv_rows "rows $rows ok $okrows"
 hdr=$(grep -E '^model,' acc/a.csv | awk -F, '{print NF}')
 bad_width=$(grep -E '^(no|sca),' acc/a.csv | awk -F, -v n="$hdr" 'NF != n' | wc -l)
 [ "$bad_width" -eq 0 ] && ok bench_accuracy_csv_columns || bad bench_accuracy_csv_columns "$bad_width rows differ from $hdr columns"
@@ -73,7 +74,7 @@ if [ -x "$RF" ]; then
     nf=$(grep -cE '^(no|sca),.*,ok,' cmp/f.csv 2>/dev/null)
     nc=$(grep -cE '^(no|sca),.*,ok,' cmp/c.csv 2>/dev/null)
     # every float row is scored (tau=1e-12 is below the float floor: left out)
-    [ "${nf:-0}" -eq 24 ] && [ "$nc" -eq "$nf" ] && grep -q '^# compare: ' cmp/c.csv \
+    [ "${nf:-0}" -eq 25 ] && [ "$nc" -eq "$nf" ] && grep -q '^# compare: ' cmp/c.csv \
         && grep -q 'float heights' cmp/c.csv && ok compare_csv_rows || bad compare_csv_rows "f $nf c $nc"
     # the z of a compared row is recomputed from the two CSVs' means and se
     zc=$(awk -F, '$1 == "no" && $2 == "serial other seeds" {print $29}' cmp/c.csv)
