@@ -52,7 +52,8 @@ uint64_t sampler_next_stop(const sampler *sm, uint64_t t);
 int sampler_step(sampler *sm, const sim *s, char *err, size_t errlen);
 
 /* Writes the run's totals as summary.ini lines: ripple_speed (cells per
- * iteration, the mean drift over all lagged pairs), ripple_speed_mcs, and
+ * iteration, the mean drift over all lagged pairs), ripple_speed_mcs, the
+ * lag actually used (speed_lag_used: speed_lag clamped to observe_every/2), and
  * with tracking the tracker's statistics (defect_*), and the mean life of the
  * complete tracks born with a branch of >= 20 rows (defect_long_*), since
  * the paper finds life-times growing with branch length. */

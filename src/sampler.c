@@ -151,6 +151,7 @@ int sampler_step(sampler *sm, const sim *s, char *err, size_t errlen)
 void sampler_summary(const sampler *sm, FILE *f)
 {
     const double mcs = (double)sm->p->W * (double)sm->p->H;
+    fprintf(f, "speed_lag_used = %llu\n", (unsigned long long)sm->lag); /* after the clamp */
     if (sm->drift_time > 0)
         fprintf(f, "ripple_speed = %.6g\nripple_speed_mcs = %.6g\n",
                 sm->drift_sum / sm->drift_time, mcs * sm->drift_sum / sm->drift_time);

@@ -352,7 +352,10 @@ static int move_aside(const char *dir, char *err, size_t errlen)
     struct tm tm;
     localtime_r(&now, &tm);
     int len = snprintf(old, sizeof old, "%s/old-", dir);
-    strftime(old + len, sizeof old - (size_t)len, "%Y%m%d-%H%M%S", &tm);
+    len += (int)strftime(old + len, sizeof old - (size_t)len, "%Y%m%d-%H%M%S", &tm);
+    /* two --force in one second: old-STAMP-2, -3, ... (never an existing name) */
+    for (int k = 2; fs_exists(old) && k < 1000; k++)
+        snprintf(old + len, sizeof old - (size_t)len, "-%d", k);
     if (fs_exists(old) || fs_mkdir(old, err, errlen) != 0) {
         if (fs_exists(old))
             snprintf(err, errlen, "%s exists already; retry in a second", old);
@@ -593,15 +596,16 @@ static pid_t launch(const launcher *L, long i, char *err, size_t errlen)
 }
 
 /* Records how run i ended in DIR/runs/NNNN.status.  Returns the exit code
- * (128 + signal for a killed child). */
-static int record_exit(const launcher *L, long i, int wstatus, double wall)
+ * (128 + signal for a killed child; 130, interrupted, for a child killed by
+ * the SIGINT/SIGTERM the sweep forwarded before its own handler was up). */
+static int record_exit(const launcher *L, long i, int wstatus, double wall, int forwarded)
 {
     int code = 1, sig = 0;
     if (WIFEXITED(wstatus))
         code = WEXITSTATUS(wstatus);
     else if (WIFSIGNALED(wstatus)) {
         sig = WTERMSIG(wstatus);
-        code = 128 + sig;
+        code = forwarded && (sig == SIGINT || sig == SIGTERM) ? EXIT_INTERRUPTED : 128 + sig;
     }
     char path[RIPPLES_PATH_MAX + 16], err[RIPPLES_PATH_MAX + 128];
     afile a;
@@ -693,7 +697,8 @@ static void schedule(const launcher *L, const long *todo, long ntodo, int jobs, 
             for (int s = 0; s < jobs; s++) {
                 if (slots[s].pid != pid)
                     continue;
-                const int code = record_exit(L, slots[s].index, ws, wall_seconds() - slots[s].t0);
+                const int code = record_exit(L, slots[s].index, ws, wall_seconds() - slots[s].t0,
+                                             forwarded);
                 if (code != 0 && code != EXIT_INTERRUPTED) {
                     t->failed++;
                     fprintf(stderr, "%sripples sweep: run %ld %s (exit %d); see %s/runs/%04ld.log\n",

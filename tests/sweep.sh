@@ -179,5 +179,11 @@ grep -q '^1,runs/0001,.*,pending,,run folder missing' del/results.csv && ok dele
     { "$R" sweep --collect long --quiet; [ $? -eq 1 ]; } && [ "$(tail -n +2 long/results.csv | wc -l)" -eq 2000 ] &&
     ok long_axis_read_back || bad long_axis_read_back
 
+# --- two --force moves within one second keep both earlier sweeps
+"$R" sweep --out ff --set W=8 --set H=8 --set iters=0 --grid delta=1 --quiet >/dev/null 2>&1
+"$R" sweep --out ff --set W=8 --set H=8 --set iters=0 --grid delta=2 --force --quiet >/dev/null 2>&1 &&
+    "$R" sweep --out ff --set W=8 --set H=8 --set iters=0 --grid delta=3 --force --quiet >/dev/null 2>&1 &&
+    [ "$(ls -d ff/old-* | wc -l)" -eq 2 ] && ok force_twice_keeps_both || bad force_twice_keeps_both "$(ls ff)"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
