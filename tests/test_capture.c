@@ -349,7 +349,57 @@ static void test_aval_run(test_ctx *t)
     CHECK(t, b.sum_sand == c.sum_sand && b.max_size == c.max_size);
 }
 
+/* Number of distinct RGB colours of a PNG (-1 if unreadable). */
+static int distinct_colours(const char *path)
+{
+    unsigned char *rgb = NULL;
+    int w = 0, h = 0;
+    char err[256];
+    if (png_read_rgb(path, &rgb, &w, &h, err, sizeof err) != 0)
+        return -1;
+    unsigned char *seen = calloc(1 << 24, 1);
+    int n = 0;
+    for (long i = 0; seen && i < (long)w * h; i++) {
+        const long c = (long)rgb[3 * i] << 16 | (long)rgb[3 * i + 1] << 8 | rgb[3 * i + 2];
+        n += !seen[c];
+        seen[c] = 1;
+    }
+    free(seen);
+    free(rgb);
+    return n;
+}
+
+/* The float32 store of the run-wide scale is relative to each frame's mean:
+ * at h0 = 1e6 (float32 steps of 0.06 in absolute heights) the last frame
+ * keeps as many colours as the same frame drawn at once in double. */
+static void test_run_scale_far_from_zero(test_ctx *t)
+{
+    char dir[] = "/tmp/ripples_capture_XXXXXX";
+    CHECK(t, mkdtemp(dir) != NULL);
+    ripples_params p;
+    params_defaults(&p);
+    p.model = MODEL_NO;
+    p.W = p.H = 48;
+    p.iters = 1000000;
+    p.h0 = 1e6;
+    p.frames = 2;
+    p.shade = 0;
+    p.threads = 1;
+    ripples_params q = p;
+    q.frame_scale = FRAME_SCALE_FRAME;
+    if (run_into(t, &p, NULL, dir, "run") != 0 || run_into(t, &q, NULL, dir, "frame") != 0)
+        return;
+    char a[RIPPLES_PATH_MAX + 64], b[RIPPLES_PATH_MAX + 64];
+    snprintf(a, sizeof a, "%s/run/frames/frame_000001.png", dir);
+    snprintf(b, sizeof b, "%s/frame/frames/frame_000001.png", dir);
+    const int na = distinct_colours(a), nb = distinct_colours(b);
+    printf("     h0 = 1e6: %d colours (run-wide scale) against %d (its own)\n", na, nb);
+    CHECK(t, nb > 100 && na >= 0.9 * nb);
+    fs_remove_tree(dir);
+}
+
 static const test_case cases[] = {
+    {"run_scale_far_from_zero", test_run_scale_far_from_zero},
     {"aval_bins", test_aval_bins},
     {"aval_run", test_aval_run},
     {"detector_counts", test_detector_counts},
