@@ -8,32 +8,18 @@ R=$(realpath "${1:-./ripples}")
 HERE=$(realpath "$(dirname "$0")")
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
+. "$HERE/lib.sh"
 cd "$T" || exit 1
-pass=0
-fail=0
-ok()  { pass=$((pass + 1)); echo "ok   $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; [ -n "${2:-}" ] && echo "$2" | head -n 20; }
-
-# expect_rc NAME CODE PATTERN CMD...: CMD exits with CODE and its stderr matches PATTERN
-expect_rc() {
-    local name=$1 code=$2 pat=$3
-    shift 3
-    local err rc
-    err=$("$@" 2>&1 >/dev/null)
-    rc=$?
-    if [ "$rc" -eq "$code" ] && echo "$err" | grep -qE -- "$pat"; then ok "$name"; else
-        bad "$name" "exit $rc (want $code), stderr: $err"; fi
-}
 
 SYNC="run --quiet --set model=no --set scheme=sync --size 48x48 --iters 2e6 --frames 0"
 
 # --- the sync scheme's creep limit D = 3/4: below it runs, above it runs away
 "$R" $SYNC --set D=0.70 --out below >/dev/null 2>below.err && ok sync_D070_runs || bad sync_D070_runs "$(cat below.err)"
-expect_rc sync_D080_runaway_exit3 3 'runaway relief .* scheme=sync needs D <= 0.75' "$R" $SYNC --set D=0.80 --out above
+expect_fail sync_D080_runaway_exit3 3 'runaway relief .* scheme=sync needs D <= 0.75' "$R" $SYNC --set D=0.80 --out above
 [ -s above.part/last.npy ] && [ ! -e above ] && ok sync_runaway_keeps_last || bad sync_runaway_keeps_last
 
 # --- sync: the cascade bound holds in its whole-lattice relaxation too
-expect_rc sync_cascade_exit3 3 'relaxation after the sync step .* exceeded max_topples = 100000' \
+expect_fail sync_cascade_exit3 3 'relaxation after the sync step .* exceeded max_topples = 100000' \
     "$R" run --quiet --set scheme=sync --set theta_r=3 --set max_topples=1e5 --set q0=3 --size 32x32 --iters 1e5 --out casc
 
 # --- sync is thread-count independent end to end
@@ -46,8 +32,8 @@ grep -qE '^scheme += sync' t1/params.ini && grep -qE '^tanh += exact' t1/params.
     || bad params_record_scheme_tanh "$(cat t1/params.ini 2>/dev/null)"
 
 # --- bad values of the new keys
-expect_rc bad_tanh_value 2 "tanh = 'approx' is not one of exact\|fast" "$R" run --set tanh=approx --out x
-expect_rc bad_scheme_value 2 "scheme = 'async' is not one of serial\|coloured\|sync" "$R" run --set scheme=async --out x
+expect_fail bad_tanh_value 2 "tanh = 'approx' is not one of exact\|fast" "$R" run --set tanh=approx --out x
+expect_fail bad_scheme_value 2 "scheme = 'async' is not one of serial\|coloured\|sync" "$R" run --set scheme=async --out x
 
 # --- bench --accuracy: a tiny ensemble runs every method (26 rows: 11 NO + 15 SCA)
 #     and writes CSV and chart
@@ -60,7 +46,7 @@ hdr=$(grep -E '^model,' acc/a.csv | awk -F, '{print NF}')
 bad_width=$(grep -E '^(no|sca),' acc/a.csv | awk -F, -v n="$hdr" 'NF != n' | wc -l)
 [ "$bad_width" -eq 0 ] && ok bench_accuracy_csv_columns || bad bench_accuracy_csv_columns "$bad_width rows differ from $hdr columns"
 head -c 8 acc/a.png 2>/dev/null | od -An -c | grep -q 'P   N   G' && ok bench_accuracy_png || bad bench_accuracy_png
-expect_rc bench_accuracy_bad_option 2 "unknown option '--bogus'" "$R" bench --accuracy --bogus
+expect_fail bench_accuracy_bad_option 2 "unknown option '--bogus'" "$R" bench --accuracy --bogus
 
 # --- bench --accuracy --compare: a float CSV scored against a double one (needs
 # ./ripples-float from `make float`; skipped without it)
@@ -87,7 +73,7 @@ if [ -x "$RF" ]; then
 else
     echo "skip compare tests: $RF not built (make float)"
 fi
-expect_rc compare_needs_two 2 "--compare needs two CSV paths" "$R" bench --accuracy --compare only.csv
+expect_fail compare_needs_two 2 "--compare needs two CSV paths" "$R" bench --accuracy --compare only.csv
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
