@@ -9,9 +9,10 @@
  *                  half a wavelength: pattern_shift in crests.h);
  *   track_every    defects fed to a tracker (crests.h) for life-times.
  *
- * The run driver calls sampler_next_stop to know where it must stop, and
- * sampler_step at every stop; both only read the simulation, so sampling
- * never changes it.  The sampler owns its CSV and its scratch lattices.
+ * The run driver calls sampler_next_stop to know where it must stop, and at
+ * every stop where sampler_due says so, sampler_step with the heights it
+ * exported for all its outputs; nothing here touches the simulation, so
+ * sampling never changes it.  The sampler owns its CSV and the drift snapshot.
  */
 #ifndef RIPPLES_SAMPLER_H
 #define RIPPLES_SAMPLER_H
@@ -29,7 +30,7 @@ typedef struct {
     uint64_t lag;            /* iterations between the drift snapshot and its sample */
     uint64_t next_obs, next_track;
     afile csv;               /* observables.csv */
-    double *dense, *pre;     /* W*H: the state now, the drift snapshot */
+    double *pre;             /* W*H: the drift snapshot */
     uint64_t t_pre;
     int have_pre;
     defect_tracker tr;
@@ -47,9 +48,15 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, char *er
  * (UINT64_MAX if none before the end of the run). */
 uint64_t sampler_next_stop(const sampler *sm, uint64_t t);
 
-/* Does whatever is due at s->t: the drift snapshot, a sample row (always at
- * the run's last iteration), a tracker update.  Returns 0, or -1 with err. */
-int sampler_step(sampler *sm, const sim *s, char *err, size_t errlen);
+/* 1 if sampler_step has work at iteration t: the drift snapshot, a sample row
+ * (always at the run's last iteration) or a tracker update; else 0. */
+int sampler_due(const sampler *sm, uint64_t t);
+
+/* Does whatever is due at s->t, from h, the heights at s->t (W*H, row-major),
+ * and rough, their rms roughness (observe.h; crests are traced with half of
+ * it as prominence).  Returns 0, or -1 with err. */
+int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char *err,
+                 size_t errlen);
 
 /* Writes the run's totals as summary.ini lines: ripple_speed (cells per
  * iteration, the mean drift over all lagged pairs), ripple_speed_mcs, the

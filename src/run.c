@@ -77,7 +77,10 @@ typedef struct {
     const ripples_params *p;
     char stage[RIPPLES_PATH_MAX + 8];  /* "<out>.part" */
     afile series;
-    double *dense;                     /* W*H scratch for frames and .npy */
+    double *dense;                     /* W*H: the heights at this stop (dense_now) */
+    int dense_ok;                      /* dense holds the current state */
+    observables ob;                    /* the observables at this stop (ob_now) */
+    int ob_ok;
     int frame_index;
     framer fr;
     sampler sm;                        /* observables.csv, tracking */
@@ -110,6 +113,25 @@ static void free_outputs(outputs *o)
     merge_detector_free(&o->md);
     defect_watch_free(&o->dw);
     snap_ring_free(&o->ring);
+}
+
+/* The heights of the current state as dense doubles, exported once per stop
+ * for every output that wants them (frames, capture, sampler, .npy). */
+static const double *dense_now(outputs *o, const sim *s)
+{
+    if (!o->dense_ok)
+        lattice_export(&s->L, o->dense);
+    o->dense_ok = 1;
+    return o->dense;
+}
+
+/* The whole-lattice observables of the current state, measured once per stop. */
+static const observables *ob_now(outputs *o, const sim *s)
+{
+    if (!o->ob_ok)
+        observe(&s->L, &o->ob);
+    o->ob_ok = 1;
+    return &o->ob;
 }
 
 static int join(char *buf, size_t n, const char *dir, const char *name)
@@ -221,8 +243,7 @@ static int write_frame(outputs *o, const sim *s)
 {
     char name[64];
     snprintf(name, sizeof name, "frames/frame_%06d.png", o->frame_index);
-    lattice_export(&s->L, o->dense);
-    if (framer_add(&o->fr, name, o->dense, s->t, -1, o->err, sizeof o->err) != 0)
+    if (framer_add(&o->fr, name, dense_now(o, s), s->t, -1, o->err, sizeof o->err) != 0)
         return -1;
     o->frame_index++;
     return 0;
@@ -287,17 +308,18 @@ static int burst_end(outputs *o)
 /* One check of the ripple counts at the current state: continues a burst,
  * begins one on a drop (the ring's snapshots, then this state), or keeps this
  * state in the ring.  Returns 0, or -1 with o->err. */
-static int capture_check(outputs *o, const sim *s, const observables *ob)
+static int capture_check(outputs *o, const sim *s)
 {
-    lattice_export(&s->L, o->dense);
+    const double *h = dense_now(o, s);
+    const observables *ob = ob_now(o, s);
     int before = 0, after = 0;
     /* half the rms roughness: analyze's default, above cell-scale noise */
-    int band = merge_detector_update(&o->md, o->dense, 0.5 * ob->rough, &before, &after);
+    int band = merge_detector_update(&o->md, h, 0.5 * ob->rough, &before, &after);
     const char *trigger = "merge";
     if (o->p->capture_defects) { /* fed at every check, so that lives are known */
         const double drift = o->sm.drift_time > 0 ? o->sm.drift_sum / o->sm.drift_time : 0.0;
         int kind = 0, y = 0;
-        const int died = defect_watch_update(&o->dw, o->dense, 0.5 * ob->rough, (double)s->t,
+        const int died = defect_watch_update(&o->dw, h, 0.5 * ob->rough, (double)s->t,
                                              drift, &kind, &y);
         if (died < 0) {
             snprintf(o->err, sizeof o->err, "out of memory tracking defects for merge capture");
@@ -310,14 +332,14 @@ static int capture_check(outputs *o, const sim *s, const observables *ob)
         }
     }
     if (o->burst_left > 0) {
-        if (burst_frame(o, o->dense, s->t) != 0)
+        if (burst_frame(o, h, s->t) != 0)
             return -1;
         if (--o->burst_left == 0)
             return burst_end(o);
         return 0;
     }
     if (band < 0 || o->bursts >= o->p->capture || s->t < o->p->capture_from) {
-        snap_ring_push(&o->ring, o->dense, s->t);
+        snap_ring_push(&o->ring, h, s->t);
         return 0;
     }
     char dir[RIPPLES_PATH_MAX + 64];
@@ -338,7 +360,7 @@ static int capture_check(outputs *o, const sim *s, const observables *ob)
             return -1;
     }
     snap_ring_clear(&o->ring);
-    if (burst_frame(o, o->dense, s->t) != 0)
+    if (burst_frame(o, h, s->t) != 0)
         return -1;
     o->burst_left = o->p->capture_after;
     if (o->burst_left == 0)
@@ -350,13 +372,12 @@ static int write_npy(outputs *o, const sim *s, const char *name)
 {
     char path[RIPPLES_PATH_MAX + 32];
     join(path, sizeof path, o->stage, name);
-    lattice_export(&s->L, o->dense);
-    return npy_write(path, o->dense, s->L.H, s->L.W, o->err, sizeof o->err);
+    return npy_write(path, dense_now(o, s), s->L.H, s->L.W, o->err, sizeof o->err);
 }
 
 /* Writes summary.ini: the run's totals and rate, the end-of-run measurements
- * of the lattice (o->dense holds it after write_npy) and the fits of the whole
- * h_max series (series.csv must be committed).  Returns 0 or -1 + o->err. */
+ * of the lattice and the fits of the whole h_max series (series.csv must be
+ * committed).  Returns 0 or -1 + o->err. */
 static int write_summary(outputs *o, const sim *s, double t_update)
 {
     char path[RIPPLES_PATH_MAX + 32], series[RIPPLES_PATH_MAX + 32];
@@ -384,7 +405,7 @@ static int write_summary(outputs *o, const sim *s, double t_update)
                 (unsigned long long)av->max_size,
                 av->cascades ? av->sum_sand / (double)av->cascades : 0.0);
     sampler_summary(&o->sm, a.f);
-    if (analyze_write_lattice(a.f, o->dense, s->L.W, s->L.H, -1.0) != 0 ||
+    if (analyze_write_lattice(a.f, dense_now(o, s), s->L.W, s->L.H, -1.0) != 0 ||
         analyze_write_fits(a.f, series, 0.0, 1e300, o->err, sizeof o->err) != 0) {
         if (!o->err[0])
             snprintf(o->err, sizeof o->err, "out of memory for the summary");
@@ -517,21 +538,21 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     uint64_t next_sample = 0, next_frame = p->frames > 0 ? frame_time(p, 0) : UINT64_MAX;
     uint64_t next_capture = p->capture > 0 ? 0 : UINT64_MAX;
     int rc = EXIT_OK, frames_left = p->frames;
-    observables ob;
+    const observables *ob = NULL;
     for (;;) {
         const double to0 = wall_seconds();
         if (s.t >= next_sample || s.t == iters) {
-            observe(&s.L, &ob);
-            if (series_row(&o, &s, &ob) != 0)
+            ob = ob_now(&o, &s);
+            if (series_row(&o, &s, ob) != 0)
                 rc = EXIT_FAIL;
             next_sample = (s.t / every + 1) * every;
-            if (!ob.finite) {
+            if (!ob->finite) {
                 snprintf(s.err, sizeof s.err, "non-finite heights at iteration %llu (a blow-up)",
                          (unsigned long long)s.t);
                 rc = EXIT_BLOWUP;
-            } else if (ob.relief > sim_relief_bound(&s, s.t)) { /* accuracy: runaway relief */
+            } else if (ob->relief > sim_relief_bound(&s, s.t)) { /* accuracy: runaway relief */
                 snprintf(s.err, sizeof s.err, "runaway relief %.3g > bound %.3g at iteration %llu "
-                         "(a blow-up; scheme=sync needs D <= %g)", ob.relief,
+                         "(a blow-up; scheme=sync needs D <= %g)", ob->relief,
                          sim_relief_bound(&s, s.t), (unsigned long long)s.t, SYNC_D_MAX);
                 rc = EXIT_BLOWUP;
             }
@@ -544,11 +565,12 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
             frames_left--;
             next_frame = frames_left > 0 ? frame_time(p, p->frames - frames_left) : UINT64_MAX;
         }
-        if (rc == EXIT_OK && sampler_step(&o.sm, &s, o.err, sizeof o.err) != 0)
+        if (rc == EXIT_OK && sampler_due(&o.sm, s.t) &&
+            sampler_step(&o.sm, &s, dense_now(&o, &s), ob_now(&o, &s)->rough, o.err,
+                         sizeof o.err) != 0)
             rc = EXIT_FAIL;
         if (rc == EXIT_OK && s.t >= next_capture) {
-            observe(&s.L, &ob);
-            if (capture_check(&o, &s, &ob) != 0)
+            if (capture_check(&o, &s) != 0)
                 rc = EXIT_FAIL;
             next_capture = (s.t / p->capture_every + 1) * p->capture_every;
         }
@@ -573,10 +595,10 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         const double tu0 = wall_seconds();
         if (sim_advance(&s, stop, iters) != 0)
             rc = EXIT_BLOWUP;
+        o.dense_ok = o.ob_ok = 0; /* a new state */
         t_update += wall_seconds() - tu0;
         if (rc != EXIT_OK) {
-            observe(&s.L, &ob);
-            series_row(&o, &s, &ob); /* best effort: the blow-up is the error */
+            series_row(&o, &s, ob_now(&o, &s)); /* best effort: the blow-up is the error */
             break;
         }
     }
@@ -632,8 +654,9 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         printf("rate            %.4g iterations/s on %d thread%s\n",
                t_update > 0 ? (double)s.t / t_update : 0.0, (s.col || s.syn) ? p->threads : 1,
                ((s.col || s.syn) ? p->threads : 1) == 1 ? "" : "s");
-        printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob.relief, ob.hmax,
-               ob.hmin, ob.mass);
+        ob = ob_now(&o, &s);
+        printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob->relief, ob->hmax,
+               ob->hmin, ob->mass);
         printf("checksum        %016llx\n", (unsigned long long)lattice_checksum(&s.L));
         printf("outputs         %s/{params.ini,series.csv,observables.csv,summary.ini,final.npy%s%s%s%s}\n",
                ro->out, p->model == MODEL_SCA ? ",avalanches.csv" : "",

@@ -6,7 +6,6 @@
 #include <string.h>
 
 #include "analysis.h"
-#include "observe.h"
 
 int sampler_open(sampler *sm, const ripples_params *p, const char *dir, char *err, size_t errlen)
 {
@@ -20,9 +19,8 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, char *er
         sm->lag = p->observe_every / 2;
     sm->next_track = p->track_every ? 0 : UINT64_MAX;
     const size_t n = (size_t)p->W * (size_t)p->H;
-    sm->dense = malloc(n * sizeof *sm->dense);
     sm->pre = malloc(n * sizeof *sm->pre);
-    if (!sm->dense || !sm->pre) {
+    if (!sm->pre) {
         snprintf(err, errlen, "out of memory for the observables");
         sampler_free(sm);
         return -1;
@@ -63,21 +61,20 @@ uint64_t sampler_next_stop(const sampler *sm, uint64_t t)
     return next;
 }
 
-/* Appends one observables.csv row for the state in sm->dense at time t. */
-static int sample_row(sampler *sm, const sim *s, char *err, size_t errlen)
+/* Appends one observables.csv row for the heights h at s->t, crests of at
+ * least prominence prom. */
+static int sample_row(sampler *sm, const sim *s, const double *h, double prom, char *err,
+                      size_t errlen)
 {
     const int W = s->L.W, H = s->L.H;
-    observables ob;
-    observe(&s->L, &ob);
-    const double prom = 0.5 * ob.rough; /* ripples analyze's default */
     double k = 0, sig = NAN, sd = 0;
     int nrip = 0;
-    const double lambda = analysis_wavelength(sm->dense, W, H, &k);
-    const double density = analysis_crest_density(sm->dense, W, H, prom);
-    if (analysis_sigma(sm->dense, W, H, prom, &sig, &sd, &nrip) != 0)
+    const double lambda = analysis_wavelength(h, W, H, &k);
+    const double density = analysis_crest_density(h, W, H, prom);
+    if (analysis_sigma(h, W, H, prom, &sig, &sd, &nrip) != 0)
         sig = NAN;
     crests_result cr;
-    if (crests_measure(sm->dense, W, H, prom, &cr) != 0) {
+    if (crests_measure(h, W, H, prom, &cr) != 0) {
         snprintf(err, errlen, "out of memory measuring crests");
         return -1;
     }
@@ -85,7 +82,7 @@ static int sample_row(sampler *sm, const sim *s, char *err, size_t errlen)
     uint64_t from = 0;
     if (sm->have_pre && sm->t_pre < s->t) {
         double q;
-        if (pattern_shift(sm->pre, sm->dense, W, H, &drift, &q) == 0) {
+        if (pattern_shift(sm->pre, h, W, H, &drift, &q) == 0) {
             from = sm->t_pre;
             speed = drift / (double)(s->t - sm->t_pre);
             sm->drift_sum += drift;
@@ -107,35 +104,44 @@ static int sample_row(sampler *sm, const sim *s, char *err, size_t errlen)
     return afile_flush(&sm->csv, err, errlen);
 }
 
-int sampler_step(sampler *sm, const sim *s, char *err, size_t errlen)
+/* What is due at t: a sample row (bit 0), a tracker update (bit 1), the
+ * drift snapshot (bit 2). */
+static int due_mask(const sampler *sm, uint64_t t)
+{
+    const uint64_t pre = pre_time(sm, sm->next_obs);
+    return (t >= sm->next_obs || t == sm->p->iters) | (sm->tracking && t >= sm->next_track) << 1 |
+           (!sm->have_pre && pre != UINT64_MAX && t >= pre) << 2;
+}
+
+int sampler_due(const sampler *sm, uint64_t t)
+{
+    return due_mask(sm, t) != 0;
+}
+
+int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char *err,
+                 size_t errlen)
 {
     const ripples_params *p = sm->p;
     const uint64_t t = s->t;
-    const int obs_due = t >= sm->next_obs || t == p->iters;
-    const int track_due = sm->tracking && t >= sm->next_track;
-    const uint64_t pre = pre_time(sm, sm->next_obs);
-    if (!obs_due && !track_due && (sm->have_pre || pre == UINT64_MAX || t < pre))
-        return 0;
-    lattice_export(&s->L, sm->dense);
-    if (obs_due) {
-        if (sample_row(sm, s, err, errlen) != 0)
+    const int due = due_mask(sm, t);
+    const double prom = 0.5 * rough; /* ripples analyze's default */
+    if (due & 1) {
+        if (sample_row(sm, s, h, prom, err, errlen) != 0)
             return -1;
         sm->have_pre = 0;
         sm->next_obs = (t / p->observe_every + 1) * p->observe_every;
-    } else if (!sm->have_pre && pre != UINT64_MAX && t >= pre) {
-        memcpy(sm->pre, sm->dense, (size_t)s->L.W * (size_t)s->L.H * sizeof *sm->pre);
+    } else if (due & 4) {
+        memcpy(sm->pre, h, (size_t)s->L.W * (size_t)s->L.H * sizeof *sm->pre);
         sm->t_pre = t;
         sm->have_pre = 1;
     }
-    if (track_due) {
+    if (due & 2) {
         crests_result cr;
-        observables ob;
-        observe(&s->L, &ob);
         /* the match window moves with the pattern's measured drift (upwind at
          * the defaults: docs/observables.md) */
         if (sm->drift_time > 0)
             sm->tr.opts.drift = sm->drift_sum / sm->drift_time;
-        if (crests_measure(sm->dense, s->L.W, s->L.H, 0.5 * ob.rough, &cr) != 0 ||
+        if (crests_measure(h, s->L.W, s->L.H, prom, &cr) != 0 ||
             tracker_update(&sm->tr, &cr, (double)t) != 0) {
             crests_result_free(&cr);
             snprintf(err, errlen, "defect tracking failed at iteration %llu (out of memory?)",
@@ -208,7 +214,6 @@ void sampler_free(sampler *sm)
     if (sm->csv.f)
         fclose(sm->csv.f);
     sm->csv.f = NULL;
-    free(sm->dense);
     free(sm->pre);
     if (sm->tracking)
         tracker_free(&sm->tr);
