@@ -21,6 +21,11 @@
  * bad options. */
 int bench_main(int argc, char **argv);
 
+/* Sorts v[0..n) ascending (n >= 1) and sets its median (the mean of the two
+ * middle values for even n), min and max; any out-pointer may be NULL.  The
+ * one summary of repeated timings that every part of the harness uses. */
+void bench_median(double *v, int n, double *med, double *min, double *max);
+
 /* The output costs (bench_frames.c): a 150 x 150 frame drawn at once and with
  * the run-wide scale, a merge-capture check, and their share of the default
  * run at sca_rate iterations per second.  Prints a block on stdout.  Returns

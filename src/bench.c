@@ -380,13 +380,16 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* Sets c->med, c->min, c->max from the r rates (r >= 1); reorders rates. */
-static void summarise(bench_case *c, double *rates, int r)
+/* Contract in bench.h. */
+void bench_median(double *v, int n, double *med, double *min, double *max)
 {
-    qsort(rates, (size_t)r, sizeof *rates, cmp_double);
-    c->min = rates[0];
-    c->max = rates[r - 1];
-    c->med = r % 2 ? rates[r / 2] : 0.5 * (rates[r / 2 - 1] + rates[r / 2]);
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    if (min)
+        *min = v[0];
+    if (max)
+        *max = v[n - 1];
+    if (med)
+        *med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* Runs case *c: a fresh sim from the seed at the paper's defaults, the untimed
@@ -446,7 +449,7 @@ static int run_case(const bench_opts *o, bench_case *c, double *rates, char *err
     c->topples_per_it = s.t > t_timed0 ? (double)(s.topples - topples0) / (double)(s.t - t_timed0) : 0.0;
     c->checksum = lattice_checksum(&s.L);
     sim_free(&s);
-    summarise(c, rates, o->repeats);
+    bench_median(rates, o->repeats, &c->med, &c->min, &c->max);
     return 0;
 }
 

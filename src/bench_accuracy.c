@@ -287,13 +287,6 @@ static int method_params(const acc_opts *o, model_kind model, const acc_method *
     return 0;
 }
 
-/* Orders doubles ascending, for qsort. */
-static int cmp_dbl(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* The ens_defect_fn of the accuracy bench: kinks + antikinks per cell of the
  * final lattice (crests_measure, default prominence); NAN if it fails. */
 static double defect_density(const double *h, int W, int H, void *ctx)
@@ -351,10 +344,7 @@ static int run_row(const acc_opts *o, acc_row *r, uint64_t seed0)
     if (rc == 0) {
         for (int k = 0; k < NZ; k++)
             ens_mean_se(v + k, S, NZ, &r->mean[k], &r->se[k]);
-        qsort(rates, (size_t)S, sizeof *rates, cmp_dbl);
-        r->rate_min = rates[0];
-        r->rate_max = rates[S - 1];
-        r->rate_med = S % 2 ? rates[S / 2] : 0.5 * (rates[S / 2 - 1] + rates[S / 2]);
+        bench_median(rates, S, &r->rate_med, &r->rate_min, &r->rate_max);
     }
     free(v);
     free(rates);

@@ -23,16 +23,12 @@
 #include "scheme.h"
 #include "timer.h"
 
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
+/* The median of v[0..n) (reordered). */
 static double median(double *v, int n)
 {
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    double m;
+    bench_median(v, n, &m, NULL, NULL);
+    return m;
 }
 
 /* Builds the developed 150 x 150 SCA lattice into *p (defaults, frames on at
