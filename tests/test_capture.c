@@ -148,6 +148,16 @@ static int run_into(test_ctx *t, ripples_params *p, const double *init, const ch
     return rc;
 }
 
+/* Runs *p twice into dir: as given into dir/run (frame_scale = run, the
+ * default) and with frame_scale = frame into dir/frame.  0 or -1. */
+static int run_both_scales(test_ctx *t, ripples_params *p, const char *dir)
+{
+    ripples_params q = *p;
+    q.frame_scale = FRAME_SCALE_FRAME;
+    return run_into(t, p, NULL, dir, "run") == 0 && run_into(t, &q, NULL, dir, "frame") == 0 ? 0
+                                                                                           : -1;
+}
+
 /* Reads "checksum = X" from dir/name/summary.ini into buf (17 bytes). */
 static void summary_checksum(const char *dir, const char *name, char *buf)
 {
@@ -257,9 +267,7 @@ static void test_run_scale(test_ctx *t)
     p.frames = 3;
     p.shade = 0;
     p.threads = 1;
-    ripples_params q = p;
-    q.frame_scale = FRAME_SCALE_FRAME;
-    if (run_into(t, &p, NULL, dir, "run") != 0 || run_into(t, &q, NULL, dir, "frame") != 0)
+    if (run_both_scales(t, &p, dir) != 0)
         return;
     char path[RIPPLES_PATH_MAX + 64];
     snprintf(path, sizeof path, "%s/run/.frames.raw", dir);
@@ -385,9 +393,7 @@ static void test_run_scale_far_from_zero(test_ctx *t)
     p.frames = 2;
     p.shade = 0;
     p.threads = 1;
-    ripples_params q = p;
-    q.frame_scale = FRAME_SCALE_FRAME;
-    if (run_into(t, &p, NULL, dir, "run") != 0 || run_into(t, &q, NULL, dir, "frame") != 0)
+    if (run_both_scales(t, &p, dir) != 0)
         return;
     char a[RIPPLES_PATH_MAX + 64], b[RIPPLES_PATH_MAX + 64];
     snprintf(a, sizeof a, "%s/run/frames/frame_000001.png", dir);
