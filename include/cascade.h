@@ -14,11 +14,15 @@
  * (`order = lifo` serves the newest entry first instead, on the same ring,
  * as a charted alternative: docs/speed-vs-accuracy.md.)
  *
- * Windowed mode (the coloured scheme): the cascade may only touch the rows for
- * which `rows_ok[y]` is 1.  A served site whose +y or -y neighbour lies outside
- * is not checked on that bond but deferred: it goes (once, flag bit 1) on the
- * deferred list, which the scheme completes after the phase.  Only geometry
- * decides a deferral, so the result stays deterministic.
+ * Windowed mode (the coloured scheme): the cascade may only touch the rows of
+ * the running band's window.  The scheme marks the window's first row with
+ * LAT_EDGE_YM and its last with LAT_EDGE_YP (lattice.h); a served site whose
+ * +y or -y bond carries the mark is not checked on that bond but deferred: it
+ * goes (once, flag bit 1) on the deferred list, which the scheme completes
+ * after the phase.  Every served site lies in the window (the update touches
+ * its row +-1 and a topple inside the window reaches no further than the
+ * marks), so the marks are exactly "the neighbour is outside".  Only
+ * geometry decides a deferral, so the result stays deterministic.
  */
 #ifndef RIPPLES_CASCADE_H
 #define RIPPLES_CASCADE_H
@@ -33,16 +37,15 @@
 enum { FLAG_QUEUED = 1, FLAG_DEFERRED = 2 };
 
 /* Worklist manifest:
- *   ring  [cap] uint32 site codes (y << 16 | x), cap a power of two >= the sites
- *         the cascade may touch, so a FIFO with one entry per site never overflows;
- *   defer [defer_cap] uint32 site codes, each site at most once.
- *   rows_ok: NULL (whole lattice) or [H] uint8, 1 where the cascade may write. */
+ *   ring  [cap] uint32 flat site indices (y * stride + x), cap a power of two
+ *         >= the sites the cascade may touch, so a FIFO with one entry per
+ *         site never overflows;
+ *   defer [defer_cap] uint32 flat site indices, each site at most once. */
 typedef struct {
     uint32_t *ring;
     size_t cap, head, count;
     uint32_t *defer;
     size_t ndefer, defer_cap;
-    const uint8_t *rows_ok;
     double moved;          /* sand moved by the last cascade_run (summed over its topples) */
 } worklist;
 
@@ -101,21 +104,21 @@ void aval_add(aval_stats *a, const aval_stats *b);
 int worklist_init(worklist *w, size_t sites);
 void worklist_free(worklist *w);
 
-/* Queues the site with flat index i and code (y << 16 | x) unless it is
- * queued already (the cascade's own form: it has both at hand). */
-static inline void worklist_push_code(worklist *w, uint8_t *flags, ptrdiff_t i, uint32_t code)
+/* Queues the site with flat index i (y * stride + x) unless it is queued
+ * already. */
+static inline void worklist_push_index(worklist *w, uint8_t *flags, uint32_t i)
 {
     if (flags[i] & FLAG_QUEUED)
         return;
     flags[i] |= FLAG_QUEUED;
-    w->ring[(w->head + w->count) & (w->cap - 1)] = code;
+    w->ring[(w->head + w->count) & (w->cap - 1)] = i;
     w->count++;
 }
 
 /* Queues site (x, y) unless it is queued already. */
 static inline void worklist_push(worklist *w, const lattice *L, int x, int y)
 {
-    worklist_push_code(w, L->flags, (ptrdiff_t)y * L->stride + x, (uint32_t)y << 16 | (uint32_t)x);
+    worklist_push_index(w, L->flags, (uint32_t)((ptrdiff_t)y * L->stride + x));
 }
 
 /* Runs the cascade until the worklist is empty.  Adds the number of topples to

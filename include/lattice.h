@@ -6,8 +6,14 @@
  *          rounded up to LAT_ROW_ALIGN heights (8 doubles or 16 floats: 64 bytes)
  *          so that every row starts on a cache line and row loops vectorise; the
  *          pad entries stay 0 and no rule reads them.
- *   flags  [H * stride] uint8: worklist bookkeeping of the avalanche cascade
- *          (bit 0: queued, bit 1: deferred); all 0 between iterations.
+ *   flags  [H * stride] uint8, one byte per site that the avalanche cascade
+ *          reads with every serve: bits 0-1 its worklist bookkeeping (queued,
+ *          deferred: cascade.h), 0 between iterations; bits 2-5 where the
+ *          site lies (LAT_X_LAST ... LAT_Y_FIRST below), set by lattice_init
+ *          and never changed, so that the cascade finds a neighbour by one
+ *          compare-and-select on bits it has loaded anyway; bits 6-7 the
+ *          edges of a coloured band's window (LAT_EDGE_*), set only while
+ *          the band runs.
  *   xp, xm [W] int32: x+1 and x-1 wrapped periodically,
  *   yp, ym [H] int32: y+1 and y-1 wrapped periodically, so that the hot loops do
  *          no modulo arithmetic (one load replaces a compare-and-wrap).
@@ -35,6 +41,16 @@ typedef double height_t;
 
 /* Heights per 64-byte cache line: the row stride is a multiple of it. */
 #define LAT_ROW_ALIGN ((ptrdiff_t)(64 / sizeof(height_t)))
+
+/* Site bits of lattice.flags (bits 0-1 belong to the cascade's worklist). */
+enum {
+    LAT_X_LAST = 1 << 2,  /* x == W - 1: the +x neighbour is x = 0 */
+    LAT_X_FIRST = 1 << 3, /* x == 0: the -x neighbour is x = W - 1 */
+    LAT_Y_LAST = 1 << 4,  /* y == H - 1 */
+    LAT_Y_FIRST = 1 << 5, /* y == 0 */
+    LAT_EDGE_YP = 1 << 6, /* the +y bond leaves the running band's window */
+    LAT_EDGE_YM = 1 << 7  /* the -y bond leaves the running band's window */
+};
 
 typedef struct {
     int W, H;

@@ -12,9 +12,20 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "lattice.h"
 #include "params.h"
+
+/* The update rule is forced inline into each scheme's loop: gcc -O2 judged
+ * it too big and called it, so the constant `fast` and touched == NULL were
+ * tested at run time in every iteration and nothing was scheduled across the
+ * call (docs/performance.md has the gain). */
+#ifdef __GNUC__
+#define RIPPLES_HOT_INLINE static inline __attribute__((always_inline))
+#else
+#define RIPPLES_HOT_INLINE static inline
+#endif
 
 /* Coefficients derived once from the parameters. */
 typedef struct {
@@ -45,19 +56,29 @@ typedef struct {
  * x/2 (accurate to ~1e-9 for |x/2| <= 5), then the double-angle formula
  * tanh x = 2t / (1 + t^2), folded into one division.  The argument is clamped
  * to +-10, where tanh differs from +-1 by 4e-9, so every real x is covered
- * with no branch (fmin/fmax compile to minsd/maxsd).  About 3x cheaper than
- * glibc's scalar tanh and vectorisable.  A NaN argument gives some value in
- * [-1, 1] (the clamps drop it): a NaN slope comes from NaN heights, which
- * propagate through the update and stop the run on their own. */
+ * with no branch.  The clamps are written as the comparisons that minsd and
+ * maxsd compute (x < b ? x : b, then x > -b ? x : -b: one instruction each);
+ * fmin/fmax, whose NaN rule those do not follow, were calls into libm at -O2
+ * (four calls an update; docs/performance.md has the figures).  A NaN
+ * argument fails both comparisons and is clamped to +10, so tanh_fast(NaN)
+ * is 1 and the saltation index stays in range: a NaN slope comes from NaN
+ * heights, which propagate through the update and stop the run on their
+ * own.  About 3x cheaper than glibc's scalar tanh and vectorisable. */
+static inline double clamp_pm(double x, double b)
+{
+    x = x < b ? x : b;
+    return x > -b ? x : -b;
+}
+
 static inline double tanh_fast(double x)
 {
-    const double c = 0.5 * fmin(fmax(x, -10.0), 10.0);
+    const double c = 0.5 * clamp_pm(x, 10.0);
     const double c2 = c * c;
     const double P = c * (135135.0 + c2 * (17325.0 + c2 * (378.0 + c2)));
     const double Q = 135135.0 + c2 * (62370.0 + c2 * (3150.0 + 28.0 * c2));
     /* 2t/(1+t^2) <= 1 exactly, but rounds to 1 + 2^-52 where P/Q is within
      * ulps of 1: the outer clamp keeps |result| <= 1 (q >= 0 at eps = 0) */
-    return fmin(fmax(2.0 * P * Q / (Q * Q + P * P), -1.0), 1.0);
+    return clamp_pm(2.0 * P * Q / (Q * Q + P * P), 1.0);
 }
 
 /* tanh as the coefficients choose it; `fast` is a compile-time constant at
@@ -72,16 +93,17 @@ static inline double model_tanh(double s, const int fast)
  * sets *q (sand lifted) and *f (the share landing on the second cell) and
  * returns k0, the first landing cell (in [0, W)); the second is k0 + 1 mod W.
  * Shared by the single-site rule and the synchronous scheme's row loop. */
-static inline int model_saltation(const model_coeffs *c, int W, int x, double s, double *q,
-                                  double *f, const int fast)
+static inline int model_saltation_t(const model_coeffs *c, int W, int x, double T, double *q,
+                                    double *f)
 {
-    const double T = model_tanh(s, fast);
     *q = c->q0 * (1.0 + c->eps - T);
     const double l = c->delta * (1.0 + T);
     const double xland = (double)x + l;
-    const double kf = floor(xland);
-    *f = xland - kf;
-    int64_t k = (int64_t)kf;
+    /* x >= 0 and l >= 0 (T >= -1), so truncation is floor: one cvttsd2si
+     * where floor() is a six-instruction sequence on the update's critical
+     * path at -O2 (no SSE4.1 roundsd); same k and f bit for bit */
+    int64_t k = (int64_t)xland;
+    *f = xland - (double)k;
     if (k >= W) {           /* one subtraction unless the jump exceeds W */
         k -= W;
         if (k >= W)
@@ -90,13 +112,36 @@ static inline int model_saltation(const model_coeffs *c, int W, int x, double s,
     return (int)k;
 }
 
+/* model_saltation_t with T = tanh(s) as the coefficients choose it. */
+static inline int model_saltation(const model_coeffs *c, int W, int x, double s, double *q,
+                                  double *f, const int fast)
+{
+    return model_saltation_t(c, W, x, model_tanh(s, fast), q, f);
+}
+
+/* The bits of a double, for "is this the same slope" (a sign of zero or a
+ * NaN compares differently with ==). */
+static inline uint64_t model_bits(double v)
+{
+    uint64_t u;
+    memcpy(&u, &v, sizeof u);
+    return u;
+}
+
 /* Applies steps 1-3 of MODEL.md (slope, saltation with split landing, creep) at
- * site (x, y), with tanh_fast when `fast` (a constant) is 1.  If `touched` is non-NULL it receives the sites the update
- * changed (the site, its two landing cells, its 8 neighbours), in that order,
- * for the avalanche cascade.  Mass is conserved up to round-off (of the
- * stores: 11 roundings of height_t per update in a float build). */
-static inline void model_update_k(const lattice *L, const model_coeffs *c, int x, int y,
-                                  touched_sites *touched, const int fast)
+ * site (x, y), with tanh_fast when `fast` (a constant) is 1.  `s_pre` and
+ * `t_pre` are a slope and its tanh computed ahead (the batched NO loop,
+ * scheme.h): when the slope at (x, y) now has the same bits as s_pre, t_pre
+ * is used, and otherwise tanh is taken here; tanh is a pure function, so the
+ * result is bit for bit that of computing it here.  `pre` (a constant) says
+ * whether s_pre and t_pre are given at all (model_update_k: no).
+ * If `touched` is non-NULL it receives the sites the update changed (the
+ * site, its two landing cells, its 8 neighbours), in that order, for the
+ * avalanche cascade.  Mass is conserved up to round-off (of the stores: 11
+ * roundings of height_t per update in a float build). */
+RIPPLES_HOT_INLINE void model_update_pre_k(const lattice *L, const model_coeffs *c, int x, int y,
+                                           const int pre, uint64_t s_pre, double t_pre,
+                                           touched_sites *touched, const int fast)
 {
     const ptrdiff_t st = L->stride;
     height_t *r = L->h + (ptrdiff_t)y * st;
@@ -109,8 +154,10 @@ static inline void model_update_k(const lattice *L, const model_coeffs *c, int x
      * no-op cast in the double build).  Every `r[i] -= v` below computes in
      * double (v is double) and rounds once, on the store. */
     double q, f;
-    const int k0 = model_saltation(c, L->W, x, 0.5 * ((double)r[xr] - r[xl]), &q, &f, fast);
-    const int k1 = L->xp[k0];
+    const double slope = 0.5 * ((double)r[xr] - r[xl]);
+    const double T = pre && model_bits(slope) == s_pre ? t_pre : model_tanh(slope, fast);
+    const int k0 = model_saltation_t(c, L->W, x, T, &q, &f);
+    const int k1 = k0 + 1 < L->W ? k0 + 1 : 0; /* a compare, not a dependent table load */
     r[x] -= q;
     r[k0] += q * (1.0 - f);
     r[k1] += q * f;
@@ -139,6 +186,13 @@ static inline void model_update_k(const lattice *L, const model_coeffs *c, int x
         }
         touched->n = 11;
     }
+}
+
+/* model_update_pre_k with nothing computed ahead: the plain update rule. */
+RIPPLES_HOT_INLINE void model_update_k(const lattice *L, const model_coeffs *c, int x, int y,
+                                       touched_sites *touched, const int fast)
+{
+    model_update_pre_k(L, c, x, y, 0, 0, 0.0, touched, fast);
 }
 
 /* model_update_k with libm's tanh: the reference rule, for tests and callers

@@ -81,6 +81,56 @@ const char *sim_scheme_name(scheme_kind k);
  * runaway (e.g. the sync scheme's creep past its stability limit). */
 double sim_relief_bound(const sim *s, uint64_t t);
 
+/* Runs n NO updates (steps 1-3, no cascade) at sites drawn from *rs: one
+ * 64-bit draw per iteration, x = the high 32 bits scaled to [0, W), y = y0 +
+ * the low 32 bits scaled to [0, nr), wrapped once mod H (serial: y0 = 0,
+ * nr = H; a coloured band: its first row and row count).  Both schemes' NO
+ * loops are this one function, so they draw and update identically.
+ * The lattice, coefficients and stream are copied into locals and the state
+ * is written back at the end: gcc then keeps them in registers (through the
+ * pointers it reloaded the fields and spilled the stream state every
+ * iteration, ~230 instructions an update; docs/performance.md). */
+#define NO_BATCH 8
+RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
+                                     uint64_t n, int y0, int nr, const int fast)
+{
+    const lattice Lc = *L;
+    const model_coeffs cc = *c;
+    const uint32_t W = (uint32_t)Lc.W, unr = (uint32_t)nr;
+    const int H = Lc.H;
+    rng_t r = *rs;
+    uint64_t it = 0;
+    for (; it + NO_BATCH <= n; it += NO_BATCH) {
+        int xs[NO_BATCH], ys[NO_BATCH];
+        uint64_t sb[NO_BATCH];
+        double s[NO_BATCH], tb[NO_BATCH];
+        for (int j = 0; j < NO_BATCH; j++) {
+            const uint64_t bits = rng_next(&r);
+            const int x = (int)rng_below32((uint32_t)(bits >> 32), W);
+            int y = y0 + (int)rng_below32((uint32_t)bits, unr);
+            y -= y >= H ? H : 0;
+            const height_t *row = Lc.h + (ptrdiff_t)y * Lc.stride;
+            xs[j] = x;
+            ys[j] = y;
+            s[j] = 0.5 * ((double)row[Lc.xp[x]] - row[Lc.xm[x]]);
+        }
+        for (int j = 0; j < NO_BATCH; j++) {
+            tb[j] = model_tanh(s[j], fast);
+            sb[j] = model_bits(s[j]);
+        }
+        for (int j = 0; j < NO_BATCH; j++)
+            model_update_pre_k(&Lc, &cc, xs[j], ys[j], 1, sb[j], tb[j], NULL, fast);
+    }
+    for (; it < n; it++) {
+        const uint64_t bits = rng_next(&r);
+        const int x = (int)rng_below32((uint32_t)(bits >> 32), W);
+        int y = y0 + (int)rng_below32((uint32_t)bits, unr);
+        y -= y >= H ? H : 0;
+        model_update_k(&Lc, &cc, x, y, NULL, fast);
+    }
+    *rs = r;
+}
+
 /* Scheme internals, called by sim.c only. */
 int serial_advance(sim *s, uint64_t t_stop);
 int coloured_init(sim *s);

@@ -47,6 +47,7 @@
 #define BENCH_MAX_SIZES 16
 #define BENCH_CASES 3          /* per group: serial 1 thread, coloured 1, coloured 2 */
 #define BENCH_MAX_REPEATS 1000
+#define BENCH_MAX_SETS 16
 
 /* Iterations per timed repeat at --iters-scale 1, before rounding to whole
  * coloured phases: about 0.3-0.5 s on one thread of the 2-core AMD EPYC
@@ -68,6 +69,8 @@ typedef struct {
     double warmup;             /* warm-up length in repeats (N iterations each) */
     uint64_t seed;
     int quick;
+    int nsets;                 /* --set KEY=VALUE pairs, applied to every case */
+    const char *sets[BENCH_MAX_SETS];
     char csv[RIPPLES_PATH_MAX];
     char cmdline[1024];        /* "ripples bench ARGS", for the record */
 } bench_opts;
@@ -113,13 +116,51 @@ static void usage_bench(FILE *f)
             "                     rounded up to at least two whole coloured phases)\n"
             "  --warmup X         untimed warm-up of X repeats' iterations, X >= 0 (default 1)\n"
             "  --seed S           random seed of every run (default 1)\n"
+            "  --set KEY=VALUE    change a model or scheme key in every case, e.g. tanh=fast,\n"
+            "                     phase_len=5000 (repeatable, at most %d; not the keys the\n"
+            "                     bench sets itself: model W H scheme threads seed iters)\n"
             "  --csv FILE         where to write the CSV (default bench/results.csv)\n"
             "  --accuracy         speed against accuracy instead (ripples bench --accuracy --help)\n"
             "  -h, --help         this text\n"
             "\n"
             "exit status: 0 all verifications valid, 1 a run failed or a verification is\n"
             "INVALID, 2 bad options.\n",
-            BENCH_QUICK_REPEATS, BENCH_MAX_REPEATS, BENCH_FULL_REPEATS, BENCH_QUICK_REPEATS);
+            BENCH_QUICK_REPEATS, BENCH_MAX_REPEATS, BENCH_FULL_REPEATS, BENCH_QUICK_REPEATS,
+            BENCH_MAX_SETS);
+}
+
+/* The parameters every case starts from: the paper's defaults (params_defaults)
+ * with the --set pairs applied in order.  The pairs were checked when the
+ * options were read. */
+static void bench_params(const bench_opts *o, ripples_params *p)
+{
+    char err[512];
+    params_defaults(p);
+    for (int k = 0; k < o->nsets; k++)
+        (void)config_set_pair(p, o->sets[k], err, sizeof err);
+}
+
+/* Checks one --set pair: a known key with a valid value, and not one of the
+ * keys each case sets itself.  Returns 0, or -1 with a message in err. */
+static int check_set(const char *pair, char *err, size_t n)
+{
+    static const char *const reserved[] = {"model", "W", "H", "scheme", "threads", "seed", "iters"};
+    const char *eq = strchr(pair, '=');
+    const size_t klen = eq ? (size_t)(eq - pair) : strlen(pair);
+    for (size_t k = 0; k < sizeof reserved / sizeof *reserved; k++)
+        if (strlen(reserved[k]) == klen && strncmp(pair, reserved[k], klen) == 0) {
+            snprintf(err, n, "--set %s: the bench sets '%s' for each case itself (use --models, "
+                     "--sizes, --seed or --iters-scale)", pair, reserved[k]);
+            return -1;
+        }
+    ripples_params p;
+    params_defaults(&p);
+    char why[512];
+    if (config_set_pair(&p, pair, why, sizeof why) != 0) {
+        snprintf(err, n, "--set: %s", why);
+        return -1;
+    }
+    return 0;
 }
 
 /* Parses a whole decimal integer in [lo, hi] into *v.  Returns 0 or -1. */
@@ -270,7 +311,7 @@ static int parse_options(bench_opts *o, int argc, char **argv)
         } else if (strcmp(a, "--repeats") == 0 || strcmp(a, "--sizes") == 0 ||
                    strcmp(a, "--models") == 0 || strcmp(a, "--iters-scale") == 0 ||
                    strcmp(a, "--warmup") == 0 || strcmp(a, "--seed") == 0 ||
-                   strcmp(a, "--csv") == 0) {
+                   strcmp(a, "--csv") == 0 || strcmp(a, "--set") == 0) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "ripples bench: %s needs a value (ripples bench --help)\n", a);
                 return EXIT_USAGE;
@@ -327,6 +368,13 @@ static int parse_options(bench_opts *o, int argc, char **argv)
                 o->seed = (uint64_t)s;
             else
                 snprintf(err, sizeof err, "--seed '%s': expected an integer 0..2^64-1", v);
+        } else if (strcmp(a, "--set") == 0) {
+            if (o->nsets >= BENCH_MAX_SETS) {
+                bad = -1;
+                snprintf(err, sizeof err, "--set: at most %d pairs", BENCH_MAX_SETS);
+            } else if ((bad = check_set(v, err, sizeof err)) == 0) {
+                o->sets[o->nsets++] = v;
+            }
         } else if (strcmp(a, "--csv") == 0) {
             if (!v[0] || strlen(v) >= sizeof o->csv - 16) {
                 bad = -1;
@@ -340,16 +388,32 @@ static int parse_options(bench_opts *o, int argc, char **argv)
             return EXIT_USAGE;
         }
     }
+    /* the pairs together, at every size (e.g. bands=N must suit each H) */
+    for (int k = 0; k < o->nsizes; k++) {
+        ripples_params p;
+        bench_params(o, &p);
+        p.W = o->W[k];
+        p.H = o->H[k];
+        int nb, m;
+        uint64_t pl;
+        if (params_validate(&p, err, sizeof err) == 0 && coloured_geometry(&p, &nb, &m, &pl) != 0)
+            snprintf(err, sizeof err, "the coloured geometry (bands = %d) does not fit H = %d",
+                     p.bands, p.H);
+        else if (params_validate(&p, err, sizeof err) == 0)
+            continue;
+        fprintf(stderr, "ripples bench: size %dx%d with the --set keys: %s\n", p.W, p.H, err);
+        return EXIT_USAGE;
+    }
     return 0;
 }
 
 /* Iterations of one full coloured phase of a W x H lattice at the default
  * geometry (bands * phase_len / 2, up to the rounding of uneven bands), or 1
  * if the geometry does not fit. */
-static uint64_t phase_iters(int W, int H)
+static uint64_t phase_iters(const bench_opts *o, int W, int H)
 {
     ripples_params p;
-    params_defaults(&p);
+    bench_params(o, &p);
     p.W = W;
     p.H = H;
     int nb, m;
@@ -366,7 +430,7 @@ static uint64_t phase_iters(int W, int H)
 static uint64_t repeat_iters(const bench_opts *o, model_kind m, int W, int H)
 {
     const double base = (m == MODEL_NO ? BENCH_BASE_ITERS_NO : BENCH_BASE_ITERS_SCA) * o->iters_scale;
-    const uint64_t ph = phase_iters(W, H);
+    const uint64_t ph = phase_iters(o, W, H);
     uint64_t k = (uint64_t)ceil(base / (double)ph);
     if (k < 2)
         k = 2;
@@ -392,7 +456,8 @@ void bench_median(double *v, int n, double *med, double *min, double *max)
         *med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/* Runs case *c: a fresh sim from the seed at the paper's defaults, the untimed
+/* Runs case *c: a fresh sim from the seed at the paper's defaults (with the
+ * --set pairs), the untimed
  * warm-up advance to c->warm, then o->repeats timed advances to
  * c->warm + k * c->n_repeat (k = 1..repeats), all with t_end = c->t_end; only
  * sim_advance is timed.  Fills the results of *c.  rates is scratch for
@@ -400,7 +465,7 @@ void bench_median(double *v, int n, double *med, double *min, double *max)
 static int run_case(const bench_opts *o, bench_case *c, double *rates, char *err, size_t n)
 {
     ripples_params p;
-    params_defaults(&p);
+    bench_params(o, &p);
     p.model = c->model;
     p.W = c->W;
     p.H = c->H;
@@ -517,17 +582,23 @@ static void print_options(FILE *f, const bench_opts *o)
         fprintf(f, "%s%s", k ? "," : "", o->models[k] == MODEL_NO ? "no" : "sca");
     fprintf(f, " iters_scale=%g warmup=%g seed=%llu quick=%d", o->iters_scale, o->warmup,
             (unsigned long long)o->seed, o->quick);
+    for (int k = 0; k < o->nsets; k++)
+        fprintf(f, " set:%s", o->sets[k]);
 }
 
-/* Writes the model parameters every case uses (the paper's defaults) as one
- * line (no newline). */
-static void print_params(FILE *f)
+/* Writes the model parameters every case uses (the paper's defaults, with
+ * the --set pairs) as one line (no newline). */
+static void print_params(FILE *f, const bench_opts *o)
 {
     ripples_params p;
-    params_defaults(&p);
-    fprintf(f, "delta=%g eps=%g D=%g theta_r=%g q0=%g tau=%g h0=%g noise=%g; coloured: bands, "
-            "phase_len auto, shift=%d", p.delta, p.eps, p.D, p.theta_r, p.q0, p.tau, p.h0,
-            p.noise, p.shift);
+    bench_params(o, &p);
+    fprintf(f, "delta=%g eps=%g D=%g theta_r=%g q0=%g tau=%g h0=%g noise=%g tanh=%s order=%s; "
+            "coloured: bands %d, phase_len %llu (0: auto), shift=%d", p.delta, p.eps, p.D,
+            p.theta_r, p.q0, p.tau, p.h0, p.noise, p.tanh_mode == TANH_FAST ? "fast" : "exact",
+            p.cascade_order == CASCADE_LIFO ? "lifo" : "fifo", p.bands,
+            (unsigned long long)p.phase_len, p.shift);
+    if (o->nsets > 0)
+        fprintf(f, " (changed by --set)");
 }
 
 static const char *model_name(model_kind m) { return m == MODEL_NO ? "no" : "sca"; }
@@ -546,14 +617,14 @@ static void print_banner(const bench_opts *o, const bench_env *e, const bench_ca
     printf("options   ");
     print_options(stdout, o);
     printf("\nparams    ");
-    print_params(stdout);
+    print_params(stdout, o);
     printf("\ncsv       %s\n", o->csv);
     printf("method    per case: fresh sim, 1 untimed warm-up advance, then %d timed "
            "continuation advances of N iterations; only sim_advance is timed\n", o->repeats);
     for (int i = 0; i < ncases; i += BENCH_CASES) {
         const bench_case *c = &cases[i];
         ripples_params p;
-        params_defaults(&p);
+        bench_params(o, &p);
         p.W = c->W;
         p.H = c->H;
         int nb, m;
@@ -736,7 +807,7 @@ static int write_csv(const bench_opts *o, const bench_env *e, const bench_case *
     fprintf(f, "# options: ");
     print_options(f, o);
     fprintf(f, "\n# params: ");
-    print_params(f);
+    print_params(f, o);
     fprintf(f, "\n# method: per case a fresh sim (seed %llu), one untimed warm-up advance to "
             "warmup_iters, then %d timed continuation advances of iters_per_repeat each "
             "(t_end = warmup_iters + repeats*iters_per_repeat); only sim_advance timed\n",

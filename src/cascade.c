@@ -14,7 +14,6 @@ int worklist_init(worklist *w, size_t sites)
     w->cap = cap;
     w->head = w->count = w->ndefer = 0;
     w->defer_cap = sites;
-    w->rows_ok = NULL;
     w->moved = 0.0;
     if (!w->ring || !w->defer) {
         worklist_free(w);
@@ -31,22 +30,14 @@ void worklist_free(worklist *w)
     w->cap = w->count = w->ndefer = w->defer_cap = 0;
 }
 
-static void defer_site(worklist *w, uint8_t *flags, ptrdiff_t i, uint32_t code)
-{
-    if (flags[i] & FLAG_DEFERRED)
-        return;
-    flags[i] |= FLAG_DEFERRED;
-    w->defer[w->ndefer++] = code;
-}
-
 /* Drops every queued entry, clearing its flag (after a blow-up). */
 static void drain(worklist *w, const lattice *L)
 {
     while (w->count) {
-        const uint32_t cd = w->ring[w->head];
+        const uint32_t i = w->ring[w->head];
         w->head = (w->head + 1) & (w->cap - 1);
         w->count--;
-        L->flags[(ptrdiff_t)(cd >> 16) * L->stride + (cd & 0xffff)] &= (uint8_t)~FLAG_QUEUED;
+        L->flags[i] &= (uint8_t)~FLAG_QUEUED;
     }
 }
 
@@ -54,82 +45,109 @@ static void drain(worklist *w, const lattice *L)
  * topple moves m between hv and the neighbour, then queues the served site (on
  * its first topple) and the neighbour, the same order as cascade.h states.
  * hv, hn and m are doubles whatever height_t is: a float build rounds only
- * when h[j_] and h[i] are stored. */
-#define BOND(J, CODE_J)                                                        \
+ * when h[j_] and h[i] are stored.  The direction of the move is a sign, not a
+ * branch: sm = copysign(m, d), hv - sm and hn + sm are bit for bit the two
+ * branches (x - (-m) == x + m in IEEE arithmetic), and d > 0 is a coin toss
+ * the predictor cannot learn. */
+#define BOND(J)                                                                \
     do {                                                                       \
-        const ptrdiff_t j_ = (J);                                              \
+        const uint32_t j_ = (J);                                               \
         double hn = h[j_];                                                     \
         const double d = hv - hn;                                              \
         const double ad = fabs(d);                                             \
         if (ad > thresh) {                                                     \
             const double m = 0.5 * (ad - tan_r);                               \
-            if (d > 0) {                                                       \
-                hv -= m;                                                       \
-                hn += m;                                                       \
-            } else {                                                           \
-                hv += m;                                                       \
-                hn -= m;                                                       \
-            }                                                                  \
+            const double sm = copysign(m, d);                                  \
+            hv -= sm;                                                          \
+            hn += sm;                                                          \
             h[j_] = hn;                                                        \
             moved += m;                                                        \
             if (!requeued) {                                                   \
-                worklist_push_code(w, flags, i, code);                                  \
+                PUSH(i);                                                       \
                 requeued = 1;                                                  \
             }                                                                  \
-            worklist_push_code(w, flags, j_, (CODE_J));                                 \
+            PUSH(j_);                                                          \
             n++;                                                               \
         }                                                                      \
     } while (0)
 
-/* The cascade of cascade_run for one serving order (`lifo`, a constant at
- * both calls, so that the reference FIFO loop carries no test of it). */
-static inline int cascade_loop(worklist *w, const lattice *L, const model_coeffs *c,
-                               uint64_t *topples, const int lifo)
+/* worklist_push_index on the loop's copy of the ring's tail (head + count):
+ * flags are bytes, which may alias anything, so through w the ring's four
+ * fields were reloaded at every push. */
+#define PUSH(I)                                                                \
+    do {                                                                       \
+        const uint32_t pi_ = (I);                                              \
+        if (!(flags[pi_] & FLAG_QUEUED)) {                                     \
+            flags[pi_] |= FLAG_QUEUED;                                         \
+            ring[tail & mask] = pi_;                                           \
+            tail++;                                                            \
+        }                                                                      \
+    } while (0)
+
+/* Puts the served site on the deferred list (once: flag bit 1). */
+static inline void defer_site(worklist *w, uint8_t *flags, uint32_t i)
 {
-    const ptrdiff_t st = L->stride;
-    const uint8_t *rows_ok = w->rows_ok;
+    if (flags[i] & FLAG_DEFERRED)
+        return;
+    flags[i] |= FLAG_DEFERRED;
+    w->defer[w->ndefer++] = i;
+}
+
+/* The cascade of cascade_run for one serving order (`lifo`, a constant at
+ * both calls, so that the reference FIFO loop carries no test of it).
+ * The ring holds flat indices and a served site's flag byte says where it
+ * lies (lattice.h), so its neighbours are four selects on that byte: no
+ * decoding, no multiply by the stride, no table loads (docs/performance.md
+ * has the before and after). */
+RIPPLES_HOT_INLINE int cascade_loop(worklist *w, const lattice *L, const model_coeffs *c,
+                                    uint64_t *topples, const int lifo)
+{
+    const uint32_t st = (uint32_t)L->stride;
+    const uint32_t wrap_x = (uint32_t)L->W - 1;              /* x = W-1 <-> x = 0 */
+    const uint32_t wrap_y = (uint32_t)(L->H - 1) * st;       /* y = H-1 <-> y = 0 */
     const double thresh = c->thresh, tan_r = c->tan_r;
+    const uint64_t max_topples = c->max_topples;
     height_t *const h = L->h;
     uint8_t *const flags = L->flags;
+    uint32_t *const ring = w->ring;
+    const size_t mask = w->cap - 1;
+    size_t head = w->head, tail = w->head + w->count; /* entries [head, tail) mod cap */
     uint64_t n = 0;
     double moved = 0.0;
-    while (w->count) {
-        uint32_t code;
-        if (lifo) { /* a stack on the same ring: take the newest entry */
-            w->count--;
-            code = w->ring[(w->head + w->count) & (w->cap - 1)];
-        } else {
-            code = w->ring[w->head];
-            w->head = (w->head + 1) & (w->cap - 1);
-            w->count--;
-        }
-        const uint32_t x = code & 0xffff, y = code >> 16;
-        const ptrdiff_t row = (ptrdiff_t)y * st, i = row + x;
-        flags[i] &= (uint8_t)~FLAG_QUEUED;
+    while (tail != head) {
+        uint32_t i;
+        if (lifo) /* a stack on the same ring: take the newest entry */
+            i = ring[--tail & mask];
+        else
+            i = ring[head++ & mask];
+        const unsigned f = flags[i];
+        flags[i] = (uint8_t)(f & ~FLAG_QUEUED);
 
-        const uint32_t xr = (uint32_t)L->xp[x], xl = (uint32_t)L->xm[x];
-        const uint32_t yu = (uint32_t)L->yp[y], yd = (uint32_t)L->ym[y];
         double hv = h[i];
         int requeued = 0;
-        BOND(row + xr, y << 16 | xr);
-        BOND(row + xl, y << 16 | xl);
-        if (!rows_ok || rows_ok[yu])
-            BOND((ptrdiff_t)yu * st + x, yu << 16 | x);
+        BOND(f & LAT_X_LAST ? i - wrap_x : i + 1);
+        BOND(f & LAT_X_FIRST ? i + wrap_x : i - 1);
+        if (!(f & LAT_EDGE_YP))
+            BOND(f & LAT_Y_LAST ? i - wrap_y : i + st);
         else
-            defer_site(w, flags, i, code);
-        if (!rows_ok || rows_ok[yd])
-            BOND((ptrdiff_t)yd * st + x, yd << 16 | x);
+            defer_site(w, flags, i);
+        if (!(f & LAT_EDGE_YM))
+            BOND(f & LAT_Y_FIRST ? i + wrap_y : i - st);
         else
-            defer_site(w, flags, i, code);
+            defer_site(w, flags, i);
         h[i] = hv;
 
-        if (n > c->max_topples) {
+        if (n > max_topples) {
+            w->head = head & mask;
+            w->count = tail - head;
             drain(w, L);
             *topples += n;
             w->moved = moved;
             return -1;
         }
     }
+    w->head = head & mask;
+    w->count = 0;
     *topples += n;
     w->moved = moved;
     return 0;

@@ -40,6 +40,14 @@ int lattice_init(lattice *L, int W, int H)
         L->yp[y] = y + 1 < H ? y + 1 : 0;
         L->ym[y] = y > 0 ? y - 1 : H - 1;
     }
+    for (int y = 0; y < H; y++) {
+        uint8_t *f = L->flags + (ptrdiff_t)y * L->stride;
+        const uint8_t row = (uint8_t)((y == H - 1 ? LAT_Y_LAST : 0) | (y == 0 ? LAT_Y_FIRST : 0));
+        for (int x = 0; x < W; x++)
+            f[x] = row;
+        f[0] |= LAT_X_FIRST;
+        f[W - 1] |= LAT_X_LAST;
+    }
     return 0;
 }
 

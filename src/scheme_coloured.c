@@ -52,7 +52,6 @@ struct coloured {
     aval_stats *aval;        /* [nb] cascades of the current phase */
     int *failed;             /* [nb] 1 if a cascade blew up */
     padded_worklist *twl;    /* [nthreads] per-thread worklists */
-    uint8_t **rows_ok;       /* [nthreads][H] per-thread window masks, own lines */
 };
 
 int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t *phase_len)
@@ -113,9 +112,8 @@ int coloured_init(sim *s)
     C->aval = calloc((size_t)nb, sizeof *C->aval);
     C->failed = calloc((size_t)nb, sizeof *C->failed);
     C->twl = calloc_lines((size_t)C->nthreads * sizeof *C->twl);
-    C->rows_ok = calloc((size_t)C->nthreads, sizeof *C->rows_ok);
     if (!C->lo || !C->rows || !C->len || !C->budget || !C->defer || !C->ndefer ||
-        !C->topples || !C->aval || !C->failed || !C->twl || !C->rows_ok)
+        !C->topples || !C->aval || !C->failed || !C->twl)
         goto oom;
     const double mean_rows = (double)p->H / nb;
     int max_rows = 0;
@@ -134,9 +132,6 @@ int coloured_init(sim *s)
     for (int i = 0; i < C->nthreads; i++) {
         if (worklist_init(&C->twl[i].w, window) != 0)
             goto oom;
-        C->rows_ok[i] = calloc_lines((size_t)p->H);
-        if (!C->rows_ok[i])
-            goto oom;
     }
     return 0;
 oom:
@@ -151,12 +146,8 @@ void coloured_free(sim *s)
         return;
     for (int b = 0; C->defer && b < C->nb; b++)
         free(C->defer[b]);
-    for (int i = 0; i < C->nthreads; i++) {
-        if (C->twl)
-            worklist_free(&C->twl[i].w);
-        if (C->rows_ok)
-            free(C->rows_ok[i]);
-    }
+    for (int i = 0; C->twl && i < C->nthreads; i++)
+        worklist_free(&C->twl[i].w);
     free(C->lo);
     free(C->rows);
     free(C->len);
@@ -167,17 +158,39 @@ void coloured_free(sim *s)
     free(C->aval);
     free(C->failed);
     free(C->twl);
-    free(C->rows_ok);
     free(C);
     s->col = NULL;
 }
 
+/* Sets (on = 1) or clears (on = 0) the window marks of the band whose window
+ * starts at row `first` and has `rows` rows: LAT_EDGE_YM on its first row,
+ * LAT_EDGE_YP on its last (cascade.h).  A window as tall as the lattice
+ * (2 bands of H/2 rows) has no edges.  The rows belong to this band alone
+ * while it runs (the windows of one colour never share a row). */
+static void mark_window(const lattice *L, int first, int rows, int on)
+{
+    if (rows >= L->H)
+        return;
+    const int last = (first + rows - 1) % L->H;
+    uint8_t *f0 = L->flags + (ptrdiff_t)first * L->stride;
+    uint8_t *f1 = L->flags + (ptrdiff_t)last * L->stride;
+    for (int x = 0; x < L->W; x++) {
+        if (on) {
+            f0[x] |= LAT_EDGE_YM;
+            f1[x] |= LAT_EDGE_YP;
+        } else {
+            f0[x] &= (uint8_t)~LAT_EDGE_YM;
+            f1[x] &= (uint8_t)~LAT_EDGE_YP;
+        }
+    }
+}
+
 /* Runs band b for C->budget[b] iterations of phase `phase` with its rows
- * starting at lo + off (mod H), using the calling thread's worklist and mask.
+ * starting at lo + off (mod H), using the calling thread's worklist.
  * Touches only the band's window; records deferred sites, topples and failure
  * in the band's own slots. */
-static inline void run_band_k(const sim *s, struct coloured *C, int b, uint64_t phase, int off,
-                              worklist *w, uint8_t *rows_ok, const int fast)
+RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint64_t phase, int off,
+                                   worklist *w, const int fast)
 {
     const lattice *L = &s->L;
     const model_coeffs *c = &s->c;
@@ -186,23 +199,26 @@ static inline void run_band_k(const sim *s, struct coloured *C, int b, uint64_t 
     int y0 = C->lo[b] + off;
     if (y0 >= H)
         y0 -= H;
-    for (int i = -m; i < nr + m; i++) {
-        int y = y0 + i;
-        y += y < 0 ? H : (y >= H ? -H : 0);
-        rows_ok[y] = 1;
+    const int wfirst = y0 - m < 0 ? y0 - m + H : y0 - m;
+    rng_t r;
+    rng_derive(&r, s->p->seed, phase, (uint64_t)b);
+    const uint64_t n = C->budget[b];
+    if (!c->sca) {
+        no_updates_k(L, c, &r, n, y0, nr, fast);
+        C->topples[b] = 0;
+        C->ndefer[b] = 0;
+        return;
     }
+
+    mark_window(L, wfirst, nr + 2 * m, 1);
     /* the band's own deferred list stands in for the thread's while it runs */
     uint32_t *const own_defer = w->defer;
     const size_t own_cap = w->defer_cap;
-    w->rows_ok = rows_ok;
     w->defer = C->defer[b];
     w->defer_cap = (size_t)(nr + 2 * m) * W;
     w->ndefer = 0;
 
-    rng_t r;
-    rng_derive(&r, s->p->seed, phase, (uint64_t)b);
     uint64_t topples = 0;
-    const uint64_t n = C->budget[b];
     touched_sites ts;
     for (uint64_t it = 0; it < n; it++) {
         const uint64_t bits = rng_next(&r);
@@ -210,10 +226,6 @@ static inline void run_band_k(const sim *s, struct coloured *C, int b, uint64_t 
         int y = y0 + (int)rng_below32((uint32_t)bits, (uint32_t)nr);
         if (y >= H)
             y -= H;
-        if (!c->sca) {
-            model_update_k(L, c, x, y, NULL, fast);
-            continue;
-        }
         model_update_k(L, c, x, y, &ts, fast);
         for (int i = 0; i < ts.n; i++)
             worklist_push(w, L, ts.x[i], ts.y[i]);
@@ -230,21 +242,17 @@ static inline void run_band_k(const sim *s, struct coloured *C, int b, uint64_t 
     w->defer = own_defer;
     w->defer_cap = own_cap;
     w->ndefer = 0;
-    for (int i = -m; i < nr + m; i++) {
-        int y = y0 + i;
-        y += y < 0 ? H : (y >= H ? -H : 0);
-        rows_ok[y] = 0;
-    }
+    mark_window(L, wfirst, nr + 2 * m, 0);
 }
 
 /* run_band_k for the coefficients' tanh, each instantiation branch-free on it. */
 static void run_band(const sim *s, struct coloured *C, int b, uint64_t phase, int off,
-                     worklist *w, uint8_t *rows_ok)
+                     worklist *w)
 {
     if (s->c.fast_tanh)
-        run_band_k(s, C, b, phase, off, w, rows_ok, 1);
+        run_band_k(s, C, b, phase, off, w, 1);
     else
-        run_band_k(s, C, b, phase, off, w, rows_ok, 0);
+        run_band_k(s, C, b, phase, off, w, 0);
 }
 
 /* Sets the iteration budget of each band of `colour` so that they add up to
@@ -291,7 +299,7 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
 #else
             const int tid = 0;
 #endif
-            run_band(s, C, 2 * j + colour, phase, off, &C->twl[tid].w, C->rows_ok[tid]);
+            run_band(s, C, 2 * j + colour, phase, off, &C->twl[tid].w);
         }
 
         /* Serial completion, in band order: deferred sites, then one cascade. */
@@ -303,10 +311,9 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
             failed |= C->failed[b];
             C->failed[b] = 0;
             for (size_t i = 0; i < C->ndefer[b]; i++) {
-                const uint32_t code = C->defer[b][i];
-                const int x = (int)(code & 0xffff), y = (int)(code >> 16);
-                L->flags[(ptrdiff_t)y * L->stride + x] &= (uint8_t)~FLAG_DEFERRED;
-                worklist_push(&s->wl, L, x, y);
+                const uint32_t site = C->defer[b][i];
+                L->flags[site] &= (uint8_t)~FLAG_DEFERRED;
+                worklist_push_index(&s->wl, L->flags, site);
             }
             s->deferred += C->ndefer[b];
         }

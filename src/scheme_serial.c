@@ -12,7 +12,7 @@
 
 /* The loop of serial_advance for one tanh (`fast`, a constant at both calls:
  * each instantiation's hot loop is branch-free on it). */
-static inline int serial_loop(sim *s, uint64_t t_stop, const int fast)
+RIPPLES_HOT_INLINE int serial_loop(sim *s, uint64_t t_stop, const int fast)
 {
     const lattice *L = &s->L;
     const model_coeffs *c = &s->c;
@@ -22,11 +22,8 @@ static inline int serial_loop(sim *s, uint64_t t_stop, const int fast)
     int rc = 0;
 
     if (!c->sca) {
-        for (; t < t_stop; t++) {
-            const uint64_t bits = rng_next(&r);
-            model_update_k(L, c, (int)rng_below32((uint32_t)(bits >> 32), W),
-                           (int)rng_below32((uint32_t)bits, H), NULL, fast);
-        }
+        no_updates_k(L, c, &r, t_stop - t, 0, (int)H, fast);
+        t = t_stop;
     } else {
         worklist *w = &s->wl;
         touched_sites ts;

@@ -116,7 +116,7 @@ static void creep_row(const lattice *L, const model_coeffs *c, const double *g, 
 }
 
 /* Steps 1 and 2 over the whole lattice for one tanh. */
-static inline void sync_step_k(sim *s, const int fast)
+RIPPLES_HOT_INLINE void sync_step_k(sim *s, const int fast)
 {
     const lattice *L = &s->L;
     const model_coeffs *c = &s->c;

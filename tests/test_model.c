@@ -225,7 +225,7 @@ static void test_cascade(test_ctx *t)
     CHECK_NEAR(t, *lat_at(&L, 3, 2), 0.078125, 1e-12);
     int clean = 1;
     for (int i = 0; i < 7 * (int)L.stride; i++)
-        clean &= L.flags[i] == 0;
+        clean &= (L.flags[i] & (FLAG_QUEUED | FLAG_DEFERRED)) == 0;
     CHECK(t, clean);  /* an aborted cascade leaves no queued flags */
 
     /* the full cascade from the same peak */
