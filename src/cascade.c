@@ -93,64 +93,106 @@ static inline void defer_site(worklist *w, uint8_t *flags, uint32_t i)
     w->defer[w->ndefer++] = i;
 }
 
+/* A cascade's queue while it runs: the worklist's ring with its head and
+ * tail in registers, and the lane's topples and sand moved. */
+typedef struct {
+    worklist *w;
+    uint32_t *ring;
+    size_t mask, head, tail; /* entries [head, tail) mod cap */
+    uint64_t n;
+    double moved;
+} lane;
+
+/* The constants of a cascade on one lattice. */
+typedef struct {
+    height_t *h;
+    uint8_t *flags;
+    uint32_t st, wrap_x, wrap_y; /* stride; x = W-1 <-> 0 and y = H-1 <-> 0 offsets */
+    double thresh, tan_r;
+} cascade_env;
+
+static inline lane lane_open(worklist *w)
+{
+    lane q = {w, w->ring, w->cap - 1, w->head, w->head + w->count, 0, 0.0};
+    return q;
+}
+
+static inline void lane_close(lane *q, uint64_t *topples)
+{
+    q->w->head = q->head & q->mask;
+    q->w->count = q->tail - q->head;
+    q->w->moved = q->moved;
+    *topples += q->n;
+}
+
+static inline cascade_env cascade_env_of(const lattice *L, const model_coeffs *c)
+{
+    cascade_env e = {L->h, L->flags, (uint32_t)L->stride, (uint32_t)L->W - 1,
+                     (uint32_t)(L->H - 1) * (uint32_t)L->stride, c->thresh, c->tan_r};
+    return e;
+}
+
+/* Serves the next entry of lane *q (which must not be empty): takes it off
+ * the ring (the oldest, or with `lifo` the newest), checks and topples its
+ * four bonds in the order +x, -x, +y, -y.  The ring holds flat indices and
+ * the site's flag byte says where it lies (lattice.h), so its neighbours are
+ * four selects on that byte: no decoding, no multiply by the stride, no
+ * table loads (docs/performance.md has the before and after). */
+RIPPLES_HOT_INLINE void serve(lane *q, const cascade_env *e, const int lifo)
+{
+    height_t *const h = e->h;
+    uint8_t *const flags = e->flags;
+    const double thresh = e->thresh, tan_r = e->tan_r;
+    uint32_t *const ring = q->ring;
+    const size_t mask = q->mask;
+    size_t tail = q->tail;
+    uint64_t n = q->n;
+    double moved = q->moved;
+    uint32_t i;
+    if (lifo) /* a stack on the same ring: take the newest entry */
+        i = ring[--tail & mask];
+    else
+        i = ring[q->head++ & mask];
+    const unsigned f = flags[i];
+    flags[i] = (uint8_t)(f & ~FLAG_QUEUED);
+
+    double hv = h[i];
+    int requeued = 0;
+    BOND(f & LAT_X_LAST ? i - e->wrap_x : i + 1);
+    BOND(f & LAT_X_FIRST ? i + e->wrap_x : i - 1);
+    if (!(f & LAT_EDGE_YP))
+        BOND(f & LAT_Y_LAST ? i - e->wrap_y : i + e->st);
+    else
+        defer_site(q->w, flags, i);
+    if (!(f & LAT_EDGE_YM))
+        BOND(f & LAT_Y_FIRST ? i + e->wrap_y : i - e->st);
+    else
+        defer_site(q->w, flags, i);
+    h[i] = hv;
+    q->tail = tail;
+    q->n = n;
+    q->moved = moved;
+}
+
 /* The cascade of cascade_run for one serving order (`lifo`, a constant at
- * both calls, so that the reference FIFO loop carries no test of it).
- * The ring holds flat indices and a served site's flag byte says where it
- * lies (lattice.h), so its neighbours are four selects on that byte: no
- * decoding, no multiply by the stride, no table loads (docs/performance.md
- * has the before and after). */
+ * both calls, so that the reference FIFO loop carries no test of it). */
 RIPPLES_HOT_INLINE int cascade_loop(worklist *w, const lattice *L, const model_coeffs *c,
                                     uint64_t *topples, const int lifo)
 {
-    const uint32_t st = (uint32_t)L->stride;
-    const uint32_t wrap_x = (uint32_t)L->W - 1;              /* x = W-1 <-> x = 0 */
-    const uint32_t wrap_y = (uint32_t)(L->H - 1) * st;       /* y = H-1 <-> y = 0 */
-    const double thresh = c->thresh, tan_r = c->tan_r;
-    const uint64_t max_topples = c->max_topples;
-    height_t *const h = L->h;
-    uint8_t *const flags = L->flags;
-    uint32_t *const ring = w->ring;
-    const size_t mask = w->cap - 1;
-    size_t head = w->head, tail = w->head + w->count; /* entries [head, tail) mod cap */
-    uint64_t n = 0;
-    double moved = 0.0;
-    while (tail != head) {
-        uint32_t i;
-        if (lifo) /* a stack on the same ring: take the newest entry */
-            i = ring[--tail & mask];
-        else
-            i = ring[head++ & mask];
-        const unsigned f = flags[i];
-        flags[i] = (uint8_t)(f & ~FLAG_QUEUED);
-
-        double hv = h[i];
-        int requeued = 0;
-        BOND(f & LAT_X_LAST ? i - wrap_x : i + 1);
-        BOND(f & LAT_X_FIRST ? i + wrap_x : i - 1);
-        if (!(f & LAT_EDGE_YP))
-            BOND(f & LAT_Y_LAST ? i - wrap_y : i + st);
-        else
-            defer_site(w, flags, i);
-        if (!(f & LAT_EDGE_YM))
-            BOND(f & LAT_Y_FIRST ? i + wrap_y : i - st);
-        else
-            defer_site(w, flags, i);
-        h[i] = hv;
-
-        if (n > max_topples) {
-            w->head = head & mask;
-            w->count = tail - head;
-            drain(w, L);
-            *topples += n;
-            w->moved = moved;
-            return -1;
+    const cascade_env e = cascade_env_of(L, c);
+    lane q = lane_open(w);
+    int rc = 0;
+    while (q.tail != q.head) {
+        serve(&q, &e, lifo);
+        if (q.n > c->max_topples) {
+            rc = -1;
+            break;
         }
     }
-    w->head = head & mask;
-    w->count = 0;
-    *topples += n;
-    w->moved = moved;
-    return 0;
+    lane_close(&q, topples);
+    if (rc != 0)
+        drain(w, L);
+    return rc;
 }
 
 int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *topples)

@@ -273,6 +273,22 @@ static uint64_t set_budgets(struct coloured *C, int colour, uint64_t total)
     return sum;
 }
 
+/* The index j of the band 2 j + colour whose rows, shifted by off, start
+ * nearest after row 0 (the first band met going up from row 0). */
+static int first_band_from_row0(const struct coloured *C, int colour, int off, int H)
+{
+    int best = 0, best_row = H;
+    for (int j = 0; 2 * j + colour < C->nb; j++) {
+        int row = C->lo[2 * j + colour] + off;
+        row -= row >= H ? H : 0;
+        if (row < best_row) {
+            best_row = row;
+            best = j;
+        }
+    }
+    return best;
+}
+
 int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
 {
     struct coloured *C = s->col;
@@ -289,16 +305,25 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
             off = (int)(rng_next(&r) % (uint64_t)L->H);
         }
         const uint64_t phase = s->phase;
+        const int j0 = first_band_from_row0(C, colour, off, L->H);
 
+        /* The bands of a phase are independent, so which thread runs which
+         * changes nothing in the lattice; the static schedule over the bands
+         * in row order from row 0 gives thread t always about the rows
+         * [t H / T, (t + 1) H / T), whatever the shift, so that each thread
+         * finds its rows in its own cache.  (In band order, every shift
+         * moved about half of each thread's rows to the other core: NO on
+         * 2 threads ran 25 % slower than with shift = 0.) */
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(C->nthreads)
 #endif
-        for (int j = 0; j < nbc; j++) {
+        for (int u = 0; u < nbc; u++) {
 #ifdef _OPENMP
             const int tid = omp_get_thread_num();
 #else
             const int tid = 0;
 #endif
+            const int j = u + j0 < nbc ? u + j0 : u + j0 - nbc;
             run_band(s, C, 2 * j + colour, phase, off, &C->twl[tid].w);
         }
 
