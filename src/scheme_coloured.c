@@ -185,6 +185,27 @@ static void mark_window(const lattice *L, int first, int rows, int on)
     }
 }
 
+/* Asks for the `rows` rows from row `first` (mod H) to be brought into the
+ * cache, one prefetch per line.  A band's updates hit its rows at random,
+ * which the hardware prefetcher cannot follow: on a lattice that does not
+ * fit the caches (2048^2: 32 MB) each band started with a cache miss per
+ * line it touched.  Measured with `ripples bench --sizes 2048`: NO on 2
+ * threads 4.1-4.3e7 it/s against 3.1-3.3e7 without; 150^2 unchanged. */
+static void prefetch_rows(const lattice *L, int first, int rows)
+{
+#ifdef __GNUC__
+    for (int i = 0; i < rows; i++) {
+        int y = first + i;
+        y += y < 0 ? L->H : (y >= L->H ? -L->H : 0);
+        const char *row = (const char *)(L->h + (ptrdiff_t)y * L->stride);
+        for (size_t o = 0; o < (size_t)L->W * sizeof(height_t); o += 64)
+            __builtin_prefetch(row + o, 1, 3);
+    }
+#else
+    (void)L, (void)first, (void)rows;
+#endif
+}
+
 /* Runs band b for C->budget[b] iterations of phase `phase` with its rows
  * starting at lo + off (mod H), using the calling thread's worklist.
  * Touches only the band's window; records deferred sites, topples and failure
@@ -203,6 +224,7 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     rng_t r;
     rng_derive(&r, s->p->seed, phase, (uint64_t)b);
     const uint64_t n = C->budget[b];
+    prefetch_rows(L, y0 - 1, nr + 2);
     if (!c->sca) {
         no_updates_k(L, c, &r, n, y0, nr, fast);
         C->topples[b] = 0;

@@ -203,6 +203,14 @@ rc=$?
 [ $rc -eq 0 ] && grep -q "^=== frames" bench.log && [ "$(grep -c '(valid)' bench.log)" -eq 2 ] && ! grep -q INVALID bench.log &&
     [ "$(grep -vc '^#' b/bench.csv)" -eq 7 ] && ok bench_verifies || bad bench_verifies "exit $rc: $(tail -5 bench.log)"
 expect_fail bench_bad_option 2 'bogus' "$R" bench --bogus
+# --set changes a key of every case and is recorded; the keys each case sets are refused
+"$R" bench --models no --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --set tanh=fast \
+    --csv b/bench_fast.csv >bench_fast.log 2>&1 &&
+    grep -q '^# options: .*set:tanh=fast' b/bench_fast.csv && grep -q 'tanh=fast' bench_fast.log &&
+    grep -q '(valid)' bench_fast.log && ok bench_set || bad bench_set "$(tail -3 bench_fast.log)"
+expect_fail bench_set_reserved 2 "sets 'threads' for each case" "$R" bench --set threads=4
+expect_fail bench_set_bad_value 2 "tanh = 'slow'" "$R" bench --set tanh=slow
+expect_fail bench_set_bad_geometry 2 'size 150x150 with the --set keys' "$R" bench --sizes 150 --set bands=3
 
 # --- a blow-up (a cascade past max_topples) stops with exit 3 and the last lattice
 expect_fail blowup_exit3 3 'exceeded max_topples = 1000' "$R" run --set theta_r=5 --set max_topples=1000 --size 40x40 --iters 1e4 --out bl

@@ -246,6 +246,99 @@ static void test_cascade(test_ctx *t)
     lattice_free(&L);
 }
 
+/* The cascade finds a corner site's neighbours across both periodic edges:
+ * the site bits of the flag bytes (lattice.h) stand in for the wrap.  The
+ * first serve of a peak at each corner topples +x, -x, +y, -y in that order
+ * with the same values as at the centre (test_cascade). */
+static void test_cascade_wraps(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_SCA, 7, 5);
+    p.theta_r = 36.869897645844021;  /* tan = 0.75 */
+    p.max_topples = 3;               /* stop after the first served site */
+    lattice L;
+    model_coeffs c;
+    worklist w;
+    lattice_init(&L, 7, 5);
+    worklist_init(&w, 35);
+    model_coeffs_init(&c, &p);
+    const int cx[4] = {0, 6, 0, 6}, cy[4] = {0, 0, 4, 4};
+    for (int k = 0; k < 4; k++) {
+        zero(&L);
+        const int x = cx[k], y = cy[k];
+        *lat_at(&L, x, y) = 2.0;
+        worklist_push(&w, &L, x, y);
+        uint64_t n = 0;
+        CHECK(t, cascade_run(&w, &L, &c, &n) == -1 && n == 4);
+        CHECK_NEAR(t, *lat_at(&L, x, y), 0.828125, 1e-12);
+        CHECK_NEAR(t, *lat_at(&L, (x + 1) % 7, y), 0.625, 1e-12);
+        CHECK_NEAR(t, *lat_at(&L, (x + 6) % 7, y), 0.3125, 1e-12);
+        CHECK_NEAR(t, *lat_at(&L, x, (y + 1) % 5), 0.15625, 1e-12);
+        CHECK_NEAR(t, *lat_at(&L, x, (y + 4) % 5), 0.078125, 1e-12);
+    }
+    worklist_free(&w);
+    lattice_free(&L);
+}
+
+/* lattice_init marks each site's position in its flag byte: LAT_X_LAST at
+ * x = W-1, LAT_X_FIRST at x = 0, LAT_Y_LAST at y = H-1, LAT_Y_FIRST at y = 0,
+ * nothing else (3 x 3: every site is on an edge; 9 x 4: inner ones too). */
+static void test_site_bits(test_ctx *t)
+{
+    const int sizes[2][2] = {{3, 3}, {9, 4}};
+    for (int k = 0; k < 2; k++) {
+        lattice L;
+        const int W = sizes[k][0], H = sizes[k][1];
+        CHECK(t, lattice_init(&L, W, H) == 0);
+        int good = 1;
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                const unsigned want = (x == W - 1 ? LAT_X_LAST : 0) | (x == 0 ? LAT_X_FIRST : 0) |
+                                      (y == H - 1 ? LAT_Y_LAST : 0) | (y == 0 ? LAT_Y_FIRST : 0);
+                good &= L.flags[(ptrdiff_t)y * L.stride + x] == want;
+            }
+        CHECK(t, good);
+        lattice_free(&L);
+    }
+}
+
+/* The batched NO loop (no_updates_k: tanh of 8 slopes taken ahead, each
+ * slope's bits checked again before use) ends bit for bit where the plain
+ * loop of model_update_k with the same draws ends, for both tanh forms.  On a
+ * 5 x 3 lattice nearly every batch changes a later slope (the recheck path);
+ * on 40 x 30 few do; n = 100003 leaves a partial batch. */
+static void test_no_batch_identical(test_ctx *t)
+{
+    const int sizes[2][2] = {{5, 3}, {40, 30}};
+    for (int k = 0; k < 2; k++)
+        for (int fast = 0; fast < 2; fast++) {
+            ripples_params p = base_params(MODEL_NO, sizes[k][0], sizes[k][1]);
+            p.tanh_mode = fast ? TANH_FAST : TANH_EXACT;
+            sim a, b;
+            CHECK(t, sim_init(&a, &p, NULL) == 0 && sim_init(&b, &p, NULL) == 0);
+            rng_t ra, rb;
+            rng_derive(&ra, 7, 1, 2);
+            rb = ra;
+            const uint64_t n = 100003;
+            if (fast)
+                no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, 1);
+            else
+                no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, 0);
+            for (uint64_t i = 0; i < n; i++) {
+                const uint64_t bits = rng_next(&rb);
+                const int x = (int)rng_below32((uint32_t)(bits >> 32), (uint32_t)p.W);
+                const int y = (int)rng_below32((uint32_t)bits, (uint32_t)p.H);
+                if (fast)
+                    model_update_k(&b.L, &b.c, x, y, NULL, 1);
+                else
+                    model_update_k(&b.L, &b.c, x, y, NULL, 0);
+            }
+            CHECK(t, lattice_checksum(&a.L) == lattice_checksum(&b.L));
+            CHECK(t, memcmp(&ra, &rb, sizeof ra) == 0);
+            sim_free(&a);
+            sim_free(&b);
+        }
+}
+
 /* ---------------------------------------------------------------- invariants */
 
 /* Mass is conserved to round-off over 1e7 iterations (both models).  Bound:
@@ -351,12 +444,19 @@ static void test_stable_every_phase(test_ctx *t)
     CHECK(t, sim_init(&s, &p, NULL) == 0);
     double worst = 0;
     uint64_t phases = 0;
+    int marks_clean = 1;
     while (s.t < p.iters) {
         sim_advance(&s, s.t + 1, p.iters);  /* one phase */
         double m = max_bond_slope(&s.L) - bond_slack(&s.L);
         worst = m > worst ? m : worst;
         phases++;
+        /* no queued, deferred or window bit is left between phases */
+        for (int y = 0; y < s.L.H; y++)
+            for (int x = 0; x < s.L.W; x++)
+                marks_clean &= (s.L.flags[(ptrdiff_t)y * s.L.stride + x] &
+                                (FLAG_QUEUED | FLAG_DEFERRED | LAT_EDGE_YP | LAT_EDGE_YM)) == 0;
     }
+    CHECK(t, marks_clean);
     printf("     %llu phases, steepest bond %.17g, threshold %.17g, %llu deferred\n",
            (unsigned long long)phases, worst, s.c.thresh, (unsigned long long)s.deferred);
     CHECK(t, worst <= s.c.thresh);
@@ -437,6 +537,7 @@ static void check_threads(test_ctx *t, model_kind m, int shift)
 
 static void test_parallel_threads_sca(test_ctx *t) { check_threads(t, MODEL_SCA, 1); }
 static void test_parallel_threads_no(test_ctx *t) { check_threads(t, MODEL_NO, 0); }
+static void test_parallel_threads_no_shift(test_ctx *t) { check_threads(t, MODEL_NO, 1); }
 
 /* The coloured geometry: even band counts, >= 2 rows, else refused. */
 static void test_parallel_geometry(test_ctx *t)
@@ -511,6 +612,9 @@ static const test_case cases[] = {
     {"rule_creep_weights", test_creep_weights},
     {"rule_one_topple", test_one_topple},
     {"rule_cascade", test_cascade},
+    {"rule_cascade_wraps", test_cascade_wraps},
+    {"rule_site_bits", test_site_bits},
+    {"rule_no_batch_identical", test_no_batch_identical},
     {"config_parse", test_config_parse},
     {"config_roundtrip", test_config_roundtrip},
     {"invariant_mass_no", test_mass_no},
@@ -523,6 +627,7 @@ static const test_case cases[] = {
     {"parallel_geometry", test_parallel_geometry},
     {"parallel_threads_sca", test_parallel_threads_sca},
     {"parallel_threads_no", test_parallel_threads_no},
+    {"parallel_threads_no_shift", test_parallel_threads_no_shift},
 };
 
 int main(int argc, char **argv)
