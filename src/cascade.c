@@ -62,8 +62,8 @@ static void drain(worklist *w, const lattice *L)
             hn += sm;                                                          \
             h[j_] = hn;                                                        \
             moved += m;                                                        \
-            if (!requeued) {                                                   \
-                PUSH(i);                                                       \
+            if (!requeued) { /* i keeps its queued bit: only the slot */      \
+                ring[tail++ & mask] = i;                                       \
                 requeued = 1;                                                  \
             }                                                                  \
             PUSH(j_);                                                          \
@@ -153,8 +153,10 @@ RIPPLES_HOT_INLINE void serve(lane *q, const cascade_env *e, const int lifo)
         i = ring[--tail & mask];
     else
         i = ring[q->head++ & mask];
+    /* the served site keeps its queued bit while it is served (no push
+     * tests it: a topple queues only the other end), and loses it at the
+     * end unless a topple queued it again */
     const unsigned f = flags[i];
-    flags[i] = (uint8_t)(f & ~FLAG_QUEUED);
 
     double hv = h[i];
     int requeued = 0;
@@ -169,6 +171,8 @@ RIPPLES_HOT_INLINE void serve(lane *q, const cascade_env *e, const int lifo)
     else
         defer_site(q->w, flags, i);
     h[i] = hv;
+    if (!requeued)
+        flags[i] &= (uint8_t)~FLAG_QUEUED;
     q->tail = tail;
     q->n = n;
     q->moved = moved;
