@@ -225,10 +225,8 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     rng_derive(&r, s->p->seed, phase, (uint64_t)b);
     const uint64_t n = C->budget[b];
     prefetch_rows(L, y0 - 1, nr + 2);
-    if (!c->sca) {
+    if (!c->sca) { /* C->topples[b] and C->ndefer[b] stay 0 */
         no_updates_k(L, c, &r, n, y0, nr, fast);
-        C->topples[b] = 0;
-        C->ndefer[b] = 0;
         return;
     }
 
@@ -311,21 +309,77 @@ static int first_band_from_row0(const struct coloured *C, int colour, int off, i
     return best;
 }
 
+/* The band origin's shift in phase `phase` (0 without `shift`). */
+static int phase_shift(const sim *s, uint64_t phase)
+{
+    if (!s->p->shift)
+        return 0;
+    rng_t r;
+    rng_derive(&r, s->p->seed, STREAM_SHIFT, phase / 2);
+    return (int)(rng_next(&r) % (uint64_t)s->L.H);
+}
+
+/* Runs the bands of `phase`, in row order from row 0, that fall to thread
+ * tid of T: units [tid nbc / T, (tid + 1) nbc / T) of the nbc bands of the
+ * phase's colour (the bands of a phase are independent, so which thread
+ * runs which changes nothing in the lattice). */
+static void run_phase_share(const sim *s, struct coloured *C, uint64_t phase, int tid, int T)
+{
+    const int nbc = C->nb / 2, colour = (int)(phase & 1);
+    const int off = phase_shift(s, phase);
+    const int j0 = first_band_from_row0(C, colour, off, s->L.H);
+    for (int u = (int)((int64_t)tid * nbc / T); u < (int)((int64_t)(tid + 1) * nbc / T); u++) {
+        const int j = u + j0 < nbc ? u + j0 : u + j0 - nbc;
+        run_band(s, C, 2 * j + colour, phase, off, &C->twl[tid].w);
+    }
+}
+
+/* NO's full phases from s->t on, as many as fit before t_stop (and t_end),
+ * in one parallel region with one barrier per phase.  NO has no cascade, so
+ * a phase leaves nothing to complete serially: its bands' slots (topples,
+ * deferred, failure) stay 0.  The phase sequence and every band's work are
+ * those of the general loop; only the fork, join and serial section per
+ * phase are saved (NO 150^2 on 2 threads: docs/performance.md). */
+static void coloured_no_phases(sim *s, uint64_t t_stop, uint64_t t_end)
+{
+    struct coloured *C = s->col;
+    uint64_t t = s->t, k = 0;
+    while (t < t_stop && C->plen[(s->phase + k) & 1] <= t_end - t)
+        t += C->plen[(s->phase + k++) & 1];
+    if (k < 2) /* not worth a region of its own */
+        return;
+    for (int b = 0; b < C->nb; b++)
+        C->budget[b] = C->len[b];
+    const uint64_t phase0 = s->phase;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(C->nthreads)
+    {
+        const int tid = omp_get_thread_num(), T = omp_get_num_threads();
+        for (uint64_t p = phase0; p < phase0 + k; p++) {
+            run_phase_share(s, C, p, tid, T);
+#pragma omp barrier
+        }
+    }
+#else
+    for (uint64_t p = phase0; p < phase0 + k; p++)
+        run_phase_share(s, C, p, 0, 1);
+#endif
+    s->t = t;
+    s->phase += k;
+}
+
 int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
 {
     struct coloured *C = s->col;
     const lattice *L = &s->L;
     const int nbc = C->nb / 2;
+    if (!s->c.sca)
+        coloured_no_phases(s, t_stop, t_end);
     while (s->t < t_stop) {
         const int colour = (int)(s->phase & 1);
         const uint64_t left = t_end - s->t;
         const uint64_t done = set_budgets(C, colour, left < C->plen[colour] ? left : C->plen[colour]);
-        int off = 0;
-        if (s->p->shift) {
-            rng_t r;
-            rng_derive(&r, s->p->seed, STREAM_SHIFT, s->phase / 2);
-            off = (int)(rng_next(&r) % (uint64_t)L->H);
-        }
+        const int off = phase_shift(s, s->phase);
         const uint64_t phase = s->phase;
         const int j0 = first_band_from_row0(C, colour, off, L->H);
 
