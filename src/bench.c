@@ -724,6 +724,12 @@ static void print_table(const bench_case *cases, int ncases, int repeats)
 static void print_targets(const bench_case *cases, int ncases, const bench_opts *o)
 {
     printf("=== targets (the performance issue's goals; information only) ===\n");
+    if (o->nsets > 0) {
+        printf("(measured with");
+        for (int k = 0; k < o->nsets; k++)
+            printf(" --set %s", o->sets[k]);
+        printf(", not the defaults)\n");
+    }
     static const struct { model_kind m; double rate; } abs_goal[] = {{MODEL_NO, 1e8}, {MODEL_SCA, 5e6}};
     for (size_t k = 0; k < sizeof abs_goal / sizeof abs_goal[0]; k++) {
         const bench_case *c = find_case(cases, ncases, abs_goal[k].m, 150, 150, SCHEME_COLOURED, 2);

@@ -207,6 +207,7 @@ expect_fail bench_bad_option 2 'bogus' "$R" bench --bogus
 "$R" bench --models no --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --set tanh=fast \
     --csv b/bench_fast.csv >bench_fast.log 2>&1 &&
     grep -q '^# options: .*set:tanh=fast' b/bench_fast.csv && grep -q 'tanh=fast' bench_fast.log &&
+    grep -q '(measured with --set tanh=fast, not the defaults)' bench_fast.log &&
     grep -q '(valid)' bench_fast.log && ok bench_set || bad bench_set "$(tail -3 bench_fast.log)"
 expect_fail bench_set_reserved 2 "sets 'threads' for each case" "$R" bench --set threads=4
 expect_fail bench_set_bad_value 2 "tanh = 'slow'" "$R" bench --set tanh=slow
