@@ -55,15 +55,16 @@ typedef struct {
 /* tanh(x) without libm: the [7/6] Pade form of Lambert's continued fraction at
  * x/2 (accurate to ~1e-9 for |x/2| <= 5), then the double-angle formula
  * tanh x = 2t / (1 + t^2), folded into one division.  The argument is clamped
- * to +-10, where tanh differs from +-1 by 4e-9, so every real x is covered
- * with no branch.  The clamps are written as the comparisons that minsd and
- * maxsd compute (x < b ? x : b, then x > -b ? x : -b: one instruction each);
- * fmin/fmax, whose NaN rule those do not follow, were calls into libm at -O2
- * (four calls an update; docs/performance.md has the figures).  A NaN
- * argument fails both comparisons and is clamped to +10, so tanh_fast(NaN)
- * is 1 and the saltation index stays in range: a NaN slope comes from NaN
- * heights, which propagate through the update and stop the run on their
- * own.  About 3x cheaper than glibc's scalar tanh and vectorisable. */
+ * to +-10, where tanh differs from +-1 by 4e-9, so every real x is covered.
+ * The clamps are written as the comparisons that minsd and maxsd compute
+ * (x < b ? x : b, then x > -b ? x : -b), which gcc turns into those or into
+ * well-predicted branches; fmin/fmax, whose NaN rule differs, were calls
+ * into libm at -O2 (four calls an update; docs/performance.md has the
+ * figures).  A NaN argument fails both comparisons and is clamped to +10,
+ * so tanh_fast(NaN) = tanh_fast(10), within 4e-9 of 1, and the saltation
+ * index stays in range: a NaN slope comes from NaN heights, which propagate
+ * through the update and stop the run on their own.  About 3x cheaper than
+ * glibc's scalar tanh and vectorisable. */
 static inline double clamp_pm(double x, double b)
 {
     x = x < b ? x : b;

@@ -86,10 +86,15 @@ double sim_relief_bound(const sim *s, uint64_t t);
  * the low 32 bits scaled to [0, nr), wrapped once mod H (serial: y0 = 0,
  * nr = H; a coloured band: its first row and row count).  Both schemes' NO
  * loops are this one function, so they draw and update identically.
+ * Updates go in batches of NO_BATCH: the batch's sites are drawn and their
+ * slopes' tanh taken first, then the updates are applied in order, each
+ * using the tanh taken ahead only if its slope still has the same bits
+ * (model_update_pre_k): bit for bit the plain loop (the last n % NO_BATCH
+ * updates), with the tanh off the chain from one update to the next.
  * The lattice, coefficients and stream are copied into locals and the state
  * is written back at the end: gcc then keeps them in registers (through the
  * pointers it reloaded the fields and spilled the stream state every
- * iteration, ~230 instructions an update; docs/performance.md). */
+ * iteration: 232 -> 201 instructions an update; docs/performance.md). */
 #define NO_BATCH 8
 RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
                                      uint64_t n, int y0, int nr, const int fast)

@@ -93,8 +93,9 @@ static inline void defer_site(worklist *w, uint8_t *flags, uint32_t i)
     w->defer[w->ndefer++] = i;
 }
 
-/* A cascade's queue while it runs: the worklist's ring with its head and
- * tail in registers, and the lane's topples and sand moved. */
+/* A cascade's queue while it runs (a "lane"): the worklist's ring with its
+ * head and tail as locals that gcc keeps in registers, and the cascade's
+ * topples and sand moved so far. */
 typedef struct {
     worklist *w;
     uint32_t *ring;

@@ -319,10 +319,14 @@ static int phase_shift(const sim *s, uint64_t phase)
     return (int)(rng_next(&r) % (uint64_t)s->L.H);
 }
 
-/* Runs the bands of `phase`, in row order from row 0, that fall to thread
- * tid of T: units [tid nbc / T, (tid + 1) nbc / T) of the nbc bands of the
- * phase's colour (the bands of a phase are independent, so which thread
- * runs which changes nothing in the lattice). */
+/* Runs the bands of `phase` that fall to thread tid of T: the nbc bands of
+ * the phase's colour taken in row order from row 0, thread tid running the
+ * contiguous share [tid nbc / T, (tid + 1) nbc / T).  The bands of a phase
+ * are independent, so which thread runs which changes nothing in the
+ * lattice; in this order thread t always gets about the rows
+ * [t H / T, (t + 1) H / T), whatever the shift, and finds them in its own
+ * cache.  (In band order every shift moved about half of each thread's rows
+ * to the other core: NO on 2 threads ran 25 % slower than with shift = 0.) */
 static void run_phase_share(const sim *s, struct coloured *C, uint64_t phase, int tid, int T)
 {
     const int nbc = C->nb / 2, colour = (int)(phase & 1);
@@ -372,36 +376,19 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
 {
     struct coloured *C = s->col;
     const lattice *L = &s->L;
-    const int nbc = C->nb / 2;
     if (!s->c.sca)
         coloured_no_phases(s, t_stop, t_end);
     while (s->t < t_stop) {
         const int colour = (int)(s->phase & 1);
         const uint64_t left = t_end - s->t;
         const uint64_t done = set_budgets(C, colour, left < C->plen[colour] ? left : C->plen[colour]);
-        const int off = phase_shift(s, s->phase);
         const uint64_t phase = s->phase;
-        const int j0 = first_band_from_row0(C, colour, off, L->H);
-
-        /* The bands of a phase are independent, so which thread runs which
-         * changes nothing in the lattice; the static schedule over the bands
-         * in row order from row 0 gives thread t always about the rows
-         * [t H / T, (t + 1) H / T), whatever the shift, so that each thread
-         * finds its rows in its own cache.  (In band order, every shift
-         * moved about half of each thread's rows to the other core: NO on
-         * 2 threads ran 25 % slower than with shift = 0.) */
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(C->nthreads)
-#endif
-        for (int u = 0; u < nbc; u++) {
-#ifdef _OPENMP
-            const int tid = omp_get_thread_num();
+#pragma omp parallel num_threads(C->nthreads)
+        run_phase_share(s, C, phase, omp_get_thread_num(), omp_get_num_threads());
 #else
-            const int tid = 0;
+        run_phase_share(s, C, phase, 0, 1);
 #endif
-            const int j = u + j0 < nbc ? u + j0 : u + j0 - nbc;
-            run_band(s, C, 2 * j + colour, phase, off, &C->twl[tid].w);
-        }
 
         /* Serial completion, in band order: deferred sites, then one cascade. */
         int failed = 0;
