@@ -60,15 +60,16 @@ typedef struct {
  * (x < b ? x : b, then x > -b ? x : -b), which gcc turns into those or into
  * well-predicted branches; fmin/fmax, whose NaN rule differs, were calls
  * into libm at -O2 (four calls an update; docs/performance.md has the
- * figures).  A NaN argument fails both comparisons and is clamped to +10,
- * so tanh_fast(NaN) = tanh_fast(10), within 4e-9 of 1, and the saltation
+ * figures).  A NaN argument fails the first comparison and is clamped to
+ * -10, as fmax(NaN, -10) did, so tanh_fast(NaN) = tanh_fast(-10), within
+ * 4e-9 of -1, bit for bit the value before the rewrite, and the saltation
  * index stays in range: a NaN slope comes from NaN heights, which propagate
  * through the update and stop the run on their own.  About 3x cheaper than
  * glibc's scalar tanh and vectorisable. */
 static inline double clamp_pm(double x, double b)
 {
-    x = x < b ? x : b;
-    return x > -b ? x : -b;
+    x = x > -b ? x : -b;
+    return x < b ? x : b;
 }
 
 static inline double tanh_fast(double x)

@@ -144,13 +144,22 @@ static void bench_params(const bench_opts *o, ripples_params *p)
  * keys each case sets itself.  Returns 0, or -1 with a message in err. */
 static int check_set(const char *pair, char *err, size_t n)
 {
-    static const char *const reserved[] = {"model", "W", "H", "scheme", "threads", "seed", "iters"};
+    static const char *const reserved[] = {"model", "W", "H", "scheme", "threads", "seed",
+                                           "iters", "init"};
     const char *eq = strchr(pair, '=');
-    const size_t klen = eq ? (size_t)(eq - pair) : strlen(pair);
+    size_t klen = eq ? (size_t)(eq - pair) : strlen(pair);
+    const char *key = pair;
+    while (klen > 0 && (*key == ' ' || *key == '\t')) { /* the key as config_set_pair reads it */
+        key++;
+        klen--;
+    }
+    while (klen > 0 && (key[klen - 1] == ' ' || key[klen - 1] == '\t'))
+        klen--;
     for (size_t k = 0; k < sizeof reserved / sizeof *reserved; k++)
-        if (strlen(reserved[k]) == klen && strncmp(pair, reserved[k], klen) == 0) {
+        if (strlen(reserved[k]) == klen && strncmp(key, reserved[k], klen) == 0) {
             snprintf(err, n, "--set %s: the bench sets '%s' for each case itself (use --models, "
-                     "--sizes, --seed or --iters-scale)", pair, reserved[k]);
+                     "--sizes, --seed or --iters-scale; every case starts from the seed's "
+                     "noise)", pair, reserved[k]);
             return -1;
         }
     ripples_params p;
@@ -281,6 +290,8 @@ static int parse_models(bench_opts *o, const char *list, char *err, size_t n)
     return 0;
 }
 
+static uint64_t phase_iters(const bench_opts *o, int W, int H);
+
 /* Fills *o from the command line: the full-mode defaults, then --quick's, then
  * the explicit options (which win over --quick whatever their order).  Returns
  * 0 to run, 1 if --help was printed, or 2 (EXIT_USAGE) after printing an error. */
@@ -388,8 +399,17 @@ static int parse_options(bench_opts *o, int argc, char **argv)
             return EXIT_USAGE;
         }
     }
-    /* the pairs together, at every size (e.g. bands=N must suit each H) */
+    /* the pairs together, at every size (e.g. bands=N must suit each H), and a
+     * repeat (at least two whole phases) no longer than 100 base repeats */
     for (int k = 0; k < o->nsizes; k++) {
+        const double two = 2.0 * (double)phase_iters(o, o->W[k], o->H[k]);
+        if (two > 100.0 * BENCH_BASE_ITERS_NO * o->iters_scale) {
+            fprintf(stderr, "ripples bench: size %dx%d with the --set keys: two coloured phases "
+                    "are %.3g iterations, more than 100 repeats' worth (%.3g); use a smaller "
+                    "phase_len or a larger --iters-scale\n", o->W[k], o->H[k], two,
+                    100.0 * BENCH_BASE_ITERS_NO * o->iters_scale);
+            return EXIT_USAGE;
+        }
         ripples_params p;
         bench_params(o, &p);
         p.W = o->W[k];

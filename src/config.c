@@ -63,7 +63,7 @@ static const config_key KEYS[] = {
      "threads of the coloured scheme; 0: OMP_NUM_THREADS, else all cores (results do not depend on it)"},
     {"bands", KT_INT, OFF(bands), "0", 0, 65535, 0, 0, "even",
      "coloured: number of row bands, even, >= 2 rows each; 0: auto (4*floor(H/32))"},
-    {"phase_len", KT_U64, OFF(phase_len), "0", 0, 9.2e18, 0, 0, "iterations",
+    {"phase_len", KT_U64, OFF(phase_len), "0", 0, 1e12, 0, 0, "iterations",
      "coloured: iterations per band per phase; 0: auto (a quarter of a band's sites)"},
     {"shift", KT_INT, OFF(shift), "1", 0, 1, 0, 0, "0|1",
      "coloured: move the band origin by a random number of rows every sweep"},

@@ -210,6 +210,10 @@ expect_fail bench_bad_option 2 'bogus' "$R" bench --bogus
     grep -q '(measured with --set tanh=fast, not the defaults)' bench_fast.log &&
     grep -q '(valid)' bench_fast.log && ok bench_set || bad bench_set "$(tail -3 bench_fast.log)"
 expect_fail bench_set_reserved 2 "sets 'threads' for each case" "$R" bench --set threads=4
+expect_fail bench_set_reserved_spaces 2 "sets 'W' for each case" "$R" bench --set " W =10"
+expect_fail bench_set_init 2 "sets 'init' for each case" "$R" bench --set init=x.npy
+expect_fail bench_set_long_phase 2 'two coloured phases are' "$R" bench --sizes 16 --set phase_len=9e11
+expect_fail phase_len_range 2 'phase_len = 2e12 is out of range' "$R" run --set phase_len=2e12 --out pl
 expect_fail bench_set_bad_value 2 "tanh = 'slow'" "$R" bench --set tanh=slow
 expect_fail bench_set_bad_geometry 2 'size 150x150 with the --set keys' "$R" bench --sizes 150 --set bands=3
 

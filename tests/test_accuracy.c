@@ -102,6 +102,7 @@ static void test_tanh_fast_error(test_ctx *t)
     CHECK(t, fabs(tanh_fast(1e300) - 1.0) <= TANH_FAST_MAX_ERR);
     CHECK(t, fabs(tanh_fast(-1e300) + 1.0) <= TANH_FAST_MAX_ERR);
     CHECK(t, fabs(tanh_fast(NAN)) <= 1.0);  /* documented: a value in [-1, 1] */
+    CHECK(t, tanh_fast(NAN) == tanh_fast(-10.0)); /* what fmax(NaN, -10) gave before */
     /* near 0 the relative error matters (slopes of a young surface are ~1e-3) */
     for (double x = 1e-6; x < 1.0; x *= 1.1)
         CHECK(t, fabs(tanh_fast(x) - tanh(x)) <= 1e-9 * x);
