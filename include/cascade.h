@@ -115,6 +115,25 @@ static inline void worklist_push_index(worklist *w, uint8_t *flags, uint32_t i)
     w->count++;
 }
 
+/* Queues the n sites of flat indices idx[0..n-1] in that order, each unless
+ * it is queued already (worklist_push_index with the ring's tail in a
+ * register: flag bytes may alias w's fields, so each push through w reloaded
+ * them). */
+static inline void worklist_push_all(worklist *w, uint8_t *flags, const uint32_t *idx, int n)
+{
+    uint32_t *const ring = w->ring;
+    const size_t mask = w->cap - 1;
+    size_t tail = w->head + w->count;
+    for (int k = 0; k < n; k++) {
+        const uint32_t i = idx[k];
+        if (flags[i] & FLAG_QUEUED)
+            continue;
+        flags[i] |= FLAG_QUEUED;
+        ring[tail++ & mask] = i;
+    }
+    w->count = tail - w->head;
+}
+
 /* Queues site (x, y) unless it is queued already. */
 static inline void worklist_push(worklist *w, const lattice *L, int x, int y)
 {

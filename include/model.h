@@ -42,10 +42,11 @@ typedef struct {
 /* Fills *c from the model parameters of *p. */
 void model_coeffs_init(model_coeffs *c, const ripples_params *p);
 
-/* Sites an update changed: the schemes hand them to the cascade. */
+/* Sites an update changed, as flat indices (y * stride + x): the schemes
+ * hand them to the cascade. */
 typedef struct {
     int n;
-    int32_t x[11], y[11];
+    uint32_t i[11];
 } touched_sites;
 
 /* Bound on |tanh_fast(x) - tanh(x)| over all real x, as tests/test_accuracy.c
@@ -179,13 +180,11 @@ RIPPLES_HOT_INLINE void model_update_pre_k(const lattice *L, const model_coeffs 
     r[x] = hc + gain;
 
     if (touched) {
-        const int yu = L->yp[y], yd = L->ym[y];
-        const int32_t tx[11] = {x, k0, k1, xr, xl, x, x, xr, xl, xr, xl};
-        const int32_t ty[11] = {y, y, y, y, y, yu, yd, yu, yu, yd, yd};
-        for (int i = 0; i < 11; i++) {
-            touched->x[i] = tx[i];
-            touched->y[i] = ty[i];
-        }
+        const uint32_t o = (uint32_t)(r - L->h), ou = (uint32_t)(ru - L->h), od = (uint32_t)(rd - L->h);
+        const uint32_t ti[11] = {o + x, o + k0, o + k1, o + xr, o + xl, ou + x, od + x,
+                                 ou + xr, ou + xl, od + xr, od + xl};
+        for (int i = 0; i < 11; i++)
+            touched->i[i] = ti[i];
         touched->n = 11;
     }
 }

@@ -247,8 +247,7 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
         if (y >= H)
             y -= H;
         model_update_k(L, c, x, y, &ts, fast);
-        for (int i = 0; i < ts.n; i++)
-            worklist_push(w, L, ts.x[i], ts.y[i]);
+        worklist_push_all(w, L->flags, ts.i, ts.n);
         const uint64_t n0 = topples;
         const int failed = cascade_run(w, L, c, &topples) != 0;
         aval_record(&C->aval[b], topples - n0, w->moved);

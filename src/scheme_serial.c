@@ -31,8 +31,7 @@ RIPPLES_HOT_INLINE int serial_loop(sim *s, uint64_t t_stop, const int fast)
             const uint64_t bits = rng_next(&r);
             model_update_k(L, c, (int)rng_below32((uint32_t)(bits >> 32), W),
                            (int)rng_below32((uint32_t)bits, H), &ts, fast);
-            for (int i = 0; i < ts.n; i++)
-                worklist_push(w, L, ts.x[i], ts.y[i]);
+            worklist_push_all(w, L->flags, ts.i, ts.n);
             const uint64_t n0 = s->topples;
             const int failed = cascade_run(w, L, c, &s->topples) != 0;
             aval_record(&s->aval, s->topples - n0, w->moved);
