@@ -171,8 +171,9 @@ RIPPLES_HOT_INLINE void serve(lane *q, const cascade_env *e, const int lifo)
         BOND(f & LAT_Y_FIRST ? i + e->wrap_y : i - e->st);
     else
         defer_site(q->w, flags, i);
-    h[i] = hv;
-    if (!requeued)
+    if (requeued) /* a topple moved hv */
+        h[i] = hv;
+    else
         flags[i] &= (uint8_t)~FLAG_QUEUED;
     q->tail = tail;
     q->n = n;
