@@ -118,7 +118,8 @@ static void usage_bench(FILE *f)
             "  --seed S           random seed of every run (default 1)\n"
             "  --set KEY=VALUE    change a model or scheme key in every case, e.g. tanh=fast,\n"
             "                     phase_len=5000 (repeatable, at most %d; not the keys the\n"
-            "                     bench sets itself: model W H scheme threads seed iters)\n"
+            "                     bench sets itself: model W H scheme threads seed iters\n"
+            "                     init)\n"
             "  --csv FILE         where to write the CSV (default bench/results.csv)\n"
             "  --accuracy         speed against accuracy instead (ripples bench --accuracy --help)\n"
             "  -h, --help         this text\n"
@@ -416,13 +417,16 @@ static int parse_options(bench_opts *o, int argc, char **argv)
         p.H = o->H[k];
         int nb, m;
         uint64_t pl;
-        if (params_validate(&p, err, sizeof err) == 0 && coloured_geometry(&p, &nb, &m, &pl) != 0)
+        int bad = params_validate(&p, err, sizeof err) != 0;
+        if (!bad && coloured_geometry(&p, &nb, &m, &pl) != 0) {
             snprintf(err, sizeof err, "the coloured geometry (bands = %d) does not fit H = %d",
                      p.bands, p.H);
-        else if (params_validate(&p, err, sizeof err) == 0)
-            continue;
-        fprintf(stderr, "ripples bench: size %dx%d with the --set keys: %s\n", p.W, p.H, err);
-        return EXIT_USAGE;
+            bad = 1;
+        }
+        if (bad) {
+            fprintf(stderr, "ripples bench: size %dx%d with the --set keys: %s\n", p.W, p.H, err);
+            return EXIT_USAGE;
+        }
     }
     return 0;
 }

@@ -494,11 +494,13 @@ static void test_determinism(test_ctx *t)
 }
 
 /* Sampling does not change the run: advancing in many small steps ends on the
- * same lattice as one call (serial and coloured). */
+ * same lattice as one call (serial and coloured, SCA and NO; for coloured NO
+ * the steps mix the one-region path of full phases with the general loop). */
 static void test_sampling_invariance(test_ctx *t)
 {
-    for (int sch = 0; sch < 2; sch++) {
-        ripples_params p = base_params(MODEL_SCA, 50, 40);
+    for (int k = 0; k < 4; k++) {
+        const int sch = k % 2;
+        ripples_params p = base_params(k < 2 ? MODEL_SCA : MODEL_NO, 50, 40);
         p.scheme = (scheme_kind)sch;
         p.iters = 200017;  /* not a multiple of the phase: the last phase is partial */
         p.threads = 2;
