@@ -104,33 +104,35 @@ void aval_add(aval_stats *a, const aval_stats *b);
 int worklist_init(worklist *w, size_t sites);
 void worklist_free(worklist *w);
 
-/* Queues the site with flat index i (y * stride + x) unless it is queued
- * already. */
-static inline void worklist_push_index(worklist *w, uint8_t *flags, uint32_t i)
+/* The one queuing rule: puts flat index i at ring slot *tail & mask and
+ * advances *tail, unless the site is queued already (flag bit 0).  Callers
+ * that push many keep *tail in a local: flag bytes may alias anything, so a
+ * tail read through a worklist would be reloaded at every push. */
+static inline void ring_push(uint32_t *ring, size_t mask, size_t *tail, uint8_t *flags, uint32_t i)
 {
     if (flags[i] & FLAG_QUEUED)
         return;
     flags[i] |= FLAG_QUEUED;
-    w->ring[(w->head + w->count) & (w->cap - 1)] = i;
-    w->count++;
+    ring[*tail & mask] = i;
+    ++*tail;
+}
+
+/* Queues the site with flat index i (y * stride + x) unless it is queued
+ * already. */
+static inline void worklist_push_index(worklist *w, uint8_t *flags, uint32_t i)
+{
+    size_t tail = w->head + w->count;
+    ring_push(w->ring, w->cap - 1, &tail, flags, i);
+    w->count = tail - w->head;
 }
 
 /* Queues the n sites of flat indices idx[0..n-1] in that order, each unless
- * it is queued already (worklist_push_index with the ring's tail in a
- * register: flag bytes may alias w's fields, so each push through w reloaded
- * them). */
+ * it is queued already. */
 static inline void worklist_push_all(worklist *w, uint8_t *flags, const uint32_t *idx, int n)
 {
-    uint32_t *const ring = w->ring;
-    const size_t mask = w->cap - 1;
     size_t tail = w->head + w->count;
-    for (int k = 0; k < n; k++) {
-        const uint32_t i = idx[k];
-        if (flags[i] & FLAG_QUEUED)
-            continue;
-        flags[i] |= FLAG_QUEUED;
-        ring[tail++ & mask] = i;
-    }
+    for (int k = 0; k < n; k++)
+        ring_push(w->ring, w->cap - 1, &tail, flags, idx[k]);
     w->count = tail - w->head;
 }
 

@@ -81,11 +81,23 @@ const char *sim_scheme_name(scheme_kind k);
  * runaway (e.g. the sync scheme's creep past its stability limit). */
 double sim_relief_bound(const sim *s, uint64_t t);
 
-/* Runs n NO updates (steps 1-3, no cascade) at sites drawn from *rs: one
- * 64-bit draw per iteration, x = the high 32 bits scaled to [0, W), y = y0 +
- * the low 32 bits scaled to [0, nr), wrapped once mod H (serial: y0 = 0,
- * nr = H; a coloured band: its first row and row count).  Both schemes' NO
- * loops are this one function, so they draw and update identically.
+/* Draws the next site of stream *r from the rows [y0, y0 + nr) (mod H) of a
+ * W-wide lattice: one 64-bit draw, x = the high 32 bits scaled to [0, W),
+ * y = y0 + the low 32 bits scaled to [0, nr), wrapped once (y0 < H, nr <= H).
+ * The serial scheme draws with y0 = 0, nr = H; a coloured band with its first
+ * row and row count.  Every scheme loop draws through this. */
+static inline void scheme_draw_site(rng_t *r, uint32_t W, int y0, uint32_t nr, int H, int *x,
+                                    int *y)
+{
+    const uint64_t bits = rng_next(r);
+    *x = (int)rng_below32((uint32_t)(bits >> 32), W);
+    const int yy = y0 + (int)rng_below32((uint32_t)bits, nr);
+    *y = yy >= H ? yy - H : yy;
+}
+
+/* Runs n NO updates (steps 1-3, no cascade) at sites drawn from *rs by
+ * scheme_draw_site from the rows [y0, y0 + nr).  Both schemes' NO loops are
+ * this one function, so they draw and update identically.
  * Updates go in batches of NO_BATCH: the batch's sites are drawn and their
  * slopes' tanh taken first, then the updates are applied in order, each
  * using the tanh taken ahead only if its slope still has the same bits
@@ -110,14 +122,9 @@ RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rn
         uint64_t sb[NO_BATCH];
         double s[NO_BATCH], tb[NO_BATCH];
         for (int j = 0; j < NO_BATCH; j++) {
-            const uint64_t bits = rng_next(&r);
-            const int x = (int)rng_below32((uint32_t)(bits >> 32), W);
-            int y = y0 + (int)rng_below32((uint32_t)bits, unr);
-            y -= y >= H ? H : 0;
-            const height_t *row = Lc.h + (ptrdiff_t)y * Lc.stride;
-            xs[j] = x;
-            ys[j] = y;
-            s[j] = 0.5 * ((double)row[Lc.xp[x]] - row[Lc.xm[x]]);
+            scheme_draw_site(&r, W, y0, unr, H, &xs[j], &ys[j]);
+            const height_t *row = Lc.h + (ptrdiff_t)ys[j] * Lc.stride;
+            s[j] = 0.5 * ((double)row[Lc.xp[xs[j]]] - row[Lc.xm[xs[j]]]);
         }
         for (int j = 0; j < NO_BATCH; j++) {
             tb[j] = model_tanh(s[j], fast);
@@ -127,10 +134,8 @@ RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rn
             model_update_pre_k(&Lc, &cc, xs[j], ys[j], 1, sb[j], tb[j], NULL, fast);
     }
     for (; it < n; it++) {
-        const uint64_t bits = rng_next(&r);
-        const int x = (int)rng_below32((uint32_t)(bits >> 32), W);
-        int y = y0 + (int)rng_below32((uint32_t)bits, unr);
-        y -= y >= H ? H : 0;
+        int x, y;
+        scheme_draw_site(&r, W, y0, unr, H, &x, &y);
         model_update_k(&Lc, &cc, x, y, NULL, fast);
     }
     *rs = r;

@@ -71,18 +71,8 @@ static void drain(worklist *w, const lattice *L)
         }                                                                      \
     } while (0)
 
-/* worklist_push_index on the loop's copy of the ring's tail (head + count):
- * flags are bytes, which may alias anything, so through w the ring's four
- * fields were reloaded at every push. */
-#define PUSH(I)                                                                \
-    do {                                                                       \
-        const uint32_t pi_ = (I);                                              \
-        if (!(flags[pi_] & FLAG_QUEUED)) {                                     \
-            flags[pi_] |= FLAG_QUEUED;                                         \
-            ring[tail & mask] = pi_;                                           \
-            tail++;                                                            \
-        }                                                                      \
-    } while (0)
+/* ring_push on the serve's local copy of the ring's tail. */
+#define PUSH(I) ring_push(ring, mask, &tail, flags, (I))
 
 /* Puts the served site on the deferred list (once: flag bit 1). */
 static inline void defer_site(worklist *w, uint8_t *flags, uint32_t i)

@@ -241,11 +241,8 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     uint64_t topples = 0;
     touched_sites ts;
     for (uint64_t it = 0; it < n; it++) {
-        const uint64_t bits = rng_next(&r);
-        const int x = (int)rng_below32((uint32_t)(bits >> 32), W);
-        int y = y0 + (int)rng_below32((uint32_t)bits, (uint32_t)nr);
-        if (y >= H)
-            y -= H;
+        int x, y;
+        scheme_draw_site(&r, W, y0, (uint32_t)nr, H, &x, &y);
         model_update_k(L, c, x, y, &ts, fast);
         worklist_push_all(w, L->flags, ts.i, ts.n);
         const uint64_t n0 = topples;

@@ -28,9 +28,9 @@ RIPPLES_HOT_INLINE int serial_loop(sim *s, uint64_t t_stop, const int fast)
         worklist *w = &s->wl;
         touched_sites ts;
         for (; t < t_stop; t++) {
-            const uint64_t bits = rng_next(&r);
-            model_update_k(L, c, (int)rng_below32((uint32_t)(bits >> 32), W),
-                           (int)rng_below32((uint32_t)bits, H), &ts, fast);
+            int x, y;
+            scheme_draw_site(&r, W, 0, H, (int)H, &x, &y);
+            model_update_k(L, c, x, y, &ts, fast);
             worklist_push_all(w, L->flags, ts.i, ts.n);
             const uint64_t n0 = s->topples;
             const int failed = cascade_run(w, L, c, &s->topples) != 0;
