@@ -44,7 +44,13 @@ void params_defaults(ripples_params *p);
  * Returns 0, or -1 with a message naming the key, the value and the valid range. */
 int config_set(ripples_params *p, const char *name, const char *value, char *err, size_t errlen);
 
-/* Applies "KEY=VALUE" (as given to --set).  Returns 0 or -1 with a message. */
+/* Copies the len characters at s into buf (size n >= 1) without leading and
+ * trailing whitespace (isspace), truncated to n - 1 characters: how keys and
+ * values are read from "KEY=VALUE" pairs and INI lines. */
+void config_trim_copy(char *buf, size_t n, const char *s, size_t len);
+
+/* Applies "KEY=VALUE" (as given to --set), key and value trimmed by
+ * config_trim_copy.  Returns 0 or -1 with a message. */
 int config_set_pair(ripples_params *p, const char *pair, char *err, size_t errlen);
 
 /* Reads an INI file: "key = value" lines, '#' or ';' comments (whole line, or

@@ -148,16 +148,10 @@ static int check_set(const char *pair, char *err, size_t n)
     static const char *const reserved[] = {"model", "W", "H", "scheme", "threads", "seed",
                                            "iters", "init"};
     const char *eq = strchr(pair, '=');
-    size_t klen = eq ? (size_t)(eq - pair) : strlen(pair);
-    const char *key = pair;
-    while (klen > 0 && (*key == ' ' || *key == '\t')) { /* the key as config_set_pair reads it */
-        key++;
-        klen--;
-    }
-    while (klen > 0 && (key[klen - 1] == ' ' || key[klen - 1] == '\t'))
-        klen--;
+    char key[64]; /* the key as config_set_pair reads it */
+    config_trim_copy(key, sizeof key, pair, eq ? (size_t)(eq - pair) : strlen(pair));
     for (size_t k = 0; k < sizeof reserved / sizeof *reserved; k++)
-        if (strlen(reserved[k]) == klen && strncmp(key, reserved[k], klen) == 0) {
+        if (strcmp(key, reserved[k]) == 0) {
             snprintf(err, n, "--set %s: the bench sets '%s' for each case itself (use --models, "
                      "--sizes, --seed or --iters-scale; every case starts from the seed's "
                      "noise)", pair, reserved[k]);

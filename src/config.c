@@ -316,8 +316,8 @@ bad_choice:
     return -1;
 }
 
-/* Copies s into buf (size n) with leading and trailing whitespace removed. */
-static void trim_copy(char *buf, size_t n, const char *s, size_t len)
+/* Contract in config.h. */
+void config_trim_copy(char *buf, size_t n, const char *s, size_t len)
 {
     while (len && isspace((unsigned char)*s)) {
         s++;
@@ -339,8 +339,8 @@ int config_set_pair(ripples_params *p, const char *pair, char *err, size_t errle
         return -1;
     }
     char key[64], value[RIPPLES_PATH_MAX + 1];
-    trim_copy(key, sizeof key, pair, (size_t)(eq - pair));
-    trim_copy(value, sizeof value, eq + 1, strlen(eq + 1));
+    config_trim_copy(key, sizeof key, pair, (size_t)(eq - pair));
+    config_trim_copy(value, sizeof value, eq + 1, strlen(eq + 1));
     return config_set(p, key, value, err, errlen);
 }
 
@@ -369,7 +369,7 @@ int config_load_file(ripples_params *p, const char *path, char *err, size_t errl
                 break;
             }
         char t[4096];
-        trim_copy(t, sizeof t, line, len);
+        config_trim_copy(t, sizeof t, line, len);
         if (t[0] == '\0' || t[0] == '[')
             continue;
         const char *eq = strchr(t, '=');

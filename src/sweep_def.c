@@ -143,15 +143,7 @@ static void ini_get(const char *text, const char *key, char *buf, size_t n)
         if (*v != '=')
             continue;
         v++;
-        while (*v == ' ' || *v == '\t')
-            v++;
-        size_t len = strcspn(v, "\r\n");
-        while (len && isspace((unsigned char)v[len - 1]))
-            len--;
-        if (len >= n)
-            len = n - 1;
-        memcpy(buf, v, len);
-        buf[len] = '\0';
+        config_trim_copy(buf, n, v, strcspn(v, "\r\n"));
         return;
     }
 }

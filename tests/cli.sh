@@ -5,10 +5,8 @@
 set -u
 R=$(realpath "${1:-./ripples}")
 HERE=$(cd "$(dirname "$0")" && pwd)
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-cd "$T" || exit 1
 . "$HERE/lib.sh"
+in_scratch_dir
 
 checksum() { grep -E '^checksum' "$1" | awk '{print $2}'; }
 
@@ -211,6 +209,7 @@ expect_fail bench_bad_option 2 'bogus' "$R" bench --bogus
     grep -q '(valid)' bench_fast.log && ok bench_set || bad bench_set "$(tail -3 bench_fast.log)"
 expect_fail bench_set_reserved 2 "sets 'threads' for each case" "$R" bench --set threads=4
 expect_fail bench_set_reserved_spaces 2 "sets 'W' for each case" "$R" bench --set " W =10"
+expect_fail bench_set_reserved_vtab 2 "sets 'W' for each case" "$R" bench --set $'\vW\f=10'
 expect_fail bench_set_init 2 "sets 'init' for each case" "$R" bench --set init=x.npy
 expect_fail bench_set_long_phase 2 'two coloured phases are' "$R" bench --sizes 16 --set phase_len=9e11
 expect_fail phase_len_range 2 'phase_len = 2e12 is out of range' "$R" run --set phase_len=2e12 --out pl
