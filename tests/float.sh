@@ -7,10 +7,8 @@
 set -u
 RF=$(realpath "${1:-./ripples-float}")
 RD=$(realpath "${2:-./ripples}")
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
 . "$(dirname "$0")/lib.sh"
-cd "$T" || exit 1
+in_scratch_dir
 
 RUN="run --quiet --set model=sca --size 64x48 --iters 3e5 --frames 0"
 "$RF" $RUN --threads 1 --out t1 >/dev/null 2>t1.err && ok float_run || bad float_run "$(cat t1.err)"

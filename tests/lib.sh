@@ -1,7 +1,15 @@
 # tests/lib.sh - helpers shared by the shell tests (sourced): pass/fail counters,
-# ok NAME, bad NAME [DETAIL], expect_fail NAME CODE PATTERN CMD...
+# ok NAME, bad NAME [DETAIL], expect_fail NAME CODE PATTERN CMD..., in_scratch_dir
 pass=0
 fail=0
+
+# in_scratch_dir: makes a fresh folder T, removed when the script exits, and
+# works in it (resolve paths given on the command line before calling this)
+in_scratch_dir() {
+    T=$(mktemp -d)
+    trap 'rm -rf "$T"' EXIT
+    cd "$T" || exit 1
+}
 
 ok()   { pass=$((pass + 1)); echo "ok   $1"; }
 bad()  { fail=$((fail + 1)); echo "FAIL $1"; [ -n "${2:-}" ] && echo "$2" | head -n 20; }

@@ -6,10 +6,8 @@
 set -u
 R=$(realpath "${1:-./ripples}")
 HERE=$(realpath "$(dirname "$0")")
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
 . "$HERE/lib.sh"
-cd "$T" || exit 1
+in_scratch_dir
 
 SYNC="run --quiet --set model=no --set scheme=sync --size 48x48 --iters 2e6 --frames 0"
 

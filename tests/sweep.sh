@@ -6,10 +6,8 @@
 set -u
 R=$(realpath "${1:-./ripples}")
 HERE=$(cd "$(dirname "$0")" && pwd)
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-cd "$T" || exit 1
 . "$HERE/lib.sh"
+in_scratch_dir
 
 # col FILE NAME: the column NAME of a CSV without quoted commas in it, header dropped
 col() { awk -F, -v n="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == n) c = i; next } { print $c }' "$1"; }
