@@ -37,17 +37,43 @@
 enum { FLAG_QUEUED = 1, FLAG_DEFERRED = 2 };
 
 /* Worklist manifest:
- *   ring  [cap] uint32 flat site indices (y * stride + x), cap a power of two
- *         >= the sites the cascade may touch, so a FIFO with one entry per
- *         site never overflows;
- *   defer [defer_cap] uint32 flat site indices, each site at most once. */
+ *   ring  [cap] ring entries (below), cap a power of two >= the sites the
+ *         cascade may touch, so a FIFO with one entry per site never
+ *         overflows;
+ *   defer [defer_cap] uint32 flat site indices, each site at most once: not
+ *         allocated here; the coloured scheme attaches its band's list while
+ *         the band runs (nothing else sets window marks, so nothing else
+ *         defers). */
 typedef struct {
-    uint32_t *ring;
+    uint64_t *ring;
     size_t cap, head, count;
     uint32_t *defer;
     size_t ndefer, defer_cap;
     double moved;          /* sand moved by the last cascade_run (summed over its topples) */
 } worklist;
+
+/* A ring entry is a site's flat index (y * stride + x) in its low 32 bits
+ * and the site's flag byte, as it was when the site was queued, in bits
+ * 32-39.  The serve then finds where the site lies (its LAT_X_LAST ...
+ * LAT_EDGE_YM bits) in the entry it pops instead of loading flags[i]: one
+ * dependent load less on the path from a pop to its first topple test,
+ * which is where a serve waits (docs/performance.md).  The bits it reads do
+ * not change while the site is queued: the position bits never do, and the
+ * window marks are set and cleared only while the ring is empty. */
+static inline uint64_t ring_entry(uint32_t i, unsigned flags)
+{
+    return (uint64_t)i | (uint64_t)flags << 32;
+}
+
+static inline uint32_t ring_entry_site(uint64_t e)
+{
+    return (uint32_t)e;
+}
+
+static inline unsigned ring_entry_flags(uint64_t e)
+{
+    return (unsigned)(e >> 32) & 0xffu;
+}
 
 /* Avalanche statistics: one record per iteration's cascade (docs/observables.md).
  *   size[k]   cascades of n topples with 2^k <= n < 2^(k+1) (k = 0 .. AVAL_BINS-1,
@@ -99,21 +125,22 @@ static inline void aval_record(aval_stats *a, uint64_t n, double sand)
 /* Adds the counts of b to a. */
 void aval_add(aval_stats *a, const aval_stats *b);
 
-/* Allocates a worklist for cascades over at most `sites` sites (with a deferred
- * list of the same size).  Returns 0, or -1 when out of memory. */
+/* Allocates a worklist (its ring) for cascades over at most `sites` sites,
+ * with no deferred list.  Returns 0, or -1 when out of memory. */
 int worklist_init(worklist *w, size_t sites);
 void worklist_free(worklist *w);
 
-/* The one queuing rule: puts flat index i at ring slot *tail & mask and
+/* The one queuing rule: puts site i's entry at ring slot *tail & mask and
  * advances *tail, unless the site is queued already (flag bit 0).  Callers
  * that push many keep *tail in a local: flag bytes may alias anything, so a
  * tail read through a worklist would be reloaded at every push. */
-static inline void ring_push(uint32_t *ring, size_t mask, size_t *tail, uint8_t *flags, uint32_t i)
+static inline void ring_push(uint64_t *ring, size_t mask, size_t *tail, uint8_t *flags, uint32_t i)
 {
-    if (flags[i] & FLAG_QUEUED)
+    const unsigned f = flags[i];
+    if (f & FLAG_QUEUED)
         return;
-    flags[i] |= FLAG_QUEUED;
-    ring[*tail & mask] = i;
+    flags[i] = (uint8_t)(f | FLAG_QUEUED);
+    ring[*tail & mask] = ring_entry(i, f);
     ++*tail;
 }
 

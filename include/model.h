@@ -131,6 +131,14 @@ static inline uint64_t model_bits(double v)
     return u;
 }
 
+/* Step 1 of MODEL.md: the slope at site (x, y), differenced in double (as
+ * model_update_pre_k does), for the loops that take tanh ahead of the update. */
+static inline double model_slope(const lattice *L, int x, int y)
+{
+    const height_t *row = L->h + (ptrdiff_t)y * L->stride;
+    return 0.5 * ((double)row[L->xp[x]] - row[L->xm[x]]);
+}
+
 /* Applies steps 1-3 of MODEL.md (slope, saltation with split landing, creep) at
  * site (x, y), with tanh_fast when `fast` (a constant) is 1.  `s_pre` and
  * `t_pre` are a slope and its tanh computed ahead (the batched NO loop,

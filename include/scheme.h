@@ -123,8 +123,7 @@ RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rn
         double s[NO_BATCH], tb[NO_BATCH];
         for (int j = 0; j < NO_BATCH; j++) {
             scheme_draw_site(&r, W, y0, unr, H, &xs[j], &ys[j]);
-            const height_t *row = Lc.h + (ptrdiff_t)ys[j] * Lc.stride;
-            s[j] = 0.5 * ((double)row[Lc.xp[xs[j]]] - row[Lc.xm[xs[j]]]);
+            s[j] = model_slope(&Lc, xs[j], ys[j]);
         }
         for (int j = 0; j < NO_BATCH; j++) {
             tb[j] = model_tanh(s[j], fast);
@@ -139,6 +138,58 @@ RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rn
         model_update_k(&Lc, &cc, x, y, NULL, fast);
     }
     *rs = r;
+}
+
+/* Draws a site as scheme_draw_site does and takes its slope and the
+ * slope's tanh: what sca_updates_k computes one iteration ahead. */
+RIPPLES_HOT_INLINE void sca_draw_ahead(rng_t *r, const lattice *L, int y0, uint32_t nr, int *x,
+                                       int *y, double *s, double *T, const int fast)
+{
+    scheme_draw_site(r, (uint32_t)L->W, y0, nr, L->H, x, y);
+    *s = model_slope(L, *x, *y);
+    *T = model_tanh(*s, fast);
+}
+
+/* Runs up to n SCA iterations (steps 1-4) at sites drawn from *rs by
+ * scheme_draw_site from the rows [y0, y0 + nr), each update's cascade run to
+ * completion on worklist *w and recorded in *aval, its topples added to
+ * *topples, and sets *done to the iterations done.  Returns 0 (*done = n),
+ * or -1 when iteration k's cascade exceeded max_topples (*done = k + 1, the
+ * lattice mid-cascade and the stream one draw further on).
+ * The next site is drawn, and its slope's tanh taken, before this
+ * iteration's cascade runs: the draw uses no lattice state, and the tanh is
+ * used only if the slope still has the same bits when its update comes
+ * (model_update_pre_k), so the result is bit for bit that of the plain loop,
+ * with glibc's tanh computed while the cascade's first serves run.  Both
+ * schemes' SCA loops are this one function. */
+RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
+                                     uint64_t n, int y0, int nr, worklist *w, aval_stats *aval,
+                                     uint64_t *topples, uint64_t *done, const int fast)
+{
+    rng_t r = *rs;
+    uint64_t it = 0, tp = *topples;
+    int rc = 0, x = 0, y = 0;
+    double s = 0.0, T = 0.0;
+    touched_sites ts;
+    if (n > 0)
+        sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
+    while (it < n) {
+        model_update_pre_k(L, c, x, y, 1, model_bits(s), T, &ts, fast);
+        worklist_push_all(w, L->flags, ts.i, ts.n);
+        if (++it < n)
+            sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
+        const uint64_t n0 = tp;
+        const int failed = cascade_run(w, L, c, &tp) != 0;
+        aval_record(aval, tp - n0, w->moved);
+        if (failed) {
+            rc = -1;
+            break;
+        }
+    }
+    *rs = r;
+    *topples = tp;
+    *done = it;
+    return rc;
 }
 
 /* Scheme internals, called by sim.c only. */

@@ -10,23 +10,18 @@ int worklist_init(worklist *w, size_t sites)
     while (cap < sites)
         cap <<= 1;
     w->ring = malloc(cap * sizeof *w->ring);
-    w->defer = malloc(sites * sizeof *w->defer);
-    w->cap = cap;
-    w->head = w->count = w->ndefer = 0;
-    w->defer_cap = sites;
+    w->cap = w->ring ? cap : 0;
+    w->head = w->count = w->ndefer = w->defer_cap = 0;
+    w->defer = NULL;
     w->moved = 0.0;
-    if (!w->ring || !w->defer) {
-        worklist_free(w);
-        return -1;
-    }
-    return 0;
+    return w->ring ? 0 : -1;
 }
 
 void worklist_free(worklist *w)
 {
-    free(w->ring);
-    free(w->defer);
-    w->ring = w->defer = NULL;
+    free(w->ring); /* the deferred list belongs to whoever attached it */
+    w->ring = NULL;
+    w->defer = NULL;
     w->cap = w->count = w->ndefer = w->defer_cap = 0;
 }
 
@@ -34,7 +29,7 @@ void worklist_free(worklist *w)
 static void drain(worklist *w, const lattice *L)
 {
     while (w->count) {
-        const uint32_t i = w->ring[w->head];
+        const uint32_t i = ring_entry_site(w->ring[w->head]);
         w->head = (w->head + 1) & (w->cap - 1);
         w->count--;
         L->flags[i] &= (uint8_t)~FLAG_QUEUED;
@@ -63,7 +58,7 @@ static void drain(worklist *w, const lattice *L)
             h[j_] = hn;                                                        \
             moved += m;                                                        \
             if (!requeued) { /* i keeps its queued bit: only the slot */      \
-                ring[tail++ & mask] = i;                                       \
+                ring[tail++ & mask] = e_i;                                     \
                 requeued = 1;                                                  \
             }                                                                  \
             PUSH(j_);                                                          \
@@ -88,7 +83,7 @@ static inline void defer_site(worklist *w, uint8_t *flags, uint32_t i)
  * topples and sand moved so far. */
 typedef struct {
     worklist *w;
-    uint32_t *ring;
+    uint64_t *ring;
     size_t mask, head, tail; /* entries [head, tail) mod cap */
     uint64_t n;
     double moved;
@@ -134,20 +129,21 @@ RIPPLES_HOT_INLINE void serve(lane *q, const cascade_env *e, const int lifo)
     height_t *const h = e->h;
     uint8_t *const flags = e->flags;
     const double thresh = e->thresh, tan_r = e->tan_r;
-    uint32_t *const ring = q->ring;
+    uint64_t *const ring = q->ring;
     const size_t mask = q->mask;
     size_t tail = q->tail;
     uint64_t n = q->n;
     double moved = q->moved;
-    uint32_t i;
+    uint64_t e_i;
     if (lifo) /* a stack on the same ring: take the newest entry */
-        i = ring[--tail & mask];
+        e_i = ring[--tail & mask];
     else
-        i = ring[q->head++ & mask];
+        e_i = ring[q->head++ & mask];
     /* the served site keeps its queued bit while it is served (no push
      * tests it: a topple queues only the other end), and loses it at the
-     * end unless a topple queued it again */
-    const unsigned f = flags[i];
+     * end unless a topple queued it again, with the same entry */
+    const uint32_t i = ring_entry_site(e_i);
+    const unsigned f = ring_entry_flags(e_i);
 
     double hv = h[i];
     int requeued = 0;

@@ -231,32 +231,18 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     }
 
     mark_window(L, wfirst, nr + 2 * m, 1);
-    /* the band's own deferred list stands in for the thread's while it runs */
-    uint32_t *const own_defer = w->defer;
-    const size_t own_cap = w->defer_cap;
+    /* the band's own deferred list is the worklist's while the band runs */
     w->defer = C->defer[b];
     w->defer_cap = (size_t)(nr + 2 * m) * W;
     w->ndefer = 0;
 
-    uint64_t topples = 0;
-    touched_sites ts;
-    for (uint64_t it = 0; it < n; it++) {
-        int x, y;
-        scheme_draw_site(&r, W, y0, (uint32_t)nr, H, &x, &y);
-        model_update_k(L, c, x, y, &ts, fast);
-        worklist_push_all(w, L->flags, ts.i, ts.n);
-        const uint64_t n0 = topples;
-        const int failed = cascade_run(w, L, c, &topples) != 0;
-        aval_record(&C->aval[b], topples - n0, w->moved);
-        if (failed) {
-            C->failed[b] = 1;
-            break;
-        }
-    }
+    uint64_t topples = 0, done;
+    if (sca_updates_k(L, c, &r, n, y0, nr, w, &C->aval[b], &topples, &done, fast) != 0)
+        C->failed[b] = 1;
     C->topples[b] = topples;
     C->ndefer[b] = w->ndefer;
-    w->defer = own_defer;
-    w->defer_cap = own_cap;
+    w->defer = NULL;
+    w->defer_cap = 0;
     w->ndefer = 0;
     mark_window(L, wfirst, nr + 2 * m, 0);
 }

@@ -16,7 +16,7 @@ RIPPLES_HOT_INLINE int serial_loop(sim *s, uint64_t t_stop, const int fast)
 {
     const lattice *L = &s->L;
     const model_coeffs *c = &s->c;
-    const uint32_t W = (uint32_t)L->W, H = (uint32_t)L->H;
+    const uint32_t H = (uint32_t)L->H;
     rng_t r = s->rng;
     uint64_t t = s->t;
     int rc = 0;
@@ -25,24 +25,16 @@ RIPPLES_HOT_INLINE int serial_loop(sim *s, uint64_t t_stop, const int fast)
         no_updates_k(L, c, &r, t_stop - t, 0, (int)H, fast);
         t = t_stop;
     } else {
-        worklist *w = &s->wl;
-        touched_sites ts;
-        for (; t < t_stop; t++) {
-            int x, y;
-            scheme_draw_site(&r, W, 0, H, (int)H, &x, &y);
-            model_update_k(L, c, x, y, &ts, fast);
-            worklist_push_all(w, L->flags, ts.i, ts.n);
-            const uint64_t n0 = s->topples;
-            const int failed = cascade_run(w, L, c, &s->topples) != 0;
-            aval_record(&s->aval, s->topples - n0, w->moved);
-            if (failed) {
-                snprintf(s->err, sizeof s->err,
-                         "avalanche cascade at iteration %llu exceeded max_topples = %llu",
-                         (unsigned long long)t, (unsigned long long)c->max_topples);
-                t++;
-                rc = -1;
-                break;
-            }
+        const uint64_t n = t_stop - t;
+        uint64_t done;
+        const int failed = sca_updates_k(L, c, &r, n, 0, (int)H, &s->wl, &s->aval, &s->topples,
+                                         &done, fast);
+        t += done;
+        if (failed) {
+            snprintf(s->err, sizeof s->err,
+                     "avalanche cascade at iteration %llu exceeded max_topples = %llu",
+                     (unsigned long long)(t - 1), (unsigned long long)c->max_topples);
+            rc = -1;
         }
     }
     s->rng = r;

@@ -339,6 +339,73 @@ static void test_no_batch_identical(test_ctx *t)
         }
 }
 
+/* The plain SCA loop sca_updates_k stands for: draw, update, queue the
+ * touched sites, cascade, record; stops after the first failed cascade.
+ * Returns 0 or -1, with the iterations done in *done. */
+static int sca_plain(sim *b, rng_t *rb, uint64_t n, aval_stats *aval, uint64_t *topples,
+                     uint64_t *done, int fast)
+{
+    touched_sites ts;
+    for (uint64_t i = 0; i < n; i++) {
+        const uint64_t bits = rng_next(rb);
+        const int x = (int)rng_below32((uint32_t)(bits >> 32), (uint32_t)b->L.W);
+        const int y = (int)rng_below32((uint32_t)bits, (uint32_t)b->L.H);
+        if (fast)
+            model_update_k(&b->L, &b->c, x, y, &ts, 1);
+        else
+            model_update_k(&b->L, &b->c, x, y, &ts, 0);
+        worklist_push_all(&b->wl, b->L.flags, ts.i, ts.n);
+        const uint64_t n0 = *topples;
+        const int failed = cascade_run(&b->wl, &b->L, &b->c, topples) != 0;
+        aval_record(aval, *topples - n0, b->wl.moved);
+        if (failed) {
+            *done = i + 1;
+            return -1;
+        }
+    }
+    *done = n;
+    return 0;
+}
+
+/* sca_updates_k, which takes the next site's tanh before the cascade runs
+ * and uses it only if the slope kept its bits, against the plain loop: same
+ * lattice, topples, avalanche records and stream, on 5x3 (where a cascade
+ * almost always changes the next slope) and 40x30, both tanh forms; and with
+ * max_topples = 20 the same failing iteration and the same lattice. */
+static void test_sca_lookahead_identical(test_ctx *t)
+{
+    const int sizes[2][2] = {{5, 3}, {40, 30}};
+    for (int k = 0; k < 2; k++)
+        for (int fast = 0; fast < 2; fast++)
+            for (int fail = 0; fail < 2; fail++) {
+                ripples_params p = base_params(MODEL_SCA, sizes[k][0], sizes[k][1]);
+                p.tanh_mode = fast ? TANH_FAST : TANH_EXACT;
+                sim a, b;
+                CHECK(t, sim_init(&a, &p, NULL) == 0 && sim_init(&b, &p, NULL) == 0);
+                if (fail)
+                    a.c.max_topples = b.c.max_topples = 20;
+                rng_t ra, rb;
+                rng_derive(&ra, 7, 1, 2);
+                rb = ra;
+                const uint64_t n = 20011;
+                aval_stats va = {0}, vb = {0};
+                uint64_t ta = 0, tb = 0, da = 0, db = 0;
+                const int rca = fast ? sca_updates_k(&a.L, &a.c, &ra, n, 0, p.H, &a.wl, &va, &ta, &da, 1)
+                                     : sca_updates_k(&a.L, &a.c, &ra, n, 0, p.H, &a.wl, &va, &ta, &da, 0);
+                const int rcb = sca_plain(&b, &rb, n, &vb, &tb, &db, fast);
+                CHECK(t, rca == rcb && rca == (fail ? -1 : 0));
+                CHECK(t, da == db && (fail ? da < n : da == n));
+                CHECK(t, ta == tb && ta > 0);
+                CHECK(t, memcmp(&va, &vb, sizeof va) == 0);
+                CHECK(t, lattice_checksum(&a.L) == lattice_checksum(&b.L));
+                if (!fail) /* on a failure sca_updates_k has drawn the next site */
+                    CHECK(t, memcmp(&ra, &rb, sizeof ra) == 0);
+                CHECK(t, a.wl.count == 0 && b.wl.count == 0);
+                sim_free(&a);
+                sim_free(&b);
+            }
+}
+
 /* ---------------------------------------------------------------- invariants */
 
 /* Mass is conserved to round-off over 1e7 iterations (both models).  Bound:
@@ -617,6 +684,7 @@ static const test_case cases[] = {
     {"rule_cascade_wraps", test_cascade_wraps},
     {"rule_site_bits", test_site_bits},
     {"rule_no_batch_identical", test_no_batch_identical},
+    {"rule_sca_lookahead_identical", test_sca_lookahead_identical},
     {"config_parse", test_config_parse},
     {"config_roundtrip", test_config_roundtrip},
     {"invariant_mass_no", test_mass_no},
