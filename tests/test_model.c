@@ -339,6 +339,53 @@ static void test_no_batch_identical(test_ctx *t)
         }
 }
 
+/* observe() keeps partial sums, minima and maxima in lanes (observe.c)
+ * against one plain scan: the same hmax and hmin (exact: order does not
+ * matter to them), mass and roughness within 1e-12 relative, for widths
+ * below, at and around the lane count (the tail after the last whole lane
+ * group) with the extremes placed in the tail and in the lanes; and a NaN
+ * anywhere makes the state not finite. */
+static void test_observe_lanes(test_ctx *t)
+{
+    const int widths[] = {3, 7, 8, 9, 15, 16, 17, 150, 157};
+    uint64_t st = 12345;
+    for (size_t k = 0; k < sizeof widths / sizeof widths[0]; k++) {
+        const int W = widths[k], H = 5;
+        lattice L;
+        CHECK(t, lattice_init(&L, W, H) == 0);
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                st = st * 6364136223846793005ULL + 1442695040888963407ULL;
+                *lat_at(&L, x, y) = (height_t)((double)(st >> 11) * 0x1p-53 - 0.5 + 3.0 * y);
+            }
+        *lat_at(&L, W - 1, 1) = 40.0;        /* maximum in the tail (or last lane) */
+        *lat_at(&L, W / 2, 3) = -40.0;       /* minimum inside a lane group */
+        double hmax = -HUGE_VAL, hmin = HUGE_VAL, sum = 0.0;
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                const double v = *lat_at(&L, x, y);
+                hmax = v > hmax ? v : hmax;
+                hmin = v < hmin ? v : hmin;
+                sum += v;
+            }
+        const double mean = sum / (W * H);
+        double ss = 0.0;
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++)
+                ss += (*lat_at(&L, x, y) - mean) * (*lat_at(&L, x, y) - mean);
+        observables o;
+        observe(&L, &o);
+        CHECK(t, o.hmax == 40.0 && o.hmax == hmax && o.hmin == -40.0 && o.hmin == hmin);
+        CHECK(t, fabs(o.mass - sum) <= 1e-12 * fabs(sum) + 1e-12);
+        CHECK(t, fabs(o.rough - sqrt(ss / (W * H))) <= 1e-12 * o.rough);
+        CHECK(t, o.finite);
+        *lat_at(&L, W - 1, H - 1) = (height_t)NAN;
+        observe(&L, &o);
+        CHECK(t, !o.finite);
+        lattice_free(&L);
+    }
+}
+
 /* The plain SCA loop sca_updates_k stands for: draw, update, queue the
  * touched sites, cascade, record; stops after the first failed cascade.
  * Returns 0 or -1, with the iterations done in *done. */
@@ -685,6 +732,7 @@ static const test_case cases[] = {
     {"rule_site_bits", test_site_bits},
     {"rule_no_batch_identical", test_no_batch_identical},
     {"rule_sca_lookahead_identical", test_sca_lookahead_identical},
+    {"observe_lanes", test_observe_lanes},
     {"config_parse", test_config_parse},
     {"config_roundtrip", test_config_roundtrip},
     {"invariant_mass_no", test_mass_no},
