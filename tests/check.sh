@@ -34,6 +34,11 @@ done
 # accuracy branch: the sync scheme's thread-count test under TSan as well
 echo "== build-tsan/test_accuracy parallel (ThreadSanitizer)"
 run_tally env RIPPLES_SANITIZED=1 TSAN_OPTIONS="$TSAN" build-tsan/test_accuracy parallel
+# the reference's golden checksums once more with glibc's SSE2 expm1 forced
+# (the default run above used the CPU's; docs/model.md, "Same results on
+# another machine")
+echo "== build/test_accuracy tanh_exact_bit_identical (glibc SSE2 expm1)"
+run_tally env GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-AVX2 build/test_accuracy tanh_exact_bit_identical
 # float pass (make float-tests built build-float and ./ripples-float): the
 # invariants with their float tolerances (RIPPLES_SANITIZED=1 shortens the runs
 # 10x, to keep this pass cheap), the float tests and the CLI smoke
@@ -42,6 +47,6 @@ for t in "build-float/test_model invariant" "build-float/test_float" "tests/floa
     # shellcheck disable=SC2086
     run_tally env RIPPLES_SANITIZED=1 $t
 done
-echo "== make check: default build, ASan+UBSan build, TSan parallel tests, float build"
+echo "== make check: default build, ASan+UBSan build, TSan parallel tests, SSE2 tanh, float build"
 echo "$tp passed, $tf failed"
 [ "$tf" -eq 0 ]

@@ -49,29 +49,68 @@ static uint64_t run_checksum(const ripples_params *p)
 
 /* ---------------------------------------------------------------- tanh */
 
-/* Golden checksums recorded with the engine at commit 1889aff, before
- * tanh = fast and the shared saltation helper existed (48 x 40, seed 7, 2
- * threads; NO 2e6 and SCA 2e5 iterations).  tanh = exact must reproduce them
- * bit for bit.  They pin glibc's tanh as well: a libm that rounds tanh
- * differently changes them, and this test then says so. */
+/* A fingerprint of libm's tanh: a hash of the bits of tanh at 100001
+ * points of [-4, 4].  glibc 2.36 on x86-64 picks its expm1, on which tanh
+ * rests, by CPU: __expm1_fma where the CPU has FMA and AVX2, __expm1_sse2
+ * otherwise, and the two round differently (so the reference's results
+ * depend on the CPU: docs/model.md). */
+static uint64_t tanh_fingerprint(void)
+{
+    uint64_t h = 1469598103934665603ULL;
+    for (int i = 0; i <= 100000; i++) {
+        const double v = tanh(-4.0 + 8.0 * i / 100000.0);
+        uint64_t u;
+        memcpy(&u, &v, sizeof u);
+        h = (h ^ u) * 1099511628211ULL;
+    }
+    return h;
+}
+
+/* Golden checksums (48 x 40, seed 7, 2 threads; NO 2e6 and SCA 2e5
+ * iterations) for each libm tanh they were recorded with: glibc 2.36's
+ * FMA variant with the engine at commit 1889aff, before tanh = fast and
+ * the shared saltation helper existed, and its SSE2 variant with the
+ * engine at fb08ed2 (forced with GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-AVX2;
+ * that engine reproduces the FMA set).  tanh = exact must reproduce the set
+ * of the libm in use bit for bit; a libm that matches neither fingerprint
+ * fails here with its fingerprint, since nothing recorded can say what its
+ * results should be.  tests/check.sh runs this test under both variants. */
 static void test_exact_is_bit_identical(test_ctx *t)
 {
-    static const struct { model_kind m; scheme_kind s; uint64_t sum; } gold[] = {
-        {MODEL_NO, SCHEME_SERIAL, 0x9150883586b9ca2bULL},
-        {MODEL_NO, SCHEME_COLOURED, 0xddcf782dd589c485ULL},
-        {MODEL_SCA, SCHEME_SERIAL, 0x702c556b37583c11ULL},
-        {MODEL_SCA, SCHEME_COLOURED, 0xf16f4cb2eb5c5173ULL},
+    static const struct {
+        const char *libm;
+        uint64_t fingerprint, sum[4];
+    } gold[] = {
+        {"glibc 2.36 __expm1_fma", 0xbea1ce30a65c1eadULL,
+         {0x9150883586b9ca2bULL, 0xddcf782dd589c485ULL, 0x702c556b37583c11ULL, 0xf16f4cb2eb5c5173ULL}},
+        {"glibc 2.36 __expm1_sse2", 0x23af698e7f66d9a1ULL,
+         {0xe41f9a49ac088f32ULL, 0x02cd76e1dc6f7344ULL, 0x23fd949e27898053ULL, 0xccc97f1048fff98dULL}},
     };
+    static const struct { model_kind m; scheme_kind s; } cases[4] = {
+        {MODEL_NO, SCHEME_SERIAL}, {MODEL_NO, SCHEME_COLOURED},
+        {MODEL_SCA, SCHEME_SERIAL}, {MODEL_SCA, SCHEME_COLOURED},
+    };
+    const uint64_t fp = tanh_fingerprint();
+    int g = -1;
+    for (int k = 0; k < 2; k++)
+        if (fp == gold[k].fingerprint)
+            g = k;
+    printf("     libm tanh fingerprint %016llx: %s\n", (unsigned long long)fp,
+           g >= 0 ? gold[g].libm : "matches no recorded libm");
+    CHECK(t, g >= 0);
     for (int i = 0; i < 4; i++) {
-        ripples_params p = params(gold[i].m, gold[i].s, 48, 40, gold[i].m == MODEL_NO ? 2000000 : 200000);
+        ripples_params p = params(cases[i].m, cases[i].s, 48, 40, cases[i].m == MODEL_NO ? 2000000 : 200000);
         p.seed = 7;
         p.tanh_mode = TANH_EXACT;
         const uint64_t h = run_checksum(&p);
-        printf("     %s %-8s exact %016llx (recorded %016llx)\n", gold[i].m == MODEL_NO ? "no " : "sca",
-               sim_scheme_name(gold[i].s), (unsigned long long)h, (unsigned long long)gold[i].sum);
-        CHECK(t, h == gold[i].sum);
+        printf("     %s %-8s exact %016llx", cases[i].m == MODEL_NO ? "no " : "sca",
+               sim_scheme_name(cases[i].s), (unsigned long long)h);
+        if (g >= 0)
+            printf(" (recorded %016llx)", (unsigned long long)gold[g].sum[i]);
+        printf("\n");
+        CHECK(t, g >= 0 && h == gold[g].sum[i]);
         p.tanh_mode = TANH_FAST;  /* the option is wired: fast takes another path */
-        CHECK(t, run_checksum(&p) != gold[i].sum);
+        CHECK(t, h != 0 && run_checksum(&p) != h);
     }
 }
 
