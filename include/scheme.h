@@ -155,7 +155,8 @@ RIPPLES_HOT_INLINE void sca_draw_ahead(rng_t *r, const lattice *L, int y0, uint3
  * completion on worklist *w and recorded in *aval, its topples added to
  * *topples, and sets *done to the iterations done.  Returns 0 (*done = n),
  * or -1 when iteration k's cascade exceeded max_topples (*done = k + 1, the
- * lattice mid-cascade and the stream one draw further on).
+ * lattice mid-cascade and, unless k was the last, the stream one draw
+ * further on; nothing reads it after a failure).
  * The next site is drawn, and its slope's tanh taken, before this
  * iteration's cascade runs: the draw uses no lattice state, and the tanh is
  * used only if the slope still has the same bits when its update comes

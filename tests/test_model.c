@@ -445,7 +445,7 @@ static void test_sca_lookahead_identical(test_ctx *t)
                 CHECK(t, ta == tb && ta > 0);
                 CHECK(t, memcmp(&va, &vb, sizeof va) == 0);
                 CHECK(t, lattice_checksum(&a.L) == lattice_checksum(&b.L));
-                if (!fail) /* on a failure sca_updates_k has drawn the next site */
+                if (!fail) /* on a failure sca_updates_k may have drawn the next site */
                     CHECK(t, memcmp(&ra, &rb, sizeof ra) == 0);
                 CHECK(t, a.wl.count == 0 && b.wl.count == 0);
                 sim_free(&a);
