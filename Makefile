@@ -26,7 +26,8 @@ ifeq ($(OPENMP),1)
 endif
 ifneq ($(SANITIZE),)
   OPT      := -O1
-  SANFLAGS := -fsanitize=$(SANITIZE) -fno-omit-frame-pointer -g
+  # a sanitizer report stops the program, so that the test it happens in fails
+  SANFLAGS := -fsanitize=$(SANITIZE) -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 endif
 
 ALL_CFLAGS := $(STD) $(OPT) $(WARN) $(OMPFLAGS) $(SANFLAGS) $(CFLAGS)
@@ -76,7 +77,7 @@ tsan-tests:
 	$(MAKE) CC=clang BUILD=build-tsan SANITIZE=thread OPENMP=0 CFLAGS=-fopenmp=libomp tests
 
 san-tests:
-	$(MAKE) BUILD=build-san SANITIZE=address,undefined tests
+	$(MAKE) BUILD=build-san SANITIZE=address,undefined,float-cast-overflow tests
 
 check: tests san-tests tsan-tests float-tests
 	tests/check.sh

@@ -97,6 +97,21 @@ static void test_saltation_wrap(test_ctx *t)
     lattice_free(&L);
 }
 
+/* A NaN tanh (the reference path at a NaN slope: NaN heights) still gives a
+ * landing cell in [0, W) through a defined conversion: the sanitizer build
+ * (-fsanitize=float-cast-overflow, reports fatal) stops here if it is not. */
+static void test_saltation_nan(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_NO, 10, 3);
+    model_coeffs c;
+    model_coeffs_init(&c, &p);
+    for (int x = 0; x < 10; x++) {
+        double q, f;
+        const int k = model_saltation_t(&c, 10, x, NAN, &q, &f);
+        CHECK(t, k >= 0 && k < 10);
+    }
+}
+
 /* A slope s = 0.5 sets T = tanh(0.5) in both q and l. */
 static void test_saltation_slope(test_ctx *t)
 {
@@ -725,6 +740,7 @@ static const test_case cases[] = {
     {"rule_saltation_split", test_saltation_split},
     {"rule_saltation_wrap", test_saltation_wrap},
     {"rule_saltation_slope", test_saltation_slope},
+    {"rule_saltation_nan", test_saltation_nan},
     {"rule_creep_weights", test_creep_weights},
     {"rule_one_topple", test_one_topple},
     {"rule_cascade", test_cascade},
