@@ -110,30 +110,40 @@ double analysis_wavelength(const double *h, int W, int H, double *kpeak)
     return W / k;
 }
 
+/* The periodic neighbours of i in [0, W): a compare, not wrap()'s division,
+ * in the crest scans that step through a row one cell at a time. */
+static inline int dec(int i, int W)
+{
+    return i == 0 ? W - 1 : i - 1;
+}
+
+static inline int inc(int i, int W)
+{
+    return i == W - 1 ? 0 : i + 1;
+}
+
 /* Crest detection into xs (all of them: xs must hold W/2 + 1), using s (W
  * doubles) as scratch.  Returns the count. */
 static int crests_all(const double *row, int W, double min_prom, int *xs, double *s)
 {
     for (int x = 0; x < W; x++)
-        s[x] = 0.25 * (row[wrap(x - 1, W)] + 2.0 * row[x] + row[wrap(x + 1, W)]);
+        s[x] = 0.25 * (row[dec(x, W)] + 2.0 * row[x] + row[inc(x, W)]);
     int n = 0;
     for (int x = 0; x < W; x++) {
-        if (!(s[x] > s[wrap(x - 1, W)]))
+        if (!(s[x] > s[dec(x, W)]))
             continue;
         int j = x, len = 1; /* plateau x .. j (periodic) */
-        while (len < W && s[wrap(j + 1, W)] == s[j]) {
-            j = wrap(j + 1, W);
+        while (len < W && s[inc(j, W)] == s[j]) {
+            j = inc(j, W);
             len++;
         }
-        if (!(s[wrap(j + 1, W)] < s[j]))
+        if (!(s[inc(j, W)] < s[j]))
             continue; /* a step up, not a maximum */
         const double pk = s[x];
         double minl = pk, minr = pk;
-        for (int i = wrap(x - 1, W), step = 0; step < W - len && !(s[i] > pk);
-             i = wrap(i - 1, W), step++)
+        for (int i = dec(x, W), step = 0; step < W - len && !(s[i] > pk); i = dec(i, W), step++)
             minl = s[i] < minl ? s[i] : minl;
-        for (int i = wrap(j + 1, W), step = 0; step < W - len && !(s[i] > pk);
-             i = wrap(i + 1, W), step++)
+        for (int i = inc(j, W), step = 0; step < W - len && !(s[i] > pk); i = inc(i, W), step++)
             minr = s[i] < minr ? s[i] : minr;
         double prom = pk - (minl > minr ? minl : minr);
         if (!(prom >= min_prom))
@@ -223,11 +233,9 @@ static int argmin_between(const double *row, int W, int lo, int hi)
     if (span == 0)
         span = W;
     int best = -1;
-    for (int i = 1; i < span; i++) {
-        int x = wrap(lo + i, W);
+    for (int i = 1, x = inc(lo, W); i < span; i++, x = inc(x, W))
         if (best < 0 || row[x] < row[best])
             best = x;
-    }
     return best;
 }
 
