@@ -4,6 +4,7 @@
 
 #include <ctype.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -44,10 +45,65 @@ void sweep_axis_free(sweep_axis *ax)
     ax->n = 0;
 }
 
+/* The values of an axis being built, as a set for the duplicate test: an
+ * open-addressing table of indices into ax->vals, kept at most half full,
+ * so that an axis of SWEEP_MAX_VALUES values is built in linear time (the
+ * pairwise test took ~15 s there). */
+typedef struct {
+    int *slot; /* cap entries: an index into ax->vals, or -1 */
+    size_t cap;
+} value_set;
+
+static uint64_t value_hash(const char *v)
+{
+    uint64_t h = 1469598103934665603ULL; /* FNV-1a */
+    for (; *v; v++)
+        h = (h ^ (unsigned char)*v) * 1099511628211ULL;
+    return h;
+}
+
+static void value_set_free(value_set *set)
+{
+    free(set->slot);
+    set->slot = NULL;
+    set->cap = 0;
+}
+
+/* The slot of value v among ax's values in *set: where it is, or the empty
+ * slot where it would go. */
+static size_t value_set_find(const value_set *set, const sweep_axis *ax, const char *v)
+{
+    size_t i = (size_t)value_hash(v) & (set->cap - 1);
+    while (set->slot[i] >= 0 && strcmp(ax->vals[set->slot[i]], v) != 0)
+        i = (i + 1) & (set->cap - 1);
+    return i;
+}
+
+/* Makes room for one more value (the table at most half full).  Returns 0,
+ * or -1 when out of memory. */
+static int value_set_reserve(value_set *set, const sweep_axis *ax)
+{
+    if (2 * ((size_t)ax->n + 1) <= set->cap)
+        return 0;
+    size_t cap = set->cap ? 2 * set->cap : 64;
+    int *slot = malloc(cap * sizeof *slot);
+    if (!slot)
+        return -1;
+    for (size_t i = 0; i < cap; i++)
+        slot[i] = -1;
+    value_set_free(set);
+    set->slot = slot;
+    set->cap = cap;
+    for (int k = 0; k < ax->n; k++)
+        set->slot[value_set_find(set, ax, ax->vals[k])] = k;
+    return 0;
+}
+
 /* Appends the canonical form of `text` as a value of ax's key; a value already
  * there is refused (dup_ok = 0) or dropped (dup_ok = 1, rounded ranges).
- * Returns 0 or -1 with a message. */
-static int axis_add(sweep_axis *ax, const char *text, int dup_ok, char *err, size_t errlen)
+ * *set indexes ax's values.  Returns 0 or -1 with a message. */
+static int axis_add(sweep_axis *ax, value_set *set, const char *text, int dup_ok, char *err,
+                    size_t errlen)
 {
     ripples_params p;
     char msg[512], canon[RIPPLES_PATH_MAX + 32];
@@ -57,13 +113,17 @@ static int axis_add(sweep_axis *ax, const char *text, int dup_ok, char *err, siz
         return -1;
     }
     sweep_format_key(&p, ax->key, canon, sizeof canon);
-    for (int i = 0; i < ax->n; i++)
-        if (strcmp(ax->vals[i], canon) == 0) {
-            if (dup_ok)
-                return 0;
-            snprintf(err, errlen, "value %.200s appears twice", canon);
-            return -1;
-        }
+    if (value_set_reserve(set, ax) != 0) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    const size_t at = value_set_find(set, ax, canon);
+    if (set->slot[at] >= 0) {
+        if (dup_ok)
+            return 0;
+        snprintf(err, errlen, "value %.200s appears twice", canon);
+        return -1;
+    }
     if (ax->n >= SWEEP_MAX_VALUES) {
         snprintf(err, errlen, "more than %d values", SWEEP_MAX_VALUES);
         return -1;
@@ -76,7 +136,8 @@ static int axis_add(sweep_axis *ax, const char *text, int dup_ok, char *err, siz
         return -1;
     }
     ax->vals = v;
-    strcpy(v[ax->n++], canon);
+    strcpy(v[ax->n], canon);
+    set->slot[at] = ax->n++;
     return 0;
 }
 
@@ -99,7 +160,8 @@ static int split_colon(char *s, char **f, int max)
  * "log:lo:hi:N") into ax.  Values go through %.12g, which removes the
  * round-off of lo + k step (0.30000000000000004 becomes 0.3), and are rounded
  * for integer keys.  Returns 0 or -1 with a message. */
-static int axis_range(sweep_axis *ax, char *spec, int integer, char *err, size_t errlen)
+static int axis_range(sweep_axis *ax, value_set *set, char *spec, int integer, char *err,
+                      size_t errlen)
 {
     char *f[5];
     int nf = split_colon(spec, f, 4);
@@ -159,7 +221,7 @@ static int axis_range(sweep_axis *ax, char *spec, int integer, char *err, size_t
             snprintf(text, sizeof text, "%.0f", v);
         else
             snprintf(text, sizeof text, "%.12g", v);
-        if (axis_add(ax, text, integer, err, errlen) != 0)
+        if (axis_add(ax, set, text, integer, err, errlen) != 0)
             return -1;
     }
     return 0;
@@ -198,8 +260,9 @@ int sweep_axis_parse(sweep_axis *ax, const char *pair, char *err, size_t errlen)
     }
     strcpy(spec, eq + 1);
     int rc = 0;
+    value_set set = {NULL, 0};
     if (numeric && strchr(spec, ':')) {
-        rc = axis_range(ax, spec, type != KT_DOUBLE, msg, sizeof msg);
+        rc = axis_range(ax, &set, spec, type != KT_DOUBLE, msg, sizeof msg);
     } else {
         char *save = spec;
         for (;;) {
@@ -215,7 +278,7 @@ int sweep_axis_parse(sweep_axis *ax, const char *pair, char *err, size_t errlen)
                 snprintf(msg, sizeof msg, "empty value in the list");
                 rc = -1;
             } else {
-                rc = axis_add(ax, save, 0, msg, sizeof msg);
+                rc = axis_add(ax, &set, save, 0, msg, sizeof msg);
             }
             if (rc != 0 || !comma)
                 break;
@@ -223,6 +286,7 @@ int sweep_axis_parse(sweep_axis *ax, const char *pair, char *err, size_t errlen)
         }
     }
     free(spec);
+    value_set_free(&set);
     if (rc != 0) {
         snprintf(err, errlen, "--grid '%s': %s", pair, msg);
         sweep_axis_free(ax);
@@ -239,6 +303,7 @@ int sweep_parse_seeds(const char *list, uint64_t **seeds, int *n, char *err, siz
     /* each seed goes through the seed key's own parser (range, integer forms) */
     char msg[768];
     int rc = 0;
+    value_set set = {NULL, 0};
     const char *s = list;
     while (rc == 0) {
         const char *comma = strchr(s, ',');
@@ -251,11 +316,12 @@ int sweep_parse_seeds(const char *list, uint64_t **seeds, int *n, char *err, siz
         }
         memcpy(v, s, len);
         v[len] = '\0';
-        rc = axis_add(&ax, v, 0, msg, sizeof msg);
+        rc = axis_add(&ax, &set, v, 0, msg, sizeof msg);
         if (!comma)
             break;
         s = comma + 1;
     }
+    value_set_free(&set);
     if (rc != 0) {
         snprintf(err, errlen, "--seed-list '%s': %s", list, msg);
         sweep_axis_free(&ax);

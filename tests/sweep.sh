@@ -98,6 +98,15 @@ expect_fail collect_with_grid 2 'reads the definition from' "$R" sweep --collect
 [ "$(col lg/manifest.csv W | sort -un | tr '\n' ' ')" = "10 32 100 316 1000 " ] &&
     [ "$(col lg/manifest.csv eps | sort -u | tr '\n' ' ')" = "0 0.5 1 " ] && [ "$(wc -l <lg.txt)" -eq 15 ] &&
     ok log_lin_values || bad log_lin_values "$(cat lg/manifest.csv)"
+# many values: rounding merges 5000 into 398 distinct W in order, and a
+# duplicate is still found after the value index has grown
+"$R" sweep --out mv --grid W=lin:3:400:5000 --emit-jobs mv.txt --quiet
+[ "$(wc -l <mv.txt)" -eq 398 ] && [ "$(col mv/manifest.csv W | head -n 1)" = 3 ] &&
+    [ "$(col mv/manifest.csv W | tail -n 1)" = 400 ] && col mv/manifest.csv W | sort -c -n &&
+    [ "$(col mv/manifest.csv W | sort -u | wc -l)" -eq 398 ] &&
+    ok many_values_dedup || bad many_values_dedup "$(wc -l <mv.txt) runs"
+long=$(seq 1 300 | tr '\n' ',')150
+expect_fail many_values_duplicate 2 'value 150 appears twice' "$R" sweep --out x --grid delta=$long
 "$R" sweep --out st --grid eps=0:0.3:0.1 --emit-jobs st.txt --quiet
 [ "$(col st/manifest.csv eps | tr '\n' ' ')" = "0 0.1 0.2 0.3 " ] && ok step_includes_hi || bad step_includes_hi "$(cat st/manifest.csv)"
 
