@@ -316,6 +316,15 @@ static void test_site_bits(test_ctx *t)
     }
 }
 
+/* Two sims of *p (which must outlive them) and two copies of one stream,
+ * for the tests that run a scheme loop against its plain form. */
+static void twin_sims(test_ctx *t, const ripples_params *p, sim *a, sim *b, rng_t *ra, rng_t *rb)
+{
+    CHECK(t, sim_init(a, p, NULL) == 0 && sim_init(b, p, NULL) == 0);
+    rng_derive(ra, 7, 1, 2);
+    *rb = *ra;
+}
+
 /* The batched NO loop (no_updates_k: tanh of 8 slopes taken ahead, each
  * slope's bits checked again before use) ends bit for bit where the plain
  * loop of model_update_k with the same draws ends, for both tanh forms.  On a
@@ -329,23 +338,14 @@ static void test_no_batch_identical(test_ctx *t)
             ripples_params p = base_params(MODEL_NO, sizes[k][0], sizes[k][1]);
             p.tanh_mode = fast ? TANH_FAST : TANH_EXACT;
             sim a, b;
-            CHECK(t, sim_init(&a, &p, NULL) == 0 && sim_init(&b, &p, NULL) == 0);
             rng_t ra, rb;
-            rng_derive(&ra, 7, 1, 2);
-            rb = ra;
+            twin_sims(t, &p, &a, &b, &ra, &rb);
             const uint64_t n = 100003;
-            if (fast)
-                no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, 1);
-            else
-                no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, 0);
+            no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, fast);
             for (uint64_t i = 0; i < n; i++) {
-                const uint64_t bits = rng_next(&rb);
-                const int x = (int)rng_below32((uint32_t)(bits >> 32), (uint32_t)p.W);
-                const int y = (int)rng_below32((uint32_t)bits, (uint32_t)p.H);
-                if (fast)
-                    model_update_k(&b.L, &b.c, x, y, NULL, 1);
-                else
-                    model_update_k(&b.L, &b.c, x, y, NULL, 0);
+                int x, y;
+                scheme_draw_site(&rb, (uint32_t)p.W, 0, (uint32_t)p.H, p.H, &x, &y);
+                model_update_k(&b.L, &b.c, x, y, NULL, fast);
             }
             CHECK(t, lattice_checksum(&a.L) == lattice_checksum(&b.L));
             CHECK(t, memcmp(&ra, &rb, sizeof ra) == 0);
@@ -409,13 +409,9 @@ static int sca_plain(sim *b, rng_t *rb, uint64_t n, aval_stats *aval, uint64_t *
 {
     touched_sites ts;
     for (uint64_t i = 0; i < n; i++) {
-        const uint64_t bits = rng_next(rb);
-        const int x = (int)rng_below32((uint32_t)(bits >> 32), (uint32_t)b->L.W);
-        const int y = (int)rng_below32((uint32_t)bits, (uint32_t)b->L.H);
-        if (fast)
-            model_update_k(&b->L, &b->c, x, y, &ts, 1);
-        else
-            model_update_k(&b->L, &b->c, x, y, &ts, 0);
+        int x, y;
+        scheme_draw_site(rb, (uint32_t)b->L.W, 0, (uint32_t)b->L.H, b->L.H, &x, &y);
+        model_update_k(&b->L, &b->c, x, y, &ts, fast);
         worklist_push_all(&b->wl, b->L.flags, ts.i, ts.n);
         const uint64_t n0 = *topples;
         const int failed = cascade_run(&b->wl, &b->L, &b->c, topples) != 0;
@@ -443,17 +439,14 @@ static void test_sca_lookahead_identical(test_ctx *t)
                 ripples_params p = base_params(MODEL_SCA, sizes[k][0], sizes[k][1]);
                 p.tanh_mode = fast ? TANH_FAST : TANH_EXACT;
                 sim a, b;
-                CHECK(t, sim_init(&a, &p, NULL) == 0 && sim_init(&b, &p, NULL) == 0);
+                rng_t ra, rb;
+                twin_sims(t, &p, &a, &b, &ra, &rb);
                 if (fail)
                     a.c.max_topples = b.c.max_topples = 20;
-                rng_t ra, rb;
-                rng_derive(&ra, 7, 1, 2);
-                rb = ra;
                 const uint64_t n = 20011;
                 aval_stats va = {0}, vb = {0};
                 uint64_t ta = 0, tb = 0, da = 0, db = 0;
-                const int rca = fast ? sca_updates_k(&a.L, &a.c, &ra, n, 0, p.H, &a.wl, &va, &ta, &da, 1)
-                                     : sca_updates_k(&a.L, &a.c, &ra, n, 0, p.H, &a.wl, &va, &ta, &da, 0);
+                const int rca = sca_updates_k(&a.L, &a.c, &ra, n, 0, p.H, &a.wl, &va, &ta, &da, fast);
                 const int rcb = sca_plain(&b, &rb, n, &vb, &tb, &db, fast);
                 CHECK(t, rca == rcb && rca == (fail ? -1 : 0));
                 CHECK(t, da == db && (fail ? da < n : da == n));
