@@ -27,6 +27,17 @@ int analysis_spectrum_x(const double *h, int W, int H, double *power);
  * memory). */
 double analysis_wavelength(const double *h, int W, int H, double *kpeak);
 
+/* Cross-wind coherence: the correlation coefficient of h(x, y) and
+ * h(x, y + lag) (periodic in y) over the whole lattice, means removed.
+ * Ripples transverse to the wind keep their crest over many rows, so it is
+ * near 1 for them; cell-scale noise decorrelates within a few rows, so it is
+ * near 0 for a rough surface without ripples.  The reproduction table's
+ * "ripples present" rule reads it at lag ANALYSIS_COHERENCE_LAG.  Returns 0
+ * for a flat surface (no variance) or bad arguments (h NULL, W < 1, H < 2,
+ * lag < 1). */
+#define ANALYSIS_COHERENCE_LAG 8
+double analysis_coherence(const double *h, int W, int H, int lag);
+
 /* Crests of one periodic row of W heights (W >= 3).  The row is smoothed
  * with the periodic [1 2 1]/4 kernel; a crest is a local maximum (a plateau
  * counts once, at its middle) of the smoothed row whose topographic

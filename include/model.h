@@ -30,6 +30,9 @@
 /* Coefficients derived once from the parameters. */
 typedef struct {
     double delta, eps, q0, D;
+    int flux;               /* flux_kind: the reading of Eq. (5) in force */
+    double lift;            /* the lift's scale: q0, or q0 delta for reading B */
+    double q_max;           /* the largest lift of any slope (a bound for blow-up tests) */
     double c_edge, c_diag;  /* D/6 and D/12: creep weight times D */
     double tan_r;           /* tan(theta_r) */
     double thresh;          /* tan(theta_r) + tau: a bond steeper than this topples */
@@ -41,6 +44,9 @@ typedef struct {
 
 /* Fills *c from the model parameters of *p. */
 void model_coeffs_init(model_coeffs *c, const ripples_params *p);
+
+/* The name of reading `flux` ("A", "B", ...). */
+const char *model_flux_name(int flux);
 
 /* Sites an update changed, as flat indices (y * stride + x): the schemes
  * hand them to the cascade. */
@@ -92,16 +98,36 @@ static inline double model_tanh(double s, const int fast)
     return fast ? tanh_fast(s) : tanh(s);
 }
 
-/* Step 2 of MODEL.md for a site at column x of a row of W cells with slope s:
+/* Step 2 of MODEL.md, in the reading c->flux, for a site at column x of a
+ * row of W cells with T = tanh(slope):
  * sets *q (sand lifted) and *f (the share landing on the second cell) and
  * returns k0, the first landing cell (in [0, W)); the second is k0 + 1 mod W.
  * Shared by the single-site rule and the synchronous scheme's row loop. */
 static inline int model_saltation_t(const model_coeffs *c, int W, int x, double T, double *q,
                                     double *f)
 {
-    *q = c->q0 * (1.0 + c->eps - T);
-    const double l = c->delta * (1.0 + T);
-    /* x >= 0 and l >= 0 (T >= -1), so xland >= 0 unless it is NaN (NaN
+    /* Each reading is written as docs/model.md gives it, so reading A is
+     * MODEL.md's expressions bit for bit.  The switch is on a constant of the
+     * run, so its branch is always predicted, and each case keeps the
+     * critical path of its own formula, which a generic form shared by all
+     * readings lengthened (docs/performance.md). */
+    double l;
+    switch (c->flux) {
+    case FLUX_C: /* a fixed lift; Eq. (5) is the jump */
+        *q = c->lift;
+        l = c->delta * ((1.0 + T) * (1.0 + c->eps - T));
+        break;
+    case FLUX_E: /* Eq. (5) is the lift; a fixed jump */
+        *q = c->lift * ((1.0 + T) * (1.0 + c->eps - T));
+        l = c->delta;
+        break;
+    default: /* A (MODEL.md) and B (lift scaled by delta: c->lift = q0 delta) */
+        *q = c->lift * (1.0 + c->eps - T);
+        l = c->delta * (1.0 + T);
+        break;
+    }
+    /* x >= 0 and l >= 0 (every reading's factors are >= 0 for T in
+     * [-1, 1]), so xland >= 0 unless it is NaN (NaN
      * heights in the reference path, where tanh(NaN) is NaN): the select
      * sends NaN to 0 so that the conversion below is defined (no cost
      * measured: NO 3.05 against 3.07e7 it/s, fast 6.21 against 6.16e7) */

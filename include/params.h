@@ -17,6 +17,9 @@ typedef enum { TANH_EXACT = 0, TANH_FAST = 1 } tanh_kind;
 typedef enum { PRECISION_DOUBLE = 0, PRECISION_FLOAT = 1 } precision_kind;
 enum { FRAME_SCALE_RUN = 0, FRAME_SCALE_FRAME = 1 };
 enum { CASCADE_FIFO = 0, CASCADE_LIFO = 1 };
+/* Readings of the paper's flux law, Eq. (5) (docs/model.md, "Readings of the
+ * flux law"); FLUX_A is MODEL.md's. */
+typedef enum { FLUX_A = 0, FLUX_B = 1, FLUX_C = 2, FLUX_E = 3 } flux_kind;
 
 typedef struct {
     /* model (../shared/MODEL.md) */
@@ -24,6 +27,7 @@ typedef struct {
     int W, H;
     uint64_t iters;        /* iterations (site updates) to run */
     double delta, eps, D, theta_r, q0, tau, h0, noise;
+    int flux;              /* flux_kind: the reading of Eq. (5) */
     uint64_t seed;
     /* scheme */
     scheme_kind scheme;

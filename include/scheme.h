@@ -75,7 +75,8 @@ const char *sim_scheme_name(scheme_kind k);
  * creep with D <= 1 is a doubly stochastic map of the deviations and a topple
  * levels two sites, so neither increases it; relief <= sum |h - mean|, and the
  * initial sum is at most W*H*relief0.  Hence relief(t) <= W*H*relief0 +
- * 2 q0 (2 + eps) t for the serial and coloured schemes at D <= 1; the bound
+ * 2 q_max t (q_max: the reading's largest lift, model.h) for the serial and
+ * coloured schemes at D <= 1; the bound
  * returned is 10 times that (plus 1), a margin for D in (1, 2) and the sync
  * scheme, where the L1 argument does not hold.  A relief above it is a
  * runaway (e.g. the sync scheme's creep past its stability limit). */

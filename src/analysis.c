@@ -63,6 +63,30 @@ done:
     return rc;
 }
 
+/* Contract in analysis.h.  Two passes (mean, then moments) so that a large
+ * mean height (h0) costs no precision. */
+double analysis_coherence(const double *h, int W, int H, int lag)
+{
+    if (!h || W < 1 || H < 2 || lag < 1)
+        return 0.0;
+    const size_t n = (size_t)W * (size_t)H;
+    double mean = 0.0;
+    for (size_t i = 0; i < n; i++)
+        mean += h[i];
+    mean /= (double)n;
+    double var = 0.0, cov = 0.0;
+    for (int y = 0; y < H; y++) {
+        const double *a = h + (size_t)y * (size_t)W;
+        const double *b = h + (size_t)((y + lag) % H) * (size_t)W;
+        for (int x = 0; x < W; x++) {
+            const double u = a[x] - mean, v = b[x] - mean;
+            var += u * u;
+            cov += u * v;
+        }
+    }
+    return var > 0.0 ? cov / var : 0.0;
+}
+
 double analysis_wavelength(const double *h, int W, int H, double *kpeak)
 {
     if (kpeak)

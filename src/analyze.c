@@ -78,6 +78,7 @@ int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom)
     fprintf(f, "wavelength = %.6g\nwavenumber = %.6g\n", lambda, k);
     fprintf(f, "density = %.6g\ncrests = %.6g\n", density, density * W);
     fprintf(f, "prominence = %.6g\n", prom);
+    fprintf(f, "coherence = %.6g\n", analysis_coherence(h, W, H, ANALYSIS_COHERENCE_LAG));
     if (sig == 0)
         fprintf(f, "sigma = %.6g\nsigma_sd = %.6g\nripples = %d\n", smean, ssd, nrip);
     else

@@ -21,6 +21,7 @@
  * no mutable globals.
  */
 #include "bench.h"
+#include "model.h"
 
 #include <errno.h>
 #include <math.h>
@@ -610,9 +611,10 @@ static void print_params(FILE *f, const bench_opts *o)
 {
     ripples_params p;
     bench_params(o, &p);
-    fprintf(f, "delta=%g eps=%g D=%g theta_r=%g q0=%g tau=%g h0=%g noise=%g tanh=%s order=%s; "
-            "coloured: bands %d, phase_len %llu (0: auto), shift=%d", p.delta, p.eps, p.D,
-            p.theta_r, p.q0, p.tau, p.h0, p.noise, p.tanh_mode == TANH_FAST ? "fast" : "exact",
+    fprintf(f, "delta=%g eps=%g D=%g theta_r=%g flux=%s q0=%g tau=%g h0=%g noise=%g tanh=%s "
+            "order=%s; coloured: bands %d, phase_len %llu (0: auto), shift=%d", p.delta, p.eps, p.D,
+            p.theta_r, model_flux_name(p.flux), p.q0, p.tau, p.h0, p.noise,
+            p.tanh_mode == TANH_FAST ? "fast" : "exact",
             p.cascade_order == CASCADE_LIFO ? "lifo" : "fifo", p.bands,
             (unsigned long long)p.phase_len, p.shift);
     if (o->nsets > 0)

@@ -32,14 +32,21 @@ static const config_key KEYS[] = {
     {"iters", KT_U64, OFF(iters), "1e7", 0, 9.2e18, 0, 0, "iterations",
      "iterations (single-site updates) to run; one MCS is W*H iterations"},
     {"delta", KT_DOUBLE, OFF(delta), "12.5", 0, 1e6, 0, 0, "cells",
-     "saltation length scale: l = delta (1 + tanh(slope))"},
+     "saltation length scale (the jump: flux E delta, A and B delta (1 + tanh(slope)))"},
     {"eps", KT_DOUBLE, OFF(eps), "0.3", 0, 1e6, 0, 0, "",
-     "stoss-slope asymmetry of the flux: q = q0 (1 + eps - tanh(slope))"},
+     "stoss-slope asymmetry of the flux law: the flux tends to 2 eps delta q0 on steep stoss "
+     "slopes (reading B: times delta again; see flux)"},
     {"D", KT_DOUBLE, OFF(D), "0.4", 0, 2, 0, 1, "",
      "creep (reptation) coefficient; above 1 a site over-relaxes past its neighbours' mean"},
     {"theta_r", KT_DOUBLE, OFF(theta_r), "37", 0, 90, 1, 1, "degrees", "angle of repose (SCA)"},
-    {"q0", KT_DOUBLE, OFF(q0), "1", 0, 1e6, 0, 0, "height units",
-     "sand lifted per iteration at zero slope (MODEL.md: provisional, the paper gives none)"},
+    {"flux", KT_ENUM, OFF(flux), "E", 0, 0, 0, 0, "A|B|C|E",
+     "reading of the paper's flux law, Eq. (5), with T = tanh(slope): A: lift q0 (1 + eps - T), "
+     "jump delta (1 + T) (MODEL.md); B: A with the lift times delta; C: lift q0, jump "
+     "delta (1 + T)(1 + eps - T); E: lift q0 (1 + T)(1 + eps - T), jump delta (docs/model.md; "
+     "E scores best against the paper: docs/reproduction.md)"},
+    {"q0", KT_DOUBLE, OFF(q0), "0.2", 0, 1e6, 0, 0, "height units",
+     "scale of the sand lifted per iteration (the paper gives none; 0.2 with flux E scores best "
+     "against the paper, docs/reproduction.md; data/legacy-A.ini: flux A, q0 1)"},
     {"tau", KT_DOUBLE, OFF(tau), TAU_DEFAULT, 0, 1e6, 0, 0, "height units",
      "avalanche tolerance: a bond topples when |dh| > tan(theta_r) + tau (float build: "
      "default 1e-6, at least the float resolution of the heights)"},

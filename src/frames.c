@@ -1,5 +1,6 @@
 /* frames.c - the run's frame writer (contract in frames.h). */
 #include "frames.h"
+#include "model.h"
 
 #include <errno.h>
 #include <math.h>
@@ -36,9 +37,9 @@ int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, 
     f->lo = HUGE_VAL;
     f->hi = -HUGE_VAL;
     snprintf(f->params, sizeof f->params,
-             "model=%s W=%d H=%d delta=%.6g eps=%.6g D=%.6g theta_r=%.6g q0=%.6g tau=%.3g "
+             "model=%s W=%d H=%d delta=%.6g eps=%.6g D=%.6g theta_r=%.6g flux=%s q0=%.6g tau=%.3g "
              "scheme=%s", p->model == MODEL_NO ? "no" : "sca", p->W, p->H, p->delta, p->eps, p->D,
-             p->theta_r, p->q0, p->tau, sim_scheme_name(p->scheme));
+             p->theta_r, model_flux_name(p->flux), p->q0, p->tau, sim_scheme_name(p->scheme));
     if (!f->deferred)
         return 0;
     const size_t n = (size_t)p->W * (size_t)p->H;

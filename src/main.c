@@ -14,6 +14,7 @@
 #include "config.h"
 #include "npy.h"
 #include "render_cmd.h"
+#include "reproduce.h"
 #include "run.h"
 #include "sweep.h"
 #include "version.h"
@@ -30,6 +31,7 @@ static void usage_main(FILE *f)
             "  run        run one simulation into a run folder (ripples run --help)\n"
             "  bench      benchmark sim_advance: rates, speedups, verification (ripples bench --help)\n"
             "  sweep      run a parameter sweep into one folder, resumable (ripples sweep --help)\n"
+            "  reproduce  run and judge every claim of the paper (ripples reproduce --help)\n"
             "  analyze    measure a saved lattice: wavelength, crests, sigma (ripples analyze --help)\n"
             "  render     re-render a saved lattice as a PNG (ripples render --help)\n"
             "  version    print the version and build\n"
@@ -211,6 +213,8 @@ int main(int argc, char **argv)
         return render_main(argc - 2, argv + 2);
     if (strcmp(cmd, "sweep") == 0)
         return sweep_main(argc - 2, argv + 2, argv[0]);
+    if (strcmp(cmd, "reproduce") == 0)
+        return reproduce_main(argc - 2, argv + 2, argv[0]);
     if (strcmp(cmd, "analyze") == 0 || strcmp(cmd, "analyse") == 0)
         return analyze_main(argc - 2, argv + 2);
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0 || strcmp(cmd, "-V") == 0) {

@@ -83,5 +83,5 @@ double sim_relief_bound(const sim *s, uint64_t t)
 {
     const ripples_params *p = s->p;
     const double n = (double)p->W * (double)p->H;
-    return 10.0 * (n * s->relief0 + 2.0 * p->q0 * (2.0 + p->eps) * (double)t) + 1.0;
+    return 10.0 * (n * s->relief0 + 2.0 * s->c.q_max * (double)t) + 1.0;
 }

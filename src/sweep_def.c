@@ -14,15 +14,15 @@
 /* Parameters that every results row carries, swept or not: the ones that
  * decide what a run simulates (the output keys do not). */
 static const char *const PARAM_COLS[] = {
-    "model", "W", "H", "iters", "delta", "eps", "D", "theta_r", "q0", "tau", "h0", "noise",
+    "model", "W", "H", "iters", "delta", "eps", "D", "theta_r", "flux", "q0", "tau", "h0", "noise",
     "scheme", "tanh", "order", "precision", "bands", "phase_len", "shift", "max_topples", "init"};
 /* summary.ini keys copied into results.csv, read by name: a key a run's
  * summary lacks (an older build) gives an empty cell. */
 static const char *const MEAS_COLS[] = {
-    "relief", "wavelength", "density", "sigma", "kinks", "antikinks", "defect_density",
-    "crest_lines", "orientation", "ripple_speed", "mean_avalanche_size", "fit_converged",
+    "relief", "rough", "hmax", "coherence", "wavelength", "density", "crests", "sigma", "kinks", "antikinks", "defect_density",
+    "crest_lines", "crest_length", "orientation", "ripple_speed", "mean_avalanche_size", "fit_converged",
     "fit_a", "fit_a_se", "fit_b", "fit_b_se", "fit_c", "fit_c_se", "linear_slope",
-    "linear_slope_se", "t", "mcs", "topples_per_iter", "update_seconds", "rate", "checksum"};
+    "linear_slope_se", "defect_long_tracks", "defect_long_mean_life", "t", "mcs", "topples_per_iter", "update_seconds", "rate", "checksum"};
 #define NPARAM ((int)(sizeof PARAM_COLS / sizeof PARAM_COLS[0]))
 #define NMEAS ((int)(sizeof MEAS_COLS / sizeof MEAS_COLS[0]))
 

@@ -5,6 +5,7 @@
 set -u
 R=$(realpath "${1:-./ripples}")
 HERE=$(cd "$(dirname "$0")" && pwd)
+LEGACY="$HERE/../data/legacy-A.ini"   # flux A, q0 = 1: SCA cascades at every iteration
 . "$HERE/lib.sh"
 in_scratch_dir
 
@@ -217,7 +218,7 @@ expect_fail bench_set_bad_value 2 "tanh = 'slow'" "$R" bench --set tanh=slow
 expect_fail bench_set_bad_geometry 2 'size 150x150 with the --set keys' "$R" bench --sizes 150 --set bands=3
 
 # --- a blow-up (a cascade past max_topples) stops with exit 3 and the last lattice
-expect_fail blowup_exit3 3 'exceeded max_topples = 1000' "$R" run --set theta_r=5 --set max_topples=1000 --size 40x40 --iters 1e4 --out bl
+expect_fail blowup_exit3 3 'exceeded max_topples = 1000' "$R" run --config "$LEGACY" --set theta_r=5 --set max_topples=1000 --size 40x40 --iters 1e4 --out bl
 [ -s bl.part/last.npy ] && [ ! -e bl ] && ok blowup_keeps_last || bad blowup_keeps_last
 expect_fail coloured_h3 2 'H >= 4' "$R" run --size 3x3 --out x3
 

@@ -67,24 +67,30 @@ static uint64_t tanh_fingerprint(void)
 }
 
 /* Golden checksums (48 x 40, seed 7, 2 threads; NO 2e6 and SCA 2e5
- * iterations) for each libm tanh they were recorded with: glibc 2.36's
- * FMA variant with the engine at commit 1889aff, before tanh = fast and
- * the shared saltation helper existed, and its SSE2 variant with the
- * engine at fb08ed2 (forced with GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-AVX2;
- * that engine reproduces the FMA set).  tanh = exact must reproduce the set
- * of the libm in use bit for bit; a libm that matches neither fingerprint
- * fails here with its fingerprint, since nothing recorded can say what its
- * results should be.  tests/check.sh runs this test under both variants. */
+ * iterations) at two calibrations, for each libm tanh they were recorded
+ * with.  legacy-A (flux A, q0 = 1: data/legacy-A.ini, the defaults until the
+ * reproduction table chose others): glibc 2.36's FMA variant with the engine
+ * at commit 1889aff, before tanh = fast and the shared saltation helper
+ * existed, and its SSE2 variant with the engine at fb08ed2 (forced with
+ * GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-AVX2; that engine reproduces the FMA
+ * set); the flux readings did not move them.  defaults (flux E, q0 = 0.2,
+ * docs/reproduction.md): recorded when they became the defaults, both
+ * variants.  tanh = exact must reproduce the set of the libm in use bit for
+ * bit; a libm that matches neither fingerprint fails here with its
+ * fingerprint, since nothing recorded can say what its results should be.
+ * tests/check.sh runs this test under both variants. */
 static void test_exact_is_bit_identical(test_ctx *t)
 {
     static const struct {
         const char *libm;
-        uint64_t fingerprint, sum[4];
+        uint64_t fingerprint, legacy[4], defaults[4];
     } gold[] = {
         {"glibc 2.36 __expm1_fma", 0xbea1ce30a65c1eadULL,
-         {0x9150883586b9ca2bULL, 0xddcf782dd589c485ULL, 0x702c556b37583c11ULL, 0xf16f4cb2eb5c5173ULL}},
+         {0x9150883586b9ca2bULL, 0xddcf782dd589c485ULL, 0x702c556b37583c11ULL, 0xf16f4cb2eb5c5173ULL},
+         {0x0c1adbabae9c19f4ULL, 0xea8b50fb6eaf208eULL, 0x5066df83eddce8c3ULL, 0xcd58ba51c60bdf03ULL}},
         {"glibc 2.36 __expm1_sse2", 0x23af698e7f66d9a1ULL,
-         {0xe41f9a49ac088f32ULL, 0x02cd76e1dc6f7344ULL, 0x23fd949e27898053ULL, 0xccc97f1048fff98dULL}},
+         {0xe41f9a49ac088f32ULL, 0x02cd76e1dc6f7344ULL, 0x23fd949e27898053ULL, 0xccc97f1048fff98dULL},
+         {0x1756bdef1266bdfbULL, 0x91f97ddf47226c6cULL, 0xa66625b051cda05dULL, 0x0fc8ad978dd6d9dbULL}},
     };
     static const struct { model_kind m; scheme_kind s; } cases[4] = {
         {MODEL_NO, SCHEME_SERIAL}, {MODEL_NO, SCHEME_COLOURED},
@@ -98,20 +104,33 @@ static void test_exact_is_bit_identical(test_ctx *t)
     printf("     libm tanh fingerprint %016llx: %s\n", (unsigned long long)fp,
            g >= 0 ? gold[g].libm : "matches no recorded libm");
     CHECK(t, g >= 0);
-    for (int i = 0; i < 4; i++) {
-        ripples_params p = params(cases[i].m, cases[i].s, 48, 40, cases[i].m == MODEL_NO ? 2000000 : 200000);
-        p.seed = 7;
-        p.tanh_mode = TANH_EXACT;
-        const uint64_t h = run_checksum(&p);
-        printf("     %s %-8s exact %016llx", cases[i].m == MODEL_NO ? "no " : "sca",
-               sim_scheme_name(cases[i].s), (unsigned long long)h);
-        if (g >= 0)
-            printf(" (recorded %016llx)", (unsigned long long)gold[g].sum[i]);
-        printf("\n");
-        CHECK(t, g >= 0 && h == gold[g].sum[i]);
-        p.tanh_mode = TANH_FAST;  /* the option is wired: fast takes another path */
-        CHECK(t, h != 0 && run_checksum(&p) != h);
-    }
+    /* the defaults set is of flux E at q0 = 0.2: a change of the defaults
+     * must record its own set (and say so in docs/reproduction.md) */
+    ripples_params d;
+    params_defaults(&d);
+    CHECK(t, d.flux == FLUX_E && d.q0 == 0.2);
+    for (int set = 0; set < 2; set++)
+        for (int i = 0; i < 4; i++) {
+            ripples_params p = params(cases[i].m, cases[i].s, 48, 40,
+                                      cases[i].m == MODEL_NO ? 2000000 : 200000);
+            p.seed = 7;
+            p.tanh_mode = TANH_EXACT;
+            if (set == 0) { /* legacy-A */
+                p.flux = FLUX_A;
+                p.q0 = 1.0;
+            }
+            const uint64_t want = g < 0 ? 0 : set == 0 ? gold[g].legacy[i] : gold[g].defaults[i];
+            const uint64_t h = run_checksum(&p);
+            printf("     %-8s %s %-8s exact %016llx", set == 0 ? "legacy-A" : "defaults",
+                   cases[i].m == MODEL_NO ? "no " : "sca", sim_scheme_name(cases[i].s),
+                   (unsigned long long)h);
+            if (g >= 0)
+                printf(" (recorded %016llx)", (unsigned long long)want);
+            printf("\n");
+            CHECK(t, g >= 0 && h == want);
+            p.tanh_mode = TANH_FAST;  /* the option is wired: fast takes another path */
+            CHECK(t, h != 0 && run_checksum(&p) != h);
+        }
 }
 
 /* |tanh_fast - tanh| <= TANH_FAST_MAX_ERR over [-40, 40] on a 1e-5 grid (the
@@ -200,6 +219,8 @@ static void test_sync_mass_and_stability(test_ctx *t)
 {
     for (int m = 0; m < 2; m++) {
         ripples_params p = params((model_kind)m, SCHEME_SYNC, 50, 40, scale(1500000));
+        p.flux = FLUX_A; /* legacy-A (q0 = 1): relief grows and SCA topples within the run */
+        p.q0 = 1.0;
         sim s;
         CHECK(t, sim_init(&s, &p, NULL) == 0);
         observables o0, o;
@@ -342,6 +363,8 @@ static void test_order_lifo(test_ctx *t)
     for (int lifo = 0; lifo < 2; lifo++) {
         ripples_params p = params(MODEL_SCA, SCHEME_SERIAL, 48, 40, scale(200000));
         p.cascade_order = lifo ? CASCADE_LIFO : CASCADE_FIFO;
+        p.flux = FLUX_A; /* legacy-A (q0 = 1): long cascades, where the order matters */
+        p.q0 = 1.0;
         sim s;
         CHECK(t, sim_init(&s, &p, NULL) == 0);
         observables o0, o1;

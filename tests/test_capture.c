@@ -330,6 +330,8 @@ static int sca_aval(scheme_kind scheme, int threads, uint64_t n, aval_stats *a, 
     p.scheme = scheme;
     p.threads = threads;
     p.iters = n;
+    p.flux = FLUX_A; /* legacy-A (q0 = 1): a cascade at almost every iteration */
+    p.q0 = 1.0;
     run_resolve(&p);
     sim s;
     if (sim_init(&s, &p, NULL) != 0)

@@ -102,13 +102,17 @@ static void test_validation(test_ctx *t)
     CHECK(t, params_validate(&p, err, sizeof err) != 0 && strstr(err, "ripples (make)"));
 }
 
-/* Why the floor: the paper's scene (serial, seed 1) with MODEL.md's tau = 1e-9
- * gets a cascade stuck within 2e5 iterations (a bond at tan(theta_r) + one ulp
- * whose move rounds to nothing topples until max_topples), while the same
- * run at the floor completes with every bond within threshold + rounding. */
+/* Why the floor: the paper's scene (serial, seed 1) at the legacy-A
+ * calibration (flux A, q0 = 1: a cascade at every iteration) with MODEL.md's
+ * tau = 1e-9 gets a cascade stuck within 2e5 iterations (a bond at
+ * tan(theta_r) + one ulp whose move rounds to nothing topples until
+ * max_topples), while the same run at the floor completes with every bond
+ * within threshold + rounding. */
 static void test_tau_floor_needed(test_ctx *t)
 {
     ripples_params p = base_params(MODEL_SCA, 150, 150);
+    p.flux = FLUX_A;
+    p.q0 = 1.0;
     p.iters = 200000;
     p.max_topples = 2000000;  /* a real cascade here is < 1e5 topples */
     p.tau = 1e-9;             /* below the floor: sim_init does not validate */

@@ -35,6 +35,16 @@ static ripples_params base_params(model_kind m, int W, int H)
     return p;
 }
 
+/* MODEL.md's reading A at q0 = 1 (data/legacy-A.ini): the calibration the
+ * hand-computed rule values below were worked out for, and one whose SCA
+ * topples at almost every iteration, for the tests that must exercise long
+ * cascades (the defaults topple about 0.1 times an iteration). */
+static void legacy_a(ripples_params *p)
+{
+    p->flux = FLUX_A;
+    p->q0 = 1.0;
+}
+
 static void zero(lattice *L)
 {
     for (int y = 0; y < L->H; y++)
@@ -48,6 +58,7 @@ static void zero(lattice *L)
 static void test_saltation_split(test_ctx *t)
 {
     ripples_params p = base_params(MODEL_NO, 10, 3);
+    legacy_a(&p);
     p.D = 0.0;
     p.delta = 2.25;
     p.q0 = 1.0;
@@ -66,10 +77,53 @@ static void test_saltation_split(test_ctx *t)
     lattice_free(&L);
 }
 
+/* Every reading of the flux law computes the formula docs/model.md gives it,
+ * for T over [-1, 1]: lift and jump as written, reading A bit for bit (the
+ * expressions MODEL.md writes, in their order of operations), the others
+ * within 2 ulps; every lift and jump >= 0; q_max the largest lift. */
+static void test_saltation_readings(test_ctx *t)
+{
+    const double q0 = 0.37, delta = 12.5, eps = 0.3;
+    for (int fl = FLUX_A; fl <= FLUX_E; fl++) {
+        ripples_params p = base_params(MODEL_NO, 1000, 3);
+        p.flux = fl;
+        p.q0 = q0;
+        p.delta = delta;
+        p.eps = eps;
+        model_coeffs c;
+        model_coeffs_init(&c, &p);
+        double qmax = 0;
+        for (int i = 0; i <= 2000; i++) {
+            const double T = -1.0 + i / 1000.0;
+            double q, f, qw, lw;
+            const int k = model_saltation_t(&c, p.W, 0, T, &q, &f);
+            const double l = k + f; /* x = 0 and l < W: the landing point is l */
+            switch (fl) {
+            case FLUX_A: qw = q0 * (1.0 + eps - T); lw = delta * (1.0 + T); break;
+            case FLUX_B: qw = q0 * delta * (1.0 + eps - T); lw = delta * (1.0 + T); break;
+            case FLUX_C: qw = q0; lw = delta * (1.0 + T) * (1.0 + eps - T); break;
+            default: qw = q0 * (1.0 + T) * (1.0 + eps - T); lw = delta; break;
+            }
+            if (fl == FLUX_A) {
+                CHECK(t, model_bits(q) == model_bits(qw));
+                CHECK(t, model_bits(l) == model_bits(lw) || fabs(l - lw) <= 1e-12 * lw);
+            } else {
+                CHECK_NEAR(t, q, qw, 4e-16 * fabs(qw));
+                CHECK_NEAR(t, l, lw, 1e-12 * (lw + 1));
+            }
+            CHECK(t, q >= 0 && l >= 0);
+            qmax = fmax(qmax, q);
+        }
+        CHECK(t, c.q_max >= qmax * (1 - 1e-15) && c.q_max <= qmax * (1 + 1e-6));
+        CHECK(t, strcmp(model_flux_name(fl), (const char[]){(char)("ABCE"[fl]), 0}) == 0);
+    }
+}
+
 /* Landing beyond the right edge, with l > W: wraps modulo W. */
 static void test_saltation_wrap(test_ctx *t)
 {
     ripples_params p = base_params(MODEL_NO, 10, 3);
+    legacy_a(&p);
     p.D = 0.0;
     p.delta = 23.5;  /* x + l = 7 + 23.5 = 30.5 -> cells 0 and 1, half each */
     lattice L;
@@ -116,6 +170,7 @@ static void test_saltation_nan(test_ctx *t)
 static void test_saltation_slope(test_ctx *t)
 {
     ripples_params p = base_params(MODEL_NO, 12, 3);
+    legacy_a(&p);
     p.D = 0.0;
     p.delta = 2.0;
     p.eps = 0.3;
@@ -437,6 +492,7 @@ static void test_sca_lookahead_identical(test_ctx *t)
         for (int fast = 0; fast < 2; fast++)
             for (int fail = 0; fail < 2; fail++) {
                 ripples_params p = base_params(MODEL_SCA, sizes[k][0], sizes[k][1]);
+                legacy_a(&p);
                 p.tanh_mode = fast ? TANH_FAST : TANH_EXACT;
                 sim a, b;
                 rng_t ra, rb;
@@ -504,12 +560,12 @@ static double bond_slack(const lattice *L)
 #endif
 }
 
-static void check_mass(test_ctx *t, model_kind m, scheme_kind sch, uint64_t iters)
+/* Runs *p from its initial state: mass conserved within mass_tol, and the
+ * relief grew tenfold (something happened). */
+static void check_mass_p(test_ctx *t, ripples_params p)
 {
-    ripples_params p = base_params(m, 150, 150);
-    p.scheme = sch;
-    p.threads = 2;
-    p.iters = iters;
+    const model_kind m = p.model;
+    const scheme_kind sch = p.scheme;
     sim s;
     CHECK(t, sim_init(&s, &p, NULL) == 0);
     observables o0, o1;
@@ -526,6 +582,15 @@ static void check_mass(test_ctx *t, model_kind m, scheme_kind sch, uint64_t iter
     sim_free(&s);
 }
 
+static void check_mass(test_ctx *t, model_kind m, scheme_kind sch, uint64_t iters)
+{
+    ripples_params p = base_params(m, 150, 150);
+    p.scheme = sch;
+    p.threads = 2;
+    p.iters = iters;
+    check_mass_p(t, p);
+}
+
 static void test_mass_no(test_ctx *t) { check_mass(t, MODEL_NO, SCHEME_SERIAL, scale(10000000)); }
 static void test_mass_sca(test_ctx *t) { check_mass(t, MODEL_SCA, SCHEME_SERIAL, scale(10000000)); }
 static void test_mass_coloured(test_ctx *t)
@@ -537,6 +602,7 @@ static void test_mass_coloured(test_ctx *t)
 static void test_stable_every_iteration(test_ctx *t)
 {
     ripples_params p = base_params(MODEL_SCA, 40, 32);
+    legacy_a(&p);
     p.iters = scale(200000);
     sim s;
     CHECK(t, sim_init(&s, &p, NULL) == 0);
@@ -660,6 +726,29 @@ static void check_threads(test_ctx *t, model_kind m, int shift)
 }
 
 static void test_parallel_threads_sca(test_ctx *t) { check_threads(t, MODEL_SCA, 1); }
+
+/* Every reading of the flux law (the other tests run the default one): the
+ * coloured scheme is thread-count independent, and the serial reference
+ * conserves mass (SCA, 64 x 48). */
+static void test_parallel_threads_readings(test_ctx *t)
+{
+    for (int fl = FLUX_A; fl <= FLUX_E; fl++) {
+        ripples_params p = base_params(MODEL_SCA, 64, 48);
+        p.flux = fl;
+        p.q0 = 0.3;
+        p.scheme = SCHEME_COLOURED;
+        p.iters = scale(400000) + 7;
+        p.threads = 1;
+        const uint64_t h1 = run_checksum(p);
+        p.threads = 3;
+        const uint64_t h3 = run_checksum(p);
+        printf("     flux %s threads 1, 3: %016llx %016llx\n", model_flux_name(fl),
+               (unsigned long long)h1, (unsigned long long)h3);
+        CHECK(t, h1 == h3);
+        p.scheme = SCHEME_SERIAL;
+        check_mass_p(t, p);
+    }
+}
 static void test_parallel_threads_no(test_ctx *t) { check_threads(t, MODEL_NO, 0); }
 static void test_parallel_threads_no_shift(test_ctx *t) { check_threads(t, MODEL_NO, 1); }
 
@@ -731,6 +820,7 @@ static void test_config_roundtrip(test_ctx *t)
 
 static const test_case cases[] = {
     {"rule_saltation_split", test_saltation_split},
+    {"rule_saltation_readings", test_saltation_readings},
     {"rule_saltation_wrap", test_saltation_wrap},
     {"rule_saltation_slope", test_saltation_slope},
     {"rule_saltation_nan", test_saltation_nan},
@@ -753,6 +843,7 @@ static const test_case cases[] = {
     {"invariant_sampling", test_sampling_invariance},
     {"parallel_geometry", test_parallel_geometry},
     {"parallel_threads_sca", test_parallel_threads_sca},
+    {"parallel_threads_readings", test_parallel_threads_readings},
     {"parallel_threads_no", test_parallel_threads_no},
     {"parallel_threads_no_shift", test_parallel_threads_no_shift},
 };
