@@ -869,6 +869,38 @@ static void fig_hmax(claim_ctx *cx)
     figure_runs(cx, "h_max(t)", "series.csv", "hmax", "h_max", 0);
 }
 
+/* h_max(t) of each run with its fit a - b exp(-t/c) over t >= 1e7 (the
+ * window of the paper's Fig. 4 and of claim 2's rule), dashed by sampling. */
+static void fig_saturation(claim_ctx *cx)
+{
+    plot *pl = plot_new(800, 560, "h_max(t) and a - b exp(-t/c) fitted after t = 1e7",
+                        "t (iterations)", "h_max");
+    const int sc = sweep_table_col(cx->t, "seed");
+    for (long r = 0; pl && r < cx->t->nrows; r++) {
+        double *t, *y;
+        size_t n;
+        if (cx->t->status[r] != RS_OK || run_column(cx, r, "series.csv", "hmax", &t, &y, &n) != 0)
+            continue;
+        char label[64];
+        snprintf(label, sizeof label, "seed %s", sc >= 0 ? cx->t->rows[r][sc] : "");
+        plot_series(pl, label, t, y, NULL, NULL, (int)n, PLOT_LINES);
+        fit_result f;
+        if (n > 0 && fit_saturation(t, y, n, 1e7, t[n - 1], &f) == 0 && f.converged) {
+            enum { NF = 60 };
+            double ft[NF], fy[NF];
+            for (int i = 0; i < NF; i++) {
+                ft[i] = 1e7 + (t[n - 1] - 1e7) * i / (NF - 1);
+                fy[i] = f.a - f.b * exp(-ft[i] / f.c);
+            }
+            snprintf(label, sizeof label, "fit: a %.3g, b %.3g, c %.3g", f.a, f.b, f.c);
+            plot_series(pl, label, ft, fy, NULL, NULL, NF, PLOT_POINTS);
+        }
+        free(t);
+        free(y);
+    }
+    figure_write(cx, pl);
+}
+
 static void fig_sigma(claim_ctx *cx)
 {
     figure_runs(cx, "sigma(t)", "observables.csv", "sigma", "sigma", 0);
@@ -991,7 +1023,7 @@ static const claim CLAIMS[] = {
      "saturates: late/early growth rate (rule 1) < 0.5; a - b exp(-t/c) fitted after t = 1e7 has "
      "c within 3x of 1.33e7; one ripple left: <= 1.5 ripples per row (W / wavelength) over the "
      "last tenth",
-     {NULL, NULL}, {NULL, NULL}, 2, 1, "iters=2e7", judge_sca_saturation, fig_hmax},
+     {NULL, NULL}, {NULL, NULL}, 2, 1, "iters=2e7", judge_sca_saturation, fig_saturation},
     {3, "03-sca-delta.ini", "SCA delta scan: threshold 7, density falls with delta",
      "none < 7; 0.04 at 10; 0.006 at 85",
      "no ripple (coherence < 0.4) below delta 7, ripples from 10; density (1 / wavelength) at "
