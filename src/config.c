@@ -44,8 +44,8 @@ static const config_key KEYS[] = {
      "jump delta (1 + T) (MODEL.md); B: A with the lift times delta; C: lift q0, jump "
      "delta (1 + T)(1 + eps - T); E: lift q0 (1 + T)(1 + eps - T), jump delta (docs/model.md; "
      "E scores best against the paper: docs/reproduction.md)"},
-    {"q0", KT_DOUBLE, OFF(q0), "0.2", 0, 1e6, 0, 0, "height units",
-     "scale of the sand lifted per iteration (the paper gives none; 0.2 with flux E scores best "
+    {"q0", KT_DOUBLE, OFF(q0), "0.3", 0, 1e6, 0, 0, "height units",
+     "scale of the sand lifted per iteration (the paper gives none; 0.3 with flux E scores best "
      "against the paper, docs/reproduction.md; data/legacy-A.ini: flux A, q0 1)"},
     {"tau", KT_DOUBLE, OFF(tau), TAU_DEFAULT, 0, 1e6, 0, 0, "height units",
      "avalanche tolerance: a bond topples when |dh| > tan(theta_r) + tau (float build: "

@@ -87,10 +87,10 @@ static void test_exact_is_bit_identical(test_ctx *t)
     } gold[] = {
         {"glibc 2.36 __expm1_fma", 0xbea1ce30a65c1eadULL,
          {0x9150883586b9ca2bULL, 0xddcf782dd589c485ULL, 0x702c556b37583c11ULL, 0xf16f4cb2eb5c5173ULL},
-         {0x0c1adbabae9c19f4ULL, 0xea8b50fb6eaf208eULL, 0x5066df83eddce8c3ULL, 0xcd58ba51c60bdf03ULL}},
+         {0x05af86b1006f6c0fULL, 0x2f581371f1272e64ULL, 0xcd723dd2fa5e3d5eULL, 0x0e03a9415756e76bULL}},
         {"glibc 2.36 __expm1_sse2", 0x23af698e7f66d9a1ULL,
          {0xe41f9a49ac088f32ULL, 0x02cd76e1dc6f7344ULL, 0x23fd949e27898053ULL, 0xccc97f1048fff98dULL},
-         {0x1756bdef1266bdfbULL, 0x91f97ddf47226c6cULL, 0xa66625b051cda05dULL, 0x0fc8ad978dd6d9dbULL}},
+         {0x1c4c19ed79d212f2ULL, 0x850cb55fbc8a3e0bULL, 0x5e853b61b3fe57d5ULL, 0x2775db09cdd730afULL}},
     };
     static const struct { model_kind m; scheme_kind s; } cases[4] = {
         {MODEL_NO, SCHEME_SERIAL}, {MODEL_NO, SCHEME_COLOURED},
@@ -104,11 +104,11 @@ static void test_exact_is_bit_identical(test_ctx *t)
     printf("     libm tanh fingerprint %016llx: %s\n", (unsigned long long)fp,
            g >= 0 ? gold[g].libm : "matches no recorded libm");
     CHECK(t, g >= 0);
-    /* the defaults set is of flux E at q0 = 0.2: a change of the defaults
+    /* the defaults set is of flux E at q0 = 0.3: a change of the defaults
      * must record its own set (and say so in docs/reproduction.md) */
     ripples_params d;
     params_defaults(&d);
-    CHECK(t, d.flux == FLUX_E && d.q0 == 0.2);
+    CHECK(t, d.flux == FLUX_E && d.q0 == 0.3);
     for (int set = 0; set < 2; set++)
         for (int i = 0; i < 4; i++) {
             ripples_params p = params(cases[i].m, cases[i].s, 48, 40,
