@@ -29,7 +29,7 @@
 
 /* Coefficients derived once from the parameters. */
 typedef struct {
-    double delta, eps, q0, D;
+    double delta, eps, D;
     int flux;               /* flux_kind: the reading of Eq. (5) in force */
     double lift;            /* the lift's scale: q0, or q0 delta for reading B */
     double q_max;           /* the largest lift of any slope (a bound for blow-up tests) */

@@ -36,7 +36,6 @@ void model_coeffs_init(model_coeffs *c, const ripples_params *p)
     c->q_max = flux_q_max(p->flux, c->lift, p->eps);
     c->delta = p->delta;
     c->eps = p->eps;
-    c->q0 = p->q0;
     c->D = p->D;
     c->c_edge = p->D / 6.0;
     c->c_diag = p->D / 12.0;

@@ -343,6 +343,84 @@ static double growth_ratio(claim_ctx *cx, const char *fkey, double fval, double 
     return rs / m;
 }
 
+/* Ripples per row (W / wavelength, observables.csv) of the matching runs at
+ * 0.1 T (*early) and over the last tenth of each run (*late), summed over
+ * the runs; returns how many runs were read. */
+static int early_late_counts(claim_ctx *cx, double *early, double *late)
+{
+    int m = 0;
+    *early = *late = 0;
+    for (long r = 0; r < cx->t->nrows; r++) {
+        double *t, *y;
+        size_t n;
+        if (!row_matches(cx, r, NULL, 0) ||
+            run_column(cx, r, "observables.csv", "wavelength", &t, &y, &n) != 0)
+            continue;
+        if (n > 2) {
+            to_count(y, n, cell_num(cx->t, r, sweep_table_col(cx->t, "W")));
+            *early += value_at(t, y, n, 0.1 * t[n - 1]);
+            *late += window_mean(t, y, n, 0.9 * t[n - 1], t[n - 1]);
+            m++;
+        }
+        free(t);
+        free(y);
+    }
+    return m;
+}
+
+/* The complete defects (birth seen, death seen) of every ok run's
+ * defects.csv: their branch lengths at birth and life-times, in new arrays
+ * of *n (the caller frees both); *runs counts the files read.  Returns 0,
+ * or -1 when memory runs out (then nothing is returned). */
+static int read_defects(claim_ctx *cx, double **branch, double **life, size_t *n, int *runs)
+{
+    const int fc = sweep_table_col(cx->t, "folder");
+    size_t cap = 0;
+    *branch = *life = NULL;
+    *n = 0;
+    *runs = 0;
+    for (long r = 0; fc >= 0 && r < cx->t->nrows; r++) {
+        char path[2 * RIPPLES_PATH_MAX], line[512];
+        if (cx->t->status[r] != RS_OK)
+            continue;
+        snprintf(path, sizeof path, "%s/%s/defects.csv", cx->dir, cx->t->rows[r][fc]);
+        FILE *f = fopen(path, "r");
+        if (!f)
+            continue;
+        (*runs)++;
+        /* track,kind,t_birth,t_death,life,x0,y0,branch0,x,y,born_seen,alive */
+        while (fgets(line, sizeof line, f)) {
+            char kind[16];
+            int track, x0, y0, b0, x, y, seen, alive;
+            double tb, td, lf;
+            if (sscanf(line, "%d,%15[a-z],%lf,%lf,%lf,%d,%d,%d,%d,%d,%d,%d", &track, kind, &tb, &td,
+                       &lf, &x0, &y0, &b0, &x, &y, &seen, &alive) != 12 || !seen || alive)
+                continue;
+            if (*n == cap) {
+                cap = cap ? 2 * cap : 1024;
+                double *nb = realloc(*branch, cap * sizeof **branch);
+                if (nb)
+                    *branch = nb;
+                double *nl = nb ? realloc(*life, cap * sizeof **life) : NULL;
+                if (nl)
+                    *life = nl;
+                if (!nb || !nl) {
+                    fclose(f);
+                    free(*branch);
+                    free(*life);
+                    *branch = *life = NULL;
+                    *n = 0;
+                    return -1;
+                }
+            }
+            (*branch)[*n] = b0;
+            (*life)[(*n)++] = lf;
+        }
+        fclose(f);
+    }
+    return 0;
+}
+
 /* ---- the claims' judges ---- */
 
 static void judge_no_growth(claim_ctx *cx)
@@ -362,8 +440,8 @@ static void judge_sca_saturation(claim_ctx *cx)
 {
     double h[3];
     const double r = growth_ratio(cx, NULL, 0, h);
-    double ca = 0, cb = 0, cc = 0, cl = 0, c0 = 0, mean = 0;
-    int nf = 0, nc = 0;
+    double ca = 0, cb = 0, cc = 0, cl, c0, mean = 0;
+    int nf = 0;
     for (long i = 0; i < cx->t->nrows; i++) {
         double *t, *y;
         size_t n;
@@ -385,15 +463,8 @@ static void judge_sca_saturation(claim_ctx *cx)
             free(t);
             free(y);
         }
-        if (run_column(cx, i, "observables.csv", "wavelength", &t, &y, &n) == 0 && n > 2) {
-            to_count(y, n, cell_num(cx->t, i, sweep_table_col(cx->t, "W")));
-            cl += window_mean(t, y, n, 0.9 * t[n - 1], t[n - 1]);
-            c0 += value_at(t, y, n, 0.1 * t[n - 1]);
-            nc++;
-            free(t);
-            free(y);
-        }
     }
+    const int nc = early_late_counts(cx, &c0, &cl);
     if (!isfinite(r) || nc == 0) {
         lack(cx, "h_max(t) and the crest count");
         return;
@@ -712,42 +783,26 @@ static void judge_sigma_params(claim_ctx *cx)
 
 static void judge_kinks(claim_ctx *cx)
 {
-    double ls = 0, ll = 0, dd = 0;
-    int ns = 0, nl = 0, nd = 0, runs = 0;
-    const int fc = sweep_table_col(cx->t, "folder"), dc = sweep_table_col(cx->t, "defect_density");
-    for (long r = 0; r < cx->t->nrows; r++) {
-        if (cx->t->status[r] != RS_OK || fc < 0)
-            continue;
-        char path[2 * RIPPLES_PATH_MAX];
-        snprintf(path, sizeof path, "%s/%s/defects.csv", cx->dir, cx->t->rows[r][fc]);
-        FILE *f = fopen(path, "r");
-        if (!f)
-            continue;
-        runs++;
-        char line[512];
-        /* track,kind,t_birth,t_death,life,x0,y0,branch0,x,y,born_seen,alive */
-        while (fgets(line, sizeof line, f)) {
-            char kind[16];
-            int track, x0, y0, b0, x, y, seen, alive;
-            double tb, td, life;
-            if (sscanf(line, "%d,%15[a-z],%lf,%lf,%lf,%d,%d,%d,%d,%d,%d,%d", &track, kind, &tb, &td,
-                       &life, &x0, &y0, &b0, &x, &y, &seen, &alive) != 12 || !seen || alive)
-                continue;
-            if (b0 >= 15 && b0 <= 35) {
-                ls += life;
-                ns++;
-            } else if (b0 >= 45 && b0 <= 90) {
-                ll += life;
-                nl++;
-            }
-        }
-        fclose(f);
-        const double v = cell_num(cx->t, r, dc);
-        if (isfinite(v)) {
-            dd += v;
-            nd++;
+    double ls = 0, ll = 0, *b0, *life;
+    int ns = 0, nl = 0, runs;
+    size_t n;
+    if (read_defects(cx, &b0, &life, &n, &runs) != 0) {
+        lack(cx, "defects.csv (out of memory)");
+        return;
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (b0[i] >= 15 && b0[i] <= 35) {
+            ls += life[i];
+            ns++;
+        } else if (b0[i] >= 45 && b0[i] <= 90) {
+            ll += life[i];
+            nl++;
         }
     }
+    free(b0);
+    free(life);
+    point dd[1];
+    const int nd = points(cx, "defect_density", NULL, dd, 1) == 1 && dd[0].n > 0;
     if (!runs || !ns || !nl) {
         note(cx, "%d defects born with a branch of 15-35 cells, %d of 45-90", ns, nl);
         lack(cx, "life-times in both branch classes");
@@ -759,32 +814,18 @@ static void judge_kinks(claim_ctx *cx)
     check(cx, ll > ls, "life grows with the branch: %.3g at 15-35 cells, %.3g at 45-90", ls, ll);
     check(cx, ls >= 2.5e5 / 3 && ls <= 2.5e5 * 3, "short branches live %.3g (2.5e5, within 3x)", ls);
     check(cx, ll >= 9.5e5 / 3 && ll <= 9.5e5 * 3, "long branches live %.3g (9.5e5, within 3x)", ll);
-    check(cx, nd && dd / nd > 0, "defect density at the end %.3g > 0", nd ? dd / nd : NAN);
+    check(cx, nd && dd[0].mean > 0, "defect density at the end %.3g > 0", nd ? dd[0].mean : NAN);
 }
 
 static void judge_merging(claim_ctx *cx)
 {
     point sp[1];
-    double c0 = 0, cl = 0;
-    int nc = 0;
+    double c0, cl;
     if (points(cx, "ripple_speed", NULL, sp, 1) < 1 || !sp[0].n) {
         lack(cx, "ripple drift");
         return;
     }
-    for (long r = 0; r < cx->t->nrows; r++) {
-        double *t, *y;
-        size_t n;
-        if (!row_matches(cx, r, NULL, 0) || run_column(cx, r, "observables.csv", "wavelength", &t, &y, &n))
-            continue;
-        to_count(y, n, cell_num(cx->t, r, sweep_table_col(cx->t, "W")));
-        if (n > 2) {
-            c0 += value_at(t, y, n, 0.1 * t[n - 1]);
-            cl += window_mean(t, y, n, 0.9 * t[n - 1], t[n - 1]);
-            nc++;
-        }
-        free(t);
-        free(y);
-    }
+    const int nc = early_late_counts(cx, &c0, &cl);
     /* ripple_speed is in cells per iteration: per MCS reads better */
     const long r0 = 0;
     const double mcs = cell_num(cx->t, r0, sweep_table_col(cx->t, "W")) *
@@ -951,38 +992,11 @@ static void fig_kinks(claim_ctx *cx)
 {
     plot *pl = plot_new(800, 560, "defect life-time vs branch length at birth",
                         "branch length at birth (cells)", "life-time (iterations)");
-    const int fc = sweep_table_col(cx->t, "folder");
-    size_t cap = 0, n = 0;
+    size_t n = 0;
+    int runs;
     double *bx = NULL, *ly = NULL;
-    for (long r = 0; pl && fc >= 0 && r < cx->t->nrows; r++) {
-        char path[2 * RIPPLES_PATH_MAX], line[512];
-        if (cx->t->status[r] != RS_OK)
-            continue;
-        snprintf(path, sizeof path, "%s/%s/defects.csv", cx->dir, cx->t->rows[r][fc]);
-        FILE *f = fopen(path, "r");
-        while (f && fgets(line, sizeof line, f)) {
-            char kind[16];
-            int track, x0, y0, b0, x, y, seen, alive;
-            double tb, td, life;
-            if (sscanf(line, "%d,%15[a-z],%lf,%lf,%lf,%d,%d,%d,%d,%d,%d,%d", &track, kind, &tb, &td,
-                       &life, &x0, &y0, &b0, &x, &y, &seen, &alive) != 12 || !seen || alive)
-                continue;
-            if (n == cap) {
-                cap = cap ? 2 * cap : 1024;
-                double *nb = realloc(bx, cap * sizeof *bx), *nl = nb ? realloc(ly, cap * sizeof *ly) : NULL;
-                if (!nb || !nl) {
-                    bx = nb ? nb : bx;
-                    break;
-                }
-                bx = nb;
-                ly = nl;
-            }
-            bx[n] = b0;
-            ly[n++] = life;
-        }
-        if (f)
-            fclose(f);
-    }
+    if (pl && read_defects(cx, &bx, &ly, &n, &runs) != 0)
+        fprintf(stderr, "ripples reproduce: out of memory reading defects.csv\n");
     if (pl) {
         /* the mean life of each 10-cell class of branch length, over the
          * scatter of every defect */
