@@ -5,6 +5,23 @@
 
 #include <stdio.h>
 
+/* The measurements of one lattice, in the order `ripples analyze` prints
+ * them: name, value, and how it is printed (an integer, %.6g or %.17g). */
+#define ANALYZE_VALUES_MAX 40
+enum { MEASURE_G6 = 0, MEASURE_INT = 1, MEASURE_G17 = 2 };
+typedef struct {
+    int n;
+    const char *name[ANALYZE_VALUES_MAX];  /* static strings */
+    double value[ANALYZE_VALUES_MAX];      /* nan where a measurement failed */
+    int fmt[ANALYZE_VALUES_MAX];
+} analyze_values;
+
+/* Measures the W x H lattice h (row-major, W, H >= 1) into *m: wavelength,
+ * density, crests, sigma, relief, crest lines, kinks, ... (docs/observables.md).
+ * prominence < 0 picks half the rms roughness.  Returns 0, or -1 when out of
+ * memory. */
+int analyze_measure(const double *h, int W, int H, double prominence, analyze_values *m);
+
 /* Writes the measurements of the W x H lattice h (row-major) to f as
  * "name = value" lines: wavelength, density, crests, sigma, relief, ...
  * (docs/observables.md).  prominence < 0 picks half the rms roughness.

@@ -17,6 +17,12 @@
  * err (which names the path). */
 int npy_write(const char *path, const double *data, int H, int W, char *err, size_t errlen);
 
+/* Writes into hdr (cap bytes) the version 1.0 header of a '<f8' C-order
+ * array of the given shape, a Python tuple written out ("(3, 4)", "(N, H,
+ * W)"), padded with spaces so that the data start at a multiple of 64 bytes.
+ * Returns the header's length, or 0 when it does not fit in cap. */
+size_t npy_write_header(unsigned char *hdr, size_t cap, const char *shape);
+
 /* Reads a version 1.0/2.0 .npy file holding a C-order 2-D array of '<f8' or
  * '<f4' (converted to double) with H and W each in [3, 65535] and only
  * finite values.  On success returns 0, sets *H and *W and a malloc'd

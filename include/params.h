@@ -62,6 +62,10 @@ typedef struct {
     uint64_t capture_from; /* no burst begins before this iteration */
     int capture_before, capture_after; /* frames before / after the detected merge */
     int capture_rows;      /* rows per watched band; 0: auto */
+    /* restart and numeric snapshots (docs/library.md) */
+    uint64_t checkpoint_every; /* iterations between checkpoints; 0: off */
+    int snapshots;         /* height snapshots in snapshots.npy; 0: none */
+    int snapshot_log;      /* 1: the snapshots are log-spaced in time */
     char init[RIPPLES_PATH_MAX]; /* .npy to start from; "" for noise */
 } ripples_params;
 

@@ -9,8 +9,11 @@
 
 #include "params.h"
 
+struct ckpt_data;
+
 typedef struct {
     char out[RIPPLES_PATH_MAX];  /* run folder */
+    const struct ckpt_data *restart; /* continue this checkpoint (checkpoint.h), or NULL */
     int force;                   /* replace an existing run folder */
     int quiet;                   /* no banner, no progress bar */
 } run_opts;
@@ -23,7 +26,9 @@ enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_USAGE = 2, EXIT_BLOWUP = 3, EXIT_INTERRU
 void run_resolve(ripples_params *p);
 
 /* Runs the simulation of *p (resolved, validated) into o->out, starting from
- * `init` (W*H heights) or from noise if NULL.  Prints the configuration, the
+ * o->restart's state (ckpt_check'ed against *p), else from `init` (W*H
+ * heights), else from noise.  Writes checkpoint.ckpt every checkpoint_every
+ * iterations and last.ckpt beside last.npy when interrupted or blown up.  Prints the configuration, the
  * time breakdown, the rate and the checksum on stdout, errors on stderr.
  * Returns one of the exit codes above. */
 int run_simulation(const ripples_params *p, const double *init, const run_opts *o);

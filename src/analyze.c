@@ -2,6 +2,7 @@
  * measurements (analysis.h) and whole-lattice observables (observe.h). */
 #include "analyze.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <sys/stat.h>
 #include <stdlib.h>
@@ -59,8 +60,19 @@ int analyze_write_fits(FILE *f, const char *series, double t_from, double t_to, 
     return 0;
 }
 
-int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom)
+/* Appends measurement `name` = v, printed as fmt (a MEASURE_* kind). */
+static void put(analyze_values *m, const char *name, double v, int fmt)
 {
+    if (m->n < ANALYZE_VALUES_MAX) {
+        m->name[m->n] = name;
+        m->value[m->n] = v;
+        m->fmt[m->n++] = fmt;
+    }
+}
+
+int analyze_measure(const double *h, int W, int H, double prom, analyze_values *m)
+{
+    m->n = 0;
     lattice L;
     if (lattice_init(&L, W, H) != 0)
         return -1;
@@ -74,33 +86,59 @@ int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom)
     const double lambda = analysis_wavelength(h, W, H, &k);
     const double density = analysis_crest_density(h, W, H, prom);
     const int sig = analysis_sigma(h, W, H, prom, &smean, &ssd, &nrip);
-    fprintf(f, "W = %d\nH = %d\n", W, H);
-    fprintf(f, "wavelength = %.6g\nwavenumber = %.6g\n", lambda, k);
-    fprintf(f, "density = %.6g\ncrests = %.6g\n", density, density * W);
-    fprintf(f, "prominence = %.6g\n", prom);
-    fprintf(f, "coherence = %.6g\n", analysis_coherence(h, W, H, ANALYSIS_COHERENCE_LAG));
-    if (sig == 0)
-        fprintf(f, "sigma = %.6g\nsigma_sd = %.6g\nripples = %d\n", smean, ssd, nrip);
-    else
-        fprintf(f, "sigma = nan\nsigma_sd = nan\nripples = 0\n");
-    fprintf(f, "relief = %.6g\nhmax = %.6g\nhmin = %.6g\nrough = %.6g\nmass = %.17g\n",
-            o.relief, o.hmax, o.hmin, o.rough, o.mass);
-    fprintf(f, "max_bond_slope = %.6g\n", max_bond_slope(&L));
+    put(m, "W", W, MEASURE_INT);
+    put(m, "H", H, MEASURE_INT);
+    put(m, "wavelength", lambda, MEASURE_G6);
+    put(m, "wavenumber", k, MEASURE_G6);
+    put(m, "density", density, MEASURE_G6);
+    put(m, "crests", density * W, MEASURE_G6);
+    put(m, "prominence", prom, MEASURE_G6);
+    put(m, "coherence", analysis_coherence(h, W, H, ANALYSIS_COHERENCE_LAG), MEASURE_G6);
+    put(m, "sigma", sig == 0 ? smean : NAN, MEASURE_G6);
+    put(m, "sigma_sd", sig == 0 ? ssd : NAN, MEASURE_G6);
+    put(m, "ripples", sig == 0 ? nrip : 0, MEASURE_INT);
+    put(m, "relief", o.relief, MEASURE_G6);
+    put(m, "hmax", o.hmax, MEASURE_G6);
+    put(m, "hmin", o.hmin, MEASURE_G6);
+    put(m, "rough", o.rough, MEASURE_G6);
+    put(m, "mass", o.mass, MEASURE_G17);
+    put(m, "max_bond_slope", max_bond_slope(&L), MEASURE_G6);
     lattice_free(&L);
     /* crest lines and defects (crests.h), with the same prominence */
     crests_result cr;
-    if (W < 3 || H < 3) /* too small to trace lines: say so, do not fail */
-        fprintf(f, "crest_lines = nan\ncrest_length = nan\norientation = nan\nkinks = nan\n"
-                "antikinks = nan\ndefect_density = nan\n");
-    else if (crests_measure(h, W, H, prom, &cr) != 0)
+    if (W < 3 || H < 3) { /* too small to trace lines: say so, do not fail */
+        static const char *const none[] = {"crest_lines", "crest_length", "orientation",
+                                           "kinks", "antikinks", "defect_density"};
+        for (int i = 0; i < 6; i++)
+            put(m, none[i], NAN, MEASURE_G6);
+        return 0;
+    }
+    if (crests_measure(h, W, H, prom, &cr) != 0)
         return -1;
-    else {
-        fprintf(f, "crest_lines = %d\ncrest_length = %.6g\ncrest_branches = %d\n"
-                "branch_length = %.6g\norientation = %.6g\norientation_sd = %.6g\n"
-                "kinks = %d\nantikinks = %d\ndefect_density = %.6g\n",
-                cr.nlines, cr.mean_length, cr.nbranches, cr.mean_branch, cr.orientation,
-                cr.orientation_sd, cr.nkinks, cr.nantikinks, cr.defect_density);
-        crests_result_free(&cr);
+    put(m, "crest_lines", cr.nlines, MEASURE_INT);
+    put(m, "crest_length", cr.mean_length, MEASURE_G6);
+    put(m, "crest_branches", cr.nbranches, MEASURE_INT);
+    put(m, "branch_length", cr.mean_branch, MEASURE_G6);
+    put(m, "orientation", cr.orientation, MEASURE_G6);
+    put(m, "orientation_sd", cr.orientation_sd, MEASURE_G6);
+    put(m, "kinks", cr.nkinks, MEASURE_INT);
+    put(m, "antikinks", cr.nantikinks, MEASURE_INT);
+    put(m, "defect_density", cr.defect_density, MEASURE_G6);
+    crests_result_free(&cr);
+    return 0;
+}
+
+int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom)
+{
+    analyze_values m;
+    if (analyze_measure(h, W, H, prom, &m) != 0)
+        return -1;
+    for (int i = 0; i < m.n; i++) {
+        if (m.fmt[i] == MEASURE_INT)
+            fprintf(f, "%s = %d\n", m.name[i], (int)m.value[i]);
+        else
+            fprintf(f, m.fmt[i] == MEASURE_G17 ? "%s = %.17g\n" : "%s = %.6g\n", m.name[i],
+                    m.value[i]);
     }
     return 0;
 }

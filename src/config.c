@@ -124,6 +124,14 @@ static const config_key KEYS[] = {
      "merge capture: frames written after the merge was seen"},
     {"capture_rows", KT_INT, OFF(capture_rows), "0", 0, 65535, 0, 0, "rows",
      "merge capture: height of the row bands whose ripple count is watched; 0: 16 (or H if smaller)"},
+    {"checkpoint_every", KT_U64, OFF(checkpoint_every), "0", 0, 9.2e18, 0, 0, "iterations",
+     "write checkpoint.ckpt (the whole state: ripples run --restart FILE continues it bit for "
+     "bit) every this many iterations, replacing the last one; 0: only on Ctrl-C (last.ckpt)"},
+    {"snapshots", KT_INT, OFF(snapshots), "0", 0, 100000, 0, 0, "",
+     "height snapshots written as numbers into snapshots.npy, shape (N, H, W), evenly spaced "
+     "from t = 0 to the end (their t in snapshots.csv); 0: none"},
+    {"snapshot_log", KT_INT, OFF(snapshot_log), "0", 0, 1, 0, 0, "0|1",
+     "1: space the snapshots logarithmically in time, from 1 MCS to the end (plus t = 0)"},
     {"init", KT_STR, OFF(init), "", 0, 0, 0, 0, "FILE.npy",
      "start from these heights (float64, shape (H, W)) instead of noise; sets W and H"},
 };

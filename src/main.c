@@ -11,6 +11,7 @@
 
 #include "bench.h"
 #include "analyze.h"
+#include "checkpoint.h"
 #include "config.h"
 #include "npy.h"
 #include "render_cmd.h"
@@ -55,6 +56,9 @@ static void usage_run(FILE *f)
             "  --iters N          --set iters=N (1e7 and 10000000 both work)\n"
             "  --seed S           --set seed=S\n"
             "  --scheme serial|coloured|sync, --threads N, --frames N, --init FILE.npy: the same keys\n"
+            "  --restart FILE     continue the run saved in checkpoint FILE (checkpoint.ckpt,\n"
+            "                     last.ckpt) bit for bit: its keys are the base, and only iters,\n"
+            "                     threads, max_topples and output keys may be changed\n"
             "  --out DIR          run folder (default runs/MODEL-WxH-sSEED)\n"
             "  --force            replace an existing run folder (only once the new run is done)\n"
             "  --quiet            no configuration banner, no progress bar\n"
@@ -120,13 +124,14 @@ static int load_init(ripples_params *p, double **init, char *err, size_t n)
     return 0;
 }
 
-static int cmd_run(int argc, char **argv)
+/* The keys and options of `ripples run` on top of *p (the defaults, or a
+ * checkpoint's keys when ck is not NULL), then the run. */
+static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop,
+                        const ckpt_data *ck, const char *ck_path)
 {
-    ripples_params p;
-    run_opts ro;
+    ripples_params p = *pp;
+    run_opts ro = *rop;
     char err[2048];
-    memset(&ro, 0, sizeof ro);
-    params_defaults(&p);
 
     /* pass 1: options without a key, and the config files in order */
     for (int i = 0; i < argc; i++) {
@@ -139,7 +144,8 @@ static int cmd_run(int argc, char **argv)
         } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
             ro.quiet = 1;
         } else if (strcmp(a, "--config") == 0 || strcmp(a, "--set") == 0 ||
-                   strcmp(a, "--out") == 0 || strcmp(a, "--size") == 0 || short_form_key(a)) {
+                   strcmp(a, "--out") == 0 || strcmp(a, "--size") == 0 ||
+                   strcmp(a, "--restart") == 0 || short_form_key(a)) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "ripples run: %s needs a value (ripples run --help)\n", a);
                 return EXIT_USAGE;
@@ -171,7 +177,8 @@ static int cmd_run(int argc, char **argv)
             rc = set_size(&p, argv[++i], err, sizeof err);
         else if (short_form_key(a))
             rc = config_set(&p, short_form_key(a), argv[++i], err, sizeof err);
-        else if (strcmp(a, "--config") == 0 || strcmp(a, "--out") == 0)
+        else if (strcmp(a, "--config") == 0 || strcmp(a, "--out") == 0 ||
+                 strcmp(a, "--restart") == 0)
             i++;
         if (rc != 0) {
             fprintf(stderr, "ripples run: %s\n", err);
@@ -180,7 +187,7 @@ static int cmd_run(int argc, char **argv)
     }
 
     double *init = NULL;
-    if (p.init[0] && load_init(&p, &init, err, sizeof err) != 0) {
+    if (!ck && p.init[0] && load_init(&p, &init, err, sizeof err) != 0) {
         fprintf(stderr, "ripples run: %s\n", err);
         return EXIT_USAGE;
     }
@@ -193,8 +200,47 @@ static int cmd_run(int argc, char **argv)
         snprintf(ro.out, sizeof ro.out, "runs/%s-%dx%d-s%llu", p.model == MODEL_NO ? "no" : "sca",
                  p.W, p.H, (unsigned long long)p.seed);
     run_resolve(&p);
+    if (ck && ckpt_check(ck, &p, ck_path, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples run: %s\n", err);
+        free(init);
+        return EXIT_USAGE;
+    }
+    ro.restart = ck;
     int rc = run_simulation(&p, init, &ro);
     free(init);
+    return rc;
+}
+
+/* The path given to --restart in argv, or NULL (the last one wins). */
+static const char *restart_arg(int argc, char **argv)
+{
+    const char *path = NULL;
+    for (int i = 0; i + 1 < argc; i++)
+        if (strcmp(argv[i], "--restart") == 0)
+            path = argv[++i];
+    return path;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    ripples_params p;
+    run_opts ro;
+    char err[2048];
+    memset(&ro, 0, sizeof ro);
+    params_defaults(&p);
+    /* a restart's base is the checkpoint's keys, not the defaults */
+    const char *ck_path = restart_arg(argc, argv);
+    ckpt_data ck;
+    if (ck_path) {
+        if (ckpt_read(ck_path, &ck, err, sizeof err) != 0) {
+            fprintf(stderr, "ripples run: %s\n", err);
+            return EXIT_USAGE;
+        }
+        p = ck.p;
+    }
+    const int rc = cmd_run_keys(argc, argv, &p, &ro, ck_path ? &ck : NULL, ck_path);
+    if (ck_path)
+        ckpt_data_free(&ck);
     return rc;
 }
 

@@ -40,22 +40,17 @@ static const unsigned char npy_magic[6] = {0x93, 'N', 'U', 'M', 'P', 'Y'};
 /* Contract in npy.h.  The dict is written in the exact form numpy.save uses
  * (key order, trailing ", ") so files are byte-identical to numpy's own,
  * which makes diffs against Python-made reference files meaningful. */
-int npy_write(const char *path, const double *data, int H, int W, char *err, size_t errlen)
+size_t npy_write_header(unsigned char *hdr, size_t cap, const char *shape)
 {
-    if (H < 1 || W < 1 || (size_t)H > SIZE_MAX / sizeof(double) / (size_t)W) {
-        fs_set_err(err, errlen, "cannot write %s: invalid shape (%d, %d)", path, H, W);
-        return -1;
-    }
     /* magic(6) version(2) length(2) dict, padded with spaces to a multiple
-     * of 64 and ended by '\n': the dict is at most ~85 bytes, so 128 total. */
-    unsigned char hdr[192];
-    int n = snprintf((char *)hdr + 10, sizeof hdr - 10,
-                     "{'descr': '<f8', 'fortran_order': False, 'shape': (%d, %d), }", H, W);
+     * of 64 and ended by '\n' */
+    if (cap < 10)
+        return 0;
+    int n = snprintf((char *)hdr + 10, cap - 10,
+                     "{'descr': '<f8', 'fortran_order': False, 'shape': %s, }", shape);
     size_t total = ((size_t)10 + (size_t)n + 1 + 63) / 64 * 64;
-    if (n < 0 || total > sizeof hdr) { /* cannot happen for int H, W */
-        fs_set_err(err, errlen, "cannot write %s: header does not fit", path);
-        return -1;
-    }
+    if (n < 0 || total > cap || total - 10 > 0xffff)
+        return 0;
     memset(hdr + 10 + n, ' ', total - 10 - (size_t)n - 1);
     hdr[total - 1] = '\n';
     memcpy(hdr, npy_magic, sizeof npy_magic);
@@ -63,6 +58,24 @@ int npy_write(const char *path, const double *data, int H, int W, char *err, siz
     hdr[7] = 0;
     hdr[8] = (unsigned char)((total - 10) & 0xff);
     hdr[9] = (unsigned char)((total - 10) >> 8);
+    return total;
+}
+
+int npy_write(const char *path, const double *data, int H, int W, char *err, size_t errlen)
+{
+    if (H < 1 || W < 1 || (size_t)H > SIZE_MAX / sizeof(double) / (size_t)W) {
+        fs_set_err(err, errlen, "cannot write %s: invalid shape (%d, %d)", path, H, W);
+        return -1;
+    }
+    /* the dict is at most ~85 bytes, so 128 total */
+    unsigned char hdr[192];
+    char shape[64];
+    snprintf(shape, sizeof shape, "(%d, %d)", H, W);
+    const size_t total = npy_write_header(hdr, sizeof hdr, shape);
+    if (total == 0) { /* cannot happen for int H, W */
+        fs_set_err(err, errlen, "cannot write %s: header does not fit", path);
+        return -1;
+    }
 
     afile a;
     if (afile_open(&a, path, err, errlen) != 0)

@@ -15,6 +15,7 @@
 
 #include "analyze.h"
 #include "capture.h"
+#include "checkpoint.h"
 #include "config.h"
 #include "frames.h"
 #include "fsutil.h"
@@ -22,6 +23,7 @@
 #include "observe.h"
 #include "sampler.h"
 #include "scheme.h"
+#include "snapshots.h"
 #include "timer.h"
 #include "version.h"
 
@@ -84,6 +86,7 @@ typedef struct {
     int frame_index;
     framer fr;
     sampler sm;                        /* observables.csv, tracking */
+    snap_writer snaps;                 /* snapshots.npy */
     /* merge capture */
     merge_detector md;
     defect_watch dw;                   /* capture_defects */
@@ -110,6 +113,7 @@ static void free_outputs(outputs *o)
     free(o->dense);
     framer_free(&o->fr);
     sampler_free(&o->sm);
+    snap_free(&o->snaps);
     merge_detector_free(&o->md);
     defect_watch_free(&o->dw);
     snap_ring_free(&o->ring);
@@ -368,6 +372,15 @@ static int capture_check(outputs *o, const sim *s)
     return 0;
 }
 
+/* Writes the checkpoint `name` of the current state into the run folder
+ * (atomically: checkpoint.h).  Returns 0, or -1 with o->err. */
+static int write_checkpoint(outputs *o, const sim *s, int state, const char *name)
+{
+    char path[RIPPLES_PATH_MAX + 32];
+    join(path, sizeof path, o->stage, name);
+    return ckpt_save(s, state, path, o->err, sizeof o->err);
+}
+
 static int write_npy(outputs *o, const sim *s, const char *name)
 {
     char path[RIPPLES_PATH_MAX + 32];
@@ -434,8 +447,9 @@ static int write_avalanches(outputs *o, const sim *s)
 }
 
 /* Time of frame k of p->frames (>= 1): every frame_every iterations (capped at
- * the end), log-spaced from 1 MCS to the end after t = 0 (frame_log, with 3 or
- * more frames), else evenly spaced from 0 to the end; one frame is the end. */
+ * the end), else spaced_time's (snapshots.h): log-spaced from 1 MCS to the end
+ * after t = 0 (frame_log, with 3 or more frames), else evenly spaced from 0 to
+ * the end; one frame is the end. */
 static uint64_t frame_time(const ripples_params *p, int k)
 {
     const int n = p->frames;
@@ -444,15 +458,7 @@ static uint64_t frame_time(const ripples_params *p, int k)
         const u128 t = (u128)p->frame_every * (unsigned)k;
         return t < iters ? (uint64_t)t : iters;
     }
-    if (n == 1)
-        return iters;
-    if (p->frame_log && n >= 3 && k > 0) {
-        const double mcs = (double)p->W * (double)p->H;
-        const double t1 = mcs < (double)iters ? mcs : (double)iters;
-        const double t = t1 * pow((double)iters / t1, (double)(k - 1) / (n - 2));
-        return k == n - 1 || t >= (double)iters ? iters : (uint64_t)t;
-    }
-    return (uint64_t)((u128)iters * (unsigned)k / (unsigned)(n - 1));
+    return spaced_time(iters, (uint64_t)p->W * (uint64_t)p->H, n, k, p->frame_log);
 }
 
 static void progress(double t0, uint64_t t, uint64_t total, int done)
@@ -506,14 +512,15 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     /* ---- phase 2: initialise ---- */
     const double t_init0 = wall_seconds();
     sim s;
-    if (sim_init(&s, p, init) != 0) {
+    if ((ro->restart ? ckpt_restore(&s, p, ro->restart) : sim_init(&s, p, init)) != 0) {
         fprintf(stderr, "ripples: %s\n", s.err);
         return EXIT_FAIL;
     }
     o.dense = malloc((size_t)p->W * (size_t)p->H * sizeof(double));
     if (!o.dense || write_params(&o) != 0 || open_series(&o) != 0 ||
         framer_init(&o.fr, p, o.stage, o.err, sizeof o.err) != 0 || open_capture(&o) != 0 ||
-        sampler_open(&o.sm, p, o.stage, o.err, sizeof o.err) != 0) {
+        sampler_open(&o.sm, p, o.stage, o.err, sizeof o.err) != 0 ||
+        snap_open(&o.snaps, p, o.stage, s.t, o.err, sizeof o.err) != 0) {
         fprintf(stderr, "ripples: %s\n", o.dense ? o.err : "out of memory");
         free_outputs(&o);
         sim_free(&s);
@@ -538,6 +545,17 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     uint64_t next_sample = 0, next_frame = p->frames > 0 ? frame_time(p, 0) : UINT64_MAX;
     uint64_t next_capture = p->capture > 0 ? 0 : UINT64_MAX;
     int rc = EXIT_OK, frames_left = p->frames;
+    /* a restarted run writes the outputs due from its checkpoint's t on,
+     * numbered as the run it continues numbered them */
+    while (frames_left > 0 && next_frame < s.t) {
+        o.frame_index++;
+        frames_left--;
+        next_frame = frames_left > 0 ? frame_time(p, p->frames - frames_left) : UINT64_MAX;
+    }
+    o.last_t = s.t;
+    o.last_topples = s.topples;
+    const uint64_t ck_every = p->checkpoint_every;
+    uint64_t next_ckpt = ck_every ? (s.t / ck_every + 1) * ck_every : UINT64_MAX;
     const observables *ob = NULL;
     for (;;) {
         const double to0 = wall_seconds();
@@ -574,6 +592,14 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
                 rc = EXIT_FAIL;
             next_capture = (s.t / p->capture_every + 1) * p->capture_every;
         }
+        if (rc == EXIT_OK && s.t >= snap_next_time(&o.snaps) &&
+            snap_add(&o.snaps, dense_now(&o, &s), s.t, o.err, sizeof o.err) != 0)
+            rc = EXIT_FAIL;
+        if (rc == EXIT_OK && s.t >= next_ckpt) {
+            if (s.t < iters && write_checkpoint(&o, &s, CKPT_RUNNING, "checkpoint.ckpt") != 0)
+                rc = EXIT_FAIL;
+            next_ckpt = (s.t / ck_every + 1) * ck_every;
+        }
         t_output += wall_seconds() - to0;
         if (show && (wall_seconds() - last_show > 0.2 || s.t == iters)) {
             progress(t_run0, s.t, iters, s.t == iters);
@@ -590,6 +616,9 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         stop = stop < next_sample ? stop : next_sample;
         stop = stop < next_frame ? stop : next_frame;
         stop = stop < next_capture ? stop : next_capture;
+        stop = stop < next_ckpt ? stop : next_ckpt;
+        const uint64_t next_snap = snap_next_time(&o.snaps);
+        stop = stop < next_snap ? stop : next_snap;
         const uint64_t next_obs = sampler_next_stop(&o.sm, s.t);
         stop = stop < next_obs ? stop : next_obs;
         const double tu0 = wall_seconds();
@@ -624,6 +653,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     if (rc == EXIT_OK) {
         if (write_npy(&o, &s, "final.npy") != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
             (p->capture > 0 && afile_commit(&o.merges, o.err, sizeof o.err) != 0) ||
+            snap_commit(&o.snaps, o.err, sizeof o.err) != 0 ||
             sampler_commit(&o.sm, o.stage, o.err, sizeof o.err) != 0 ||
             (p->model == MODEL_SCA && write_avalanches(&o, &s) != 0) ||
             write_summary(&o, &s, t_update) != 0 || commit_stage(&o, ro) != 0) {
@@ -636,6 +666,11 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         if (write_npy(&o, &s, "last.npy") == 0) /* also after an I/O error: it may fit */
             fprintf(stderr, "ripples: the lattice at iteration %llu is in %s/last.npy, the series "
                     "so far in %s/series.csv.part\n", (unsigned long long)s.t, o.stage, o.stage);
+        if (rc != EXIT_FAIL &&
+            write_checkpoint(&o, &s, rc == EXIT_BLOWUP ? CKPT_BLOWUP : CKPT_INTERRUPTED,
+                             "last.ckpt") == 0 && rc == EXIT_INTERRUPTED)
+            fprintf(stderr, "ripples: continue it with: ripples run --restart %s/last.ckpt "
+                    "--out DIR\n", o.stage);
     }
     t_output += wall_seconds() - to0;
 
