@@ -8,7 +8,12 @@
 #   make float                ./ripples-float: heights stored as float (-DRIPPLES_FLOAT,
 #                             in build-float); arithmetic stays double
 #   make video RUN=DIR        a run's frames as a video (needs ffmpeg)
-# Knobs: CC, OPT (-O2), OPENMP (1), SANITIZE (address,undefined | thread), BUILD (build dir).
+#   make lib                  build/libripples.a and build/libripples.so (the C API of
+#                             include/ripples.h; docs/library.md)
+#   make install              the binary, the libraries, ripples.h, ripples.pc and the man
+#                             page ripples.1 under $(DESTDIR)$(PREFIX) (PREFIX /usr/local)
+# Knobs: CC, OPT (-O2), OPENMP (1), SANITIZE (address,undefined | thread), BUILD (build dir),
+#        PREFIX, DESTDIR.
 
 CC       ?= gcc
 OPT      ?= -O2
@@ -19,6 +24,9 @@ BUILD    ?= build
 STD      := -std=c11 -D_POSIX_C_SOURCE=200809L
 WARN     := -Wall -Wextra -pedantic
 CPPFLAGS += -Iinclude
+# every object and test lists the headers it includes (build/*.d), so that a
+# header change rebuilds what uses it and nothing else
+DEPFLAGS := -MMD -MP
 LDLIBS   := -lpng -lz -lgsl -lgslcblas -lm
 
 ifeq ($(OPENMP),1)
@@ -35,12 +43,21 @@ COMMIT     := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
 
 SRC  := $(filter-out src/main.c,$(wildcard src/*.c))
 OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
-HDR  := $(wildcard include/*.h)
+PIC_OBJ := $(SRC:src/%.c=$(BUILD)/pic/%.o)
 TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_analysis $(BUILD)/test_fit $(BUILD)/test_render $(BUILD)/test_capture \
          $(BUILD)/test_crests $(BUILD)/test_plot \
-         $(BUILD)/test_accuracy
+         $(BUILD)/test_accuracy $(BUILD)/test_lib
 
-.PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests FORCE
+# the library: soname libripples.so.MAJOR, MAJOR.MINOR.PATCH from version.h
+VERSION  := $(shell sed -n 's/^\#define RIPPLES_VERSION "\(.*\)"/\1/p' include/version.h)
+SOMAJOR  := $(firstword $(subst ., ,$(VERSION)))
+SONAME   := libripples.so.$(SOMAJOR)
+LIBS     := $(BUILD)/libripples.a $(BUILD)/libripples.so
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+
+.PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests \
+        lib install FORCE
 
 all: ripples
 
@@ -51,21 +68,70 @@ ripples: $(BUILD)/ripples
 $(BUILD)/ripples: $(BUILD)/main.o $(OBJ)
 	$(CC) $(ALL_CFLAGS) -o $@ $^ $(LDLIBS)
 
-$(BUILD)/%.o: src/%.c $(HDR) | $(BUILD)
-	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) -c -o $@ $<
+$(BUILD)/%.o: src/%.c | $(BUILD)
+	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) $(DEPFLAGS) -c -o $@ $<
 
 # version.o records the flags and commit of this very build
 $(BUILD)/version.o: src/version.c FORCE | $(BUILD)
-	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) -DRIPPLES_CFLAGS='"$(ALL_CFLAGS)"' \
+	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) $(DEPFLAGS) -DRIPPLES_CFLAGS='"$(ALL_CFLAGS)"' \
 	  -DRIPPLES_COMMIT='"$(COMMIT)"' -c -o $@ $<
 
-$(BUILD)/test_%: tests/test_%.c tests/harness.h $(OBJ) $(HDR) | $(BUILD)
-	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) -Itests -o $@ $< $(OBJ) $(LDLIBS)
+# The library's objects: position-independent, every symbol hidden but the
+# API's (RIPPLES_API in ripples.h).  Its version.o reports the flags of the
+# objects of ./ripples, so that a checkpoint one writes the other reads (PIC
+# changes no result).
+$(BUILD)/pic/%.o: src/%.c | $(BUILD)/pic
+	$(CC) $(ALL_CFLAGS) -fPIC -fvisibility=hidden $(CPPFLAGS) $(DEPFLAGS) -c -o $@ $<
 
-$(BUILD):
+$(BUILD)/pic/version.o: src/version.c FORCE | $(BUILD)/pic
+	$(CC) $(ALL_CFLAGS) -fPIC -fvisibility=hidden $(CPPFLAGS) $(DEPFLAGS) \
+	  -DRIPPLES_CFLAGS='"$(ALL_CFLAGS)"' -DRIPPLES_COMMIT='"$(COMMIT)"' -c -o $@ $<
+
+lib: $(LIBS)
+
+$(BUILD)/libripples.so: $(PIC_OBJ)
+	$(CC) $(ALL_CFLAGS) -shared -Wl,-soname,$(SONAME) -o $@.$(VERSION) $^ $(LDLIBS)
+	ln -sf libripples.so.$(VERSION) $(BUILD)/$(SONAME)
+	ln -sf $(SONAME) $@
+
+# one relocatable object in which only the API's symbols stay global, so
+# that a static client's own names never clash with the engine's
+$(BUILD)/libripples.a: $(PIC_OBJ)
+	ld -r -o $(BUILD)/pic/libripples-all.o $^
+	nm -g --defined-only $(BUILD)/pic/api.o | awk '{print $$3}' >$(BUILD)/pic/api.syms
+	objcopy --keep-global-symbols=$(BUILD)/pic/api.syms $(BUILD)/pic/libripples-all.o
+	rm -f $@ && ar rcs $@ $(BUILD)/pic/libripples-all.o
+
+# the man page, generated from the key table by the binary itself
+$(BUILD)/ripples.1: $(BUILD)/ripples
+	$(BUILD)/ripples man >$@.tmp && mv -f $@.tmp $@
+
+$(BUILD)/ripples.pc: tools/ripples.pc.in include/version.h | $(BUILD)
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@LIBS@|$(LDLIBS) $(OMPFLAGS)|' \
+	  $< >$@
+
+install: $(BUILD)/ripples $(LIBS) $(BUILD)/ripples.1 $(BUILD)/ripples.pc
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig \
+	  $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/share/man/man1
+	install -m 755 $(BUILD)/ripples $(DESTDIR)$(PREFIX)/bin/ripples
+	install -m 644 $(BUILD)/libripples.a $(DESTDIR)$(PREFIX)/lib/libripples.a
+	install -m 755 $(BUILD)/libripples.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/
+	ln -sf libripples.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(PREFIX)/lib/libripples.so
+	install -m 644 include/ripples.h $(DESTDIR)$(PREFIX)/include/ripples.h
+	install -m 644 $(BUILD)/ripples.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/ripples.pc
+	install -m 644 $(BUILD)/ripples.1 $(DESTDIR)$(PREFIX)/share/man/man1/ripples.1
+
+$(BUILD)/test_%: tests/test_%.c tests/harness.h $(OBJ) | $(BUILD)
+	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) $(DEPFLAGS) -Itests -o $@ $< $(OBJ) $(LDLIBS)
+
+$(BUILD) $(BUILD)/pic:
 	mkdir -p $@
 
-tests: $(BUILD)/ripples $(TESTS)
+-include $(wildcard $(BUILD)/*.d $(BUILD)/pic/*.d)
+
+# the default build also makes the libraries: the Python and install tests use them
+tests: $(BUILD)/ripples $(TESTS) $(if $(SANITIZE),,$(LIBS))
 
 check-fast: tests
 	tests/run.sh $(BUILD)

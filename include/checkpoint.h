@@ -68,11 +68,12 @@ void ckpt_data_free(ckpt_data *d);
 int ckpt_key_free(const char *name);
 
 /* Checks that *p continues the simulation of checkpoint *d: every key that is
- * not ckpt_key_free equal, the checkpoint not written at a blow-up, t below
- * p->iters.  Returns 0, or -1 with a message naming the first key that
+ * not ckpt_key_free equal, the checkpoint not written at a blow-up, and its t
+ * below p->iters (to_run = 1: a run that must advance) or at most p->iters
+ * (to_run = 0).  Returns 0, or -1 with a message naming the first key that
  * differs (both values) and how to proceed.  `path` names the file. */
-int ckpt_check(const ckpt_data *d, const ripples_params *p, const char *path, char *err,
-               size_t errlen);
+int ckpt_check(const ckpt_data *d, const ripples_params *p, const char *path, int to_run,
+               char *err, size_t errlen);
 
 /* Builds *s as sim_init does, but in the state of *d, under the parameters
  * *p (ckpt_check'ed; *p must outlive s).  Returns 0, or -1 with s->err. */

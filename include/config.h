@@ -58,6 +58,10 @@ int config_set_pair(ripples_params *p, const char *pair, char *err, size_t errle
  * applied in file order.  Returns 0, or -1 with "FILE:LINE: message". */
 int config_load_file(ripples_params *p, const char *path, char *err, size_t errlen);
 
+/* config_load_file on an open stream (the INI text of the library's
+ * ripples_set_ini); `path` names it in messages.  Leaves f open. */
+int config_load_stream(ripples_params *p, FILE *f, const char *path, char *err, size_t errlen);
+
 /* Parses a finite number written as an integer or in floating notation that
  * fills the whole of s.  Returns 0, or -1 (nothing stored). */
 int config_parse_number(const char *s, double *out);
@@ -81,6 +85,9 @@ void config_format(const ripples_params *p, const config_key *k, char *buf, size
 
 /* Writes every key as "key = value" lines, one per key. */
 void config_write(FILE *f, const ripples_params *p);
+
+/* The valid range of key k as --help prints it ("[0, 2]", "no|sca"). */
+void config_range_text(const config_key *k, char *buf, size_t n);
 
 /* Prints the key table for --help: name, default, valid range, meaning. */
 void config_print_help(FILE *f);

@@ -7,6 +7,8 @@
 #ifndef RIPPLES_RUN_H
 #define RIPPLES_RUN_H
 
+#include <stddef.h>
+
 #include "params.h"
 
 struct ckpt_data;
@@ -24,6 +26,11 @@ enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_USAGE = 2, EXIT_BLOWUP = 3, EXIT_INTERRU
 /* Resolves the automatic values of *p (threads, bands, phase_len, series_every,
  * zoom) in place, so that params.ini records what actually ran. */
 void run_resolve(ripples_params *p);
+
+/* Reads the .npy file named by p->init into *init (malloc'd, W*H heights)
+ * and adopts its shape, unless W or H were changed from their defaults to
+ * something else (then it is an error).  Returns 0, or -1 with a message. */
+int run_load_init(ripples_params *p, double **init, char *err, size_t n);
 
 /* Runs the simulation of *p (resolved, validated) into o->out, starting from
  * o->restart's state (ckpt_check'ed against *p), else from `init` (W*H

@@ -366,8 +366,8 @@ void ckpt_data_free(ckpt_data *d)
     d->h = NULL;
 }
 
-int ckpt_check(const ckpt_data *d, const ripples_params *p, const char *path, char *err,
-               size_t errlen)
+int ckpt_check(const ckpt_data *d, const ripples_params *p, const char *path, int to_run,
+               char *err, size_t errlen)
 {
     if (d->state == CKPT_BLOWUP) {
         fs_set_err(err, errlen, "checkpoint %s was written at a blow-up (t = %llu): its lattice "
@@ -392,10 +392,10 @@ int ckpt_check(const ckpt_data *d, const ripples_params *p, const char *path, ch
             return -1;
         }
     }
-    if (d->t >= p->iters) {
-        fs_set_err(err, errlen, "checkpoint %s is at t = %llu, which is not before iters = %llu: "
-                   "nothing to run; raise iters (--iters N)", path, (unsigned long long)d->t,
-                   (unsigned long long)p->iters);
+    if (to_run ? d->t >= p->iters : d->t > p->iters) {
+        fs_set_err(err, errlen, "checkpoint %s is at t = %llu, which is %s iters = %llu: "
+                   "raise iters (--iters N, or the key iters)", path, (unsigned long long)d->t,
+                   to_run ? "not before" : "past", (unsigned long long)p->iters);
         return -1;
     }
     return 0;

@@ -368,6 +368,13 @@ int config_load_file(ripples_params *p, const char *path, char *err, size_t errl
         snprintf(err, errlen, "cannot read config %s: %s", path, strerror(errno));
         return -1;
     }
+    const int rc = config_load_stream(p, f, path, err, errlen);
+    fclose(f);
+    return rc;
+}
+
+int config_load_stream(ripples_params *p, FILE *f, const char *path, char *err, size_t errlen)
+{
     char line[4096], msg[512];
     int lineno = 0, rc = 0;
     while (fgets(line, sizeof line, f)) {
@@ -405,7 +412,6 @@ int config_load_file(ripples_params *p, const char *path, char *err, size_t errl
         snprintf(err, errlen, "cannot read config %s: %s", path, strerror(errno));
         rc = -1;
     }
-    fclose(f);
     return rc;
 }
 
@@ -513,4 +519,9 @@ void config_print_help(FILE *f)
         fprintf(f, "%-15s %-10s %-22s %s\n", KEYS[i].name, KEYS[i].def[0] ? KEYS[i].def : "\"\"",
                 range, KEYS[i].help);
     }
+}
+
+void config_range_text(const config_key *k, char *buf, size_t n)
+{
+    range_text(k, buf, n);
 }

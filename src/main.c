@@ -13,7 +13,7 @@
 #include "analyze.h"
 #include "checkpoint.h"
 #include "config.h"
-#include "npy.h"
+#include "manpage.h"
 #include "render_cmd.h"
 #include "reproduce.h"
 #include "run.h"
@@ -105,25 +105,6 @@ static int set_size(ripples_params *p, const char *v, char *err, size_t n)
     return config_set(p, "H", x + 1, err, n);
 }
 
-/* Loads the --init file into *init and adopts its shape, unless W or H were
- * changed from their defaults to something else (then it is an error). */
-static int load_init(ripples_params *p, double **init, char *err, size_t n)
-{
-    int H, W;
-    if (npy_read(p->init, init, &H, &W, err, n) != 0)
-        return -1;
-    if ((p->W != 150 && p->W != W) || (p->H != 150 && p->H != H)) {
-        snprintf(err, n, "--init %s has shape (H, W) = (%d, %d) but W = %d, H = %d were set; "
-                 "drop --size or make it match", p->init, H, W, p->W, p->H);
-        free(*init);
-        *init = NULL;
-        return -1;
-    }
-    p->W = W;
-    p->H = H;
-    return 0;
-}
-
 /* The keys and options of `ripples run` on top of *p (the defaults, or a
  * checkpoint's keys when ck is not NULL), then the run. */
 static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop,
@@ -187,7 +168,7 @@ static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop
     }
 
     double *init = NULL;
-    if (!ck && p.init[0] && load_init(&p, &init, err, sizeof err) != 0) {
+    if (!ck && p.init[0] && run_load_init(&p, &init, err, sizeof err) != 0) {
         fprintf(stderr, "ripples run: %s\n", err);
         return EXIT_USAGE;
     }
@@ -200,7 +181,7 @@ static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop
         snprintf(ro.out, sizeof ro.out, "runs/%s-%dx%d-s%llu", p.model == MODEL_NO ? "no" : "sca",
                  p.W, p.H, (unsigned long long)p.seed);
     run_resolve(&p);
-    if (ck && ckpt_check(ck, &p, ck_path, err, sizeof err) != 0) {
+    if (ck && ckpt_check(ck, &p, ck_path, 1, err, sizeof err) != 0) {
         fprintf(stderr, "ripples run: %s\n", err);
         free(init);
         return EXIT_USAGE;
@@ -265,6 +246,10 @@ int main(int argc, char **argv)
         return analyze_main(argc - 2, argv + 2);
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0 || strcmp(cmd, "-V") == 0) {
         printf("ripples %s\n%s\n", RIPPLES_VERSION, ripples_build());
+        return EXIT_OK;
+    }
+    if (strcmp(cmd, "man") == 0) { /* make install's ripples.1 */
+        manpage_write(stdout);
         return EXIT_OK;
     }
     if (strcmp(cmd, "help") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0) {

@@ -74,6 +74,24 @@ void run_resolve(ripples_params *p)
     }
 }
 
+/* Contract in run.h. */
+int run_load_init(ripples_params *p, double **init, char *err, size_t n)
+{
+    int H, W;
+    if (npy_read(p->init, init, &H, &W, err, n) != 0)
+        return -1;
+    if ((p->W != 150 && p->W != W) || (p->H != 150 && p->H != H)) {
+        snprintf(err, n, "--init %s has shape (H, W) = (%d, %d) but W = %d, H = %d were set; "
+                 "drop --size or make it match", p->init, H, W, p->W, p->H);
+        free(*init);
+        *init = NULL;
+        return -1;
+    }
+    p->W = W;
+    p->H = H;
+    return 0;
+}
+
 /* State of one run's outputs. */
 typedef struct {
     const ripples_params *p;

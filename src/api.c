@@ -1,0 +1,404 @@
+/* api.c - the public C API of libripples (contracts in ripples.h): a handle
+ * around the engine's sim, the key table and the checkpoint files. */
+#define RIPPLES_BUILDING_LIB 1
+#include "ripples.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analyze.h"
+#include "checkpoint.h"
+#include "config.h"
+#include "observe.h"
+#include "run.h"
+#include "scheme.h"
+#include "version.h"
+
+struct ripples_sim {
+    ripples_params p;  /* the keys; resolved once started (s.p points here) */
+    sim s;
+    int started, blown;
+    char err[2048];
+};
+
+/* advance in chunks short enough (~0.1 s) for the progress callback to
+ * answer; where a chunk ends does not change the run (sim_advance) */
+#define CHUNK (UINT64_C(1) << 18)
+
+/* Sets the handle's error from printf arguments and returns code. */
+#ifdef __GNUC__
+__attribute__((format(printf, 3, 4)))
+#endif
+static int fail(ripples_sim *h, int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(h->err, sizeof h->err, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+static void copy_err(char *err, size_t errlen, const char *msg)
+{
+    if (err && errlen)
+        snprintf(err, errlen, "%s", msg);
+}
+
+int ripples_api_version(void)
+{
+    return RIPPLES_API_VERSION;
+}
+
+const char *ripples_version(void)
+{
+    return RIPPLES_VERSION;
+}
+
+const char *ripples_build_id(void)
+{
+    return ripples_build();
+}
+
+const char *ripples_key_name(int i)
+{
+    int n;
+    const config_key *k = config_keys(&n);
+    return i >= 0 && i < n ? k[i].name : NULL;
+}
+
+ripples_sim *ripples_new(void)
+{
+    ripples_sim *h = calloc(1, sizeof *h);
+    if (h)
+        params_defaults(&h->p);
+    return h;
+}
+
+int ripples_set(ripples_sim *h, const char *key, const char *value)
+{
+    h->err[0] = '\0';
+    if (h->started)
+        return fail(h, RIPPLES_ESTATE, "%s: keys are set before ripples_start, not after", key);
+    if (!key || !value)
+        return fail(h, RIPPLES_EINVAL, "ripples_set: key and value must not be NULL");
+    return config_set(&h->p, key, value, h->err, sizeof h->err) == 0 ? RIPPLES_OK : RIPPLES_EINVAL;
+}
+
+/* Applies INI text to *p as config_load_stream reads a file; "line N: ..."
+ * messages.  Returns 0, or -1 with err. */
+static int apply_ini(ripples_params *p, const char *text, char *err, size_t errlen)
+{
+    FILE *f = fmemopen((void *)text, strlen(text), "r");
+    if (!f) {
+        copy_err(err, errlen, "out of memory reading INI text");
+        return -1;
+    }
+    const int rc = config_load_stream(p, f, "INI text", err, errlen);
+    fclose(f);
+    return rc;
+}
+
+int ripples_set_ini(ripples_sim *h, const char *text)
+{
+    h->err[0] = '\0';
+    if (h->started)
+        return fail(h, RIPPLES_ESTATE, "keys are set before ripples_start, not after");
+    if (!text)
+        return fail(h, RIPPLES_EINVAL, "ripples_set_ini: text must not be NULL");
+    if (!text[0])
+        return RIPPLES_OK; /* fmemopen refuses a zero size */
+    return apply_ini(&h->p, text, h->err, sizeof h->err) == 0 ? RIPPLES_OK : RIPPLES_EINVAL;
+}
+
+int ripples_get(const ripples_sim *h, const char *key, char *buf, size_t n)
+{
+    const int i = key ? config_key_index(key) : -1;
+    if (i < 0 || !buf || n == 0)
+        return RIPPLES_EINVAL;
+    int nk;
+    char tmp[RIPPLES_PATH_MAX + 32];
+    config_format(&h->p, &config_keys(&nk)[i], tmp, sizeof tmp);
+    if (strlen(tmp) >= n)
+        return RIPPLES_EINVAL;
+    memcpy(buf, tmp, strlen(tmp) + 1);
+    return RIPPLES_OK;
+}
+
+int ripples_start(ripples_sim *h)
+{
+    h->err[0] = '\0';
+    if (h->started)
+        return fail(h, RIPPLES_ESTATE, "ripples_start: already started");
+    ripples_params p = h->p; /* a failed start leaves the keys as they were set */
+    double *init = NULL;
+    if (p.init[0] && run_load_init(&p, &init, h->err, sizeof h->err) != 0)
+        return RIPPLES_EIO;
+    if (params_validate(&p, h->err, sizeof h->err) != 0) {
+        free(init);
+        return RIPPLES_EINVAL;
+    }
+    run_resolve(&p);
+    const ripples_params keep = h->p;
+    h->p = p;
+    const int rc = sim_init(&h->s, &h->p, init);
+    free(init);
+    if (rc != 0) {
+        snprintf(h->err, sizeof h->err, "%s", h->s.err);
+        h->p = keep;
+        return strstr(h->err, "max_topples") ? RIPPLES_EBLOWUP : RIPPLES_ENOMEM;
+    }
+    h->started = 1;
+    return RIPPLES_OK;
+}
+
+/* The handle of ripples_create*: configured by `configure`, then started;
+ * NULL with err on failure. */
+static ripples_sim *create_with(int (*configure)(ripples_sim *, const void *), const void *arg,
+                                char *err, size_t errlen)
+{
+    ripples_sim *h = ripples_new();
+    if (!h) {
+        copy_err(err, errlen, "out of memory");
+        return NULL;
+    }
+    if (configure(h, arg) != RIPPLES_OK || ripples_start(h) != RIPPLES_OK) {
+        copy_err(err, errlen, h->err);
+        ripples_free(h);
+        return NULL;
+    }
+    return h;
+}
+
+typedef struct {
+    const char *const *keys, *const *values;
+    int n;
+} kv_list;
+
+static int set_pairs(ripples_sim *h, const void *arg)
+{
+    const kv_list *kv = arg;
+    for (int i = 0; i < kv->n; i++) {
+        const int rc = ripples_set(h, kv->keys[i], kv->values[i]);
+        if (rc != RIPPLES_OK)
+            return rc;
+    }
+    return RIPPLES_OK;
+}
+
+static int set_text(ripples_sim *h, const void *arg)
+{
+    return ripples_set_ini(h, arg);
+}
+
+ripples_sim *ripples_create(const char *const *keys, const char *const *values, int n,
+                            char *err, size_t errlen)
+{
+    if (n < 0 || (n > 0 && (!keys || !values))) {
+        copy_err(err, errlen, "ripples_create: n keys and values, n >= 0");
+        return NULL;
+    }
+    const kv_list kv = {keys, values, n};
+    return create_with(set_pairs, &kv, err, errlen);
+}
+
+ripples_sim *ripples_create_ini(const char *text, char *err, size_t errlen)
+{
+    return create_with(set_text, text ? text : "", err, errlen);
+}
+
+/* A blow-up that sim_advance does not see itself: non-finite heights, or a
+ * relief past sim_relief_bound (the checks of `ripples run`).  Returns 0, or
+ * -1 with h->err. */
+static int check_heights(ripples_sim *h)
+{
+    observables ob;
+    observe(&h->s.L, &ob);
+    if (!ob.finite)
+        return fail(h, -1, "non-finite heights at iteration %llu (a blow-up)",
+                    (unsigned long long)h->s.t);
+    if (ob.relief > sim_relief_bound(&h->s, h->s.t))
+        return fail(h, -1, "runaway relief %.3g > bound %.3g at iteration %llu (a blow-up; "
+                    "scheme=sync needs D <= %g)", ob.relief, sim_relief_bound(&h->s, h->s.t),
+                    (unsigned long long)h->s.t, SYNC_D_MAX);
+    return 0;
+}
+
+int ripples_advance(ripples_sim *h, uint64_t t, ripples_progress_fn progress, void *user)
+{
+    h->err[0] = '\0';
+    if (!h->started)
+        return fail(h, RIPPLES_ESTATE, "ripples_advance: call ripples_start first");
+    if (h->blown)
+        return fail(h, RIPPLES_ESTATE, "ripples_advance: the run blew up before; read or free it");
+    if (t > h->p.iters)
+        return fail(h, RIPPLES_EINVAL, "advance to t = %llu is past iters = %llu, the run's "
+                    "planned end: set iters to at least %llu when creating it",
+                    (unsigned long long)t, (unsigned long long)h->p.iters,
+                    (unsigned long long)t);
+    while (h->s.t < t) {
+        const uint64_t stop = t - h->s.t > CHUNK ? h->s.t + CHUNK : t;
+        if (sim_advance(&h->s, stop, h->p.iters) != 0) {
+            h->blown = 1;
+            snprintf(h->err, sizeof h->err, "%s", h->s.err);
+            return RIPPLES_EBLOWUP;
+        }
+        if (check_heights(h) != 0) {
+            h->blown = 1;
+            return RIPPLES_EBLOWUP;
+        }
+        if (progress && progress(h->s.t, t, user) != 0 && h->s.t < t)
+            return RIPPLES_STOPPED;
+    }
+    return RIPPLES_OK;
+}
+
+uint64_t ripples_time(const ripples_sim *h)
+{
+    return h->started ? h->s.t : 0;
+}
+
+uint64_t ripples_checksum(const ripples_sim *h)
+{
+    return h->started ? lattice_checksum(&h->s.L) : 0;
+}
+
+int ripples_heights(const ripples_sim *h, ripples_view *v)
+{
+    if (!h->started)
+        return RIPPLES_ESTATE;
+    v->data = h->s.L.h;
+    v->W = h->s.L.W;
+    v->H = h->s.L.H;
+    v->stride = h->s.L.stride;
+    v->elem_size = (int)sizeof(height_t);
+    return RIPPLES_OK;
+}
+
+int ripples_copy_heights(const ripples_sim *h, double *out)
+{
+    if (!h->started)
+        return RIPPLES_ESTATE;
+    lattice_export(&h->s.L, out);
+    return RIPPLES_OK;
+}
+
+/* Copies analyze_measure's list into the public struct. */
+static void copy_measures(const analyze_values *m, ripples_measures *out)
+{
+    out->n = m->n < RIPPLES_MEASURES_MAX ? m->n : RIPPLES_MEASURES_MAX;
+    for (int i = 0; i < out->n; i++) {
+        snprintf(out->m[i].name, sizeof out->m[i].name, "%s", m->name[i]);
+        out->m[i].value = m->value[i];
+    }
+}
+
+int ripples_analyze(const double *h, int W, int H, ptrdiff_t stride, double prominence,
+                    ripples_measures *out, char *err, size_t errlen)
+{
+    if (!h || !out || W < 3 || H < 3 || W > 65535 || H > 65535 || stride < W) {
+        if (err && errlen)
+            snprintf(err, errlen, "ripples_analyze: need W, H in [3, 65535] and stride >= W "
+                     "(got W = %d, H = %d, stride = %td)", W, H, stride);
+        return RIPPLES_EINVAL;
+    }
+    double *dense = (double *)h;
+    if (stride != W) {
+        dense = malloc((size_t)W * (size_t)H * sizeof *dense);
+        if (!dense) {
+            copy_err(err, errlen, "out of memory");
+            return RIPPLES_ENOMEM;
+        }
+        for (int y = 0; y < H; y++)
+            memcpy(dense + (size_t)y * W, h + (ptrdiff_t)y * stride, (size_t)W * sizeof *dense);
+    }
+    analyze_values m;
+    const int rc = analyze_measure(dense, W, H, prominence, &m);
+    if (dense != h)
+        free(dense);
+    if (rc != 0) {
+        copy_err(err, errlen, "out of memory");
+        return RIPPLES_ENOMEM;
+    }
+    copy_measures(&m, out);
+    return RIPPLES_OK;
+}
+
+int ripples_observe(ripples_sim *h, double prominence, ripples_measures *out)
+{
+    h->err[0] = '\0';
+    if (!h->started)
+        return fail(h, RIPPLES_ESTATE, "ripples_observe: call ripples_start first");
+    const size_t n = (size_t)h->s.L.W * (size_t)h->s.L.H;
+    double *dense = malloc(n * sizeof *dense);
+    if (!dense)
+        return fail(h, RIPPLES_ENOMEM, "out of memory");
+    lattice_export(&h->s.L, dense);
+    const int rc = ripples_analyze(dense, h->s.L.W, h->s.L.H, h->s.L.W, prominence, out, h->err,
+                                   sizeof h->err);
+    free(dense);
+    return rc;
+}
+
+int ripples_save(ripples_sim *h, const char *path)
+{
+    h->err[0] = '\0';
+    if (!h->started)
+        return fail(h, RIPPLES_ESTATE, "ripples_save: call ripples_start first");
+    const int state = h->blown ? CKPT_BLOWUP : h->s.t >= h->p.iters ? CKPT_FINISHED : CKPT_RUNNING;
+    return ckpt_save(&h->s, state, path, h->err, sizeof h->err) == 0 ? RIPPLES_OK : RIPPLES_EIO;
+}
+
+ripples_sim *ripples_load(const char *path, const char *overrides, char *err, size_t errlen)
+{
+    ripples_sim *h = ripples_new();
+    if (!h) {
+        copy_err(err, errlen, "out of memory");
+        return NULL;
+    }
+    ckpt_data d;
+    if (ckpt_read(path, &d, h->err, sizeof h->err) != 0) {
+        copy_err(err, errlen, h->err);
+        ripples_free(h);
+        return NULL;
+    }
+    h->p = d.p;
+    int rc = overrides && overrides[0] ? apply_ini(&h->p, overrides, h->err, sizeof h->err) : 0;
+    if (rc == 0)
+        rc = params_validate(&h->p, h->err, sizeof h->err);
+    if (rc == 0) {
+        run_resolve(&h->p);
+        /* a finished run's checkpoint loads at t = iters: to be read, or
+         * advanced once an override raised iters */
+        rc = ckpt_check(&d, &h->p, path, 0, h->err, sizeof h->err);
+    }
+    if (rc == 0) {
+        rc = ckpt_restore(&h->s, &h->p, &d);
+        if (rc != 0)
+            snprintf(h->err, sizeof h->err, "%s", h->s.err);
+    }
+    ckpt_data_free(&d);
+    if (rc != 0) {
+        copy_err(err, errlen, h->err);
+        ripples_free(h);
+        return NULL;
+    }
+    h->started = 1;
+    return h;
+}
+
+const char *ripples_error(const ripples_sim *h)
+{
+    return h->err;
+}
+
+void ripples_free(ripples_sim *h)
+{
+    if (!h)
+        return;
+    if (h->started)
+        sim_free(&h->s);
+    free(h);
+}
