@@ -172,10 +172,11 @@ RIPPLES_API int ripples_save(ripples_sim *s, const char *path);
  * or `ripples run`), with its keys; `overrides` (INI text, or NULL) may then
  * change iters, threads, max_topples and output keys, no other.  Advancing it
  * continues the saved simulation bit for bit.  Returns NULL with the reason in
- * err when the file is missing, malformed, damaged, from another build, or
- * written at a blow-up, or an override is refused. */
-RIPPLES_API ripples_sim *ripples_load(const char *path, const char *overrides, char *err,
-                                      size_t errlen);
+ * err and *code (code may be NULL) RIPPLES_EIO when the file is missing,
+ * malformed, damaged, from another build or written at a blow-up,
+ * RIPPLES_EINVAL when an override is bad or refused, RIPPLES_ENOMEM. */
+RIPPLES_API ripples_sim *ripples_load(const char *path, const char *overrides, int *code,
+                                      char *err, size_t errlen);
 
 /* The reason of the handle's last failure ("" if none).  Valid until the next
  * call on the handle. */

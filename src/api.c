@@ -351,21 +351,30 @@ int ripples_save(ripples_sim *h, const char *path)
     return ckpt_save(&h->s, state, path, h->err, sizeof h->err) == 0 ? RIPPLES_OK : RIPPLES_EIO;
 }
 
-ripples_sim *ripples_load(const char *path, const char *overrides, char *err, size_t errlen)
+ripples_sim *ripples_load(const char *path, const char *overrides, int *code, char *err,
+                          size_t errlen)
 {
+    int dummy;
+    code = code ? code : &dummy;
+    *code = RIPPLES_ENOMEM;
     ripples_sim *h = ripples_new();
     if (!h) {
         copy_err(err, errlen, "out of memory");
         return NULL;
     }
     ckpt_data d;
+    *code = RIPPLES_EIO;
     if (ckpt_read(path, &d, h->err, sizeof h->err) != 0) {
         copy_err(err, errlen, h->err);
         ripples_free(h);
         return NULL;
     }
     h->p = d.p;
-    int rc = overrides && overrides[0] ? apply_ini(&h->p, overrides, h->err, sizeof h->err) : 0;
+    int rc = d.state == CKPT_BLOWUP ? ckpt_check(&d, &h->p, path, 0, h->err, sizeof h->err) : 0;
+    if (rc == 0) {
+        *code = RIPPLES_EINVAL;
+        rc = overrides && overrides[0] ? apply_ini(&h->p, overrides, h->err, sizeof h->err) : 0;
+    }
     if (rc == 0)
         rc = params_validate(&h->p, h->err, sizeof h->err);
     if (rc == 0) {
@@ -376,8 +385,10 @@ ripples_sim *ripples_load(const char *path, const char *overrides, char *err, si
     }
     if (rc == 0) {
         rc = ckpt_restore(&h->s, &h->p, &d);
-        if (rc != 0)
+        if (rc != 0) {
+            *code = RIPPLES_ENOMEM;
             snprintf(h->err, sizeof h->err, "%s", h->s.err);
+        }
     }
     ckpt_data_free(&d);
     if (rc != 0) {
@@ -385,6 +396,7 @@ ripples_sim *ripples_load(const char *path, const char *overrides, char *err, si
         ripples_free(h);
         return NULL;
     }
+    *code = RIPPLES_OK;
     h->started = 1;
     return h;
 }

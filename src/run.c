@@ -232,6 +232,7 @@ static int write_params(outputs *o)
     fprintf(a.f, "# ripples %s: the fully resolved parameters of this run.\n", RIPPLES_VERSION);
     fprintf(a.f, "# Rerun bit for bit with: ripples run --config params.ini --out DIR\n");
     fprintf(a.f, "# build: %s\n", ripples_build());
+    fprintf(a.f, "[params]\n"); /* a section header: Python's configparser reads it */
     config_write(a.f, o->p);
     return afile_commit(&a, o->err, sizeof o->err);
 }
@@ -418,7 +419,7 @@ static int write_summary(outputs *o, const sim *s, double t_update)
     if (afile_open(&a, path, o->err, sizeof o->err) != 0)
         return -1;
     fprintf(a.f, "# ripples %s: end-of-run measurements (docs/observables.md) and fits of\n"
-            "# h_max(t) over the whole series (docs/fits.md)\n", RIPPLES_VERSION);
+            "# h_max(t) over the whole series (docs/fits.md)\n[summary]\n", RIPPLES_VERSION);
     fprintf(a.f, "t = %llu\nmcs = %.6g\ntopples = %llu\ntopples_per_iter = %.6g\n",
             (unsigned long long)s->t, (double)s->t / ((double)s->L.W * s->L.H),
             (unsigned long long)s->topples, s->t ? (double)s->topples / (double)s->t : 0.0);

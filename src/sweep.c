@@ -611,7 +611,7 @@ static int record_exit(const launcher *L, long i, int wstatus, double wall, int 
     afile a;
     sweep_run_path(path, sizeof path, L->dir, i, ".status");
     if (afile_open(&a, path, err, sizeof err) == 0) {
-        fprintf(a.f, "exit = %d\nsignal = %d\nwall_seconds = %.3f\nthreads = %d\n", code, sig, wall,
+        fprintf(a.f, "[status]\nexit = %d\nsignal = %d\nwall_seconds = %.3f\nthreads = %d\n", code, sig, wall,
                 L->threads);
         if (afile_commit(&a, err, sizeof err) != 0)
             fprintf(stderr, "ripples sweep: %s\n", err);

@@ -235,6 +235,7 @@ int sweep_def_save(const sweep_def *d, const char *dir, char *err, size_t errlen
         return -1;
     fprintf(a.f, "# ripples %s sweep: the base parameters of every run (sweep.ini adds the axes)\n",
              RIPPLES_VERSION);
+    fprintf(a.f, "[params]\n");
     sweep_base_write(a.f, &d->base);
     if (afile_commit(&a, err, errlen) != 0)
         return -1;

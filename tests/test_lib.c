@@ -65,7 +65,7 @@ static void restart_case(test_ctx *ctx, const char *model, const char *scheme,
     CHECK(ctx, ripples_save(b, scratch("half.ckpt")) == RIPPLES_OK);
     ripples_free(b);
     char err[1024];
-    ripples_sim *c = ripples_load(scratch("half.ckpt"), overrides, err, sizeof err);
+    ripples_sim *c = ripples_load(scratch("half.ckpt"), overrides, NULL, err, sizeof err);
     CHECK(ctx, c != NULL);
     if (!c) {
         fprintf(stderr, "  %s\n", err);
@@ -153,8 +153,11 @@ static void expect_refused(test_ctx *ctx, const char *path, const char *override
                            const char *want)
 {
     char err[2048] = "";
-    ripples_sim *s = ripples_load(path, overrides, err, sizeof err);
+    int code = 0;
+    ripples_sim *s = ripples_load(path, overrides, &code, err, sizeof err);
     CHECK(ctx, s == NULL);
+    /* a refused override is the caller's value, anything else the file's */
+    CHECK(ctx, code == (overrides ? RIPPLES_EINVAL : RIPPLES_EIO));
     if (!strstr(err, want))
         fprintf(stderr, "  wanted '%s' in: %s\n", want, err);
     CHECK(ctx, strstr(err, want) != NULL);
@@ -249,7 +252,7 @@ static void malformed_refused(test_ctx *ctx)
     expect_refused(ctx, good, "no_such_key = 1", "unknown key 'no_such_key'");
     /* the keys that may change do */
     char err[1024];
-    ripples_sim *l = ripples_load(good, "iters = 60000\nthreads = 2\nframes = 3", err, sizeof err);
+    ripples_sim *l = ripples_load(good, "iters = 60000\nthreads = 2\nframes = 3", NULL, err, sizeof err);
     CHECK(ctx, l != NULL);
     if (l) {
         char v[64];
