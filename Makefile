@@ -10,8 +10,9 @@
 #   make video RUN=DIR        a run's frames as a video (needs ffmpeg)
 #   make lib                  build/libripples.a and build/libripples.so (the C API of
 #                             include/ripples.h; docs/library.md)
-#   make install              the binary, the libraries, ripples.h, ripples.pc and the man
-#                             page ripples.1 under $(DESTDIR)$(PREFIX) (PREFIX /usr/local)
+#   make install              the binary, the libraries, ripples.h, ripples.pc, the man
+#                             page ripples.1 and the Python module under $(DESTDIR)$(PREFIX)
+#                             (PREFIX /usr/local)
 # Knobs: CC, OPT (-O2), OPENMP (1), SANITIZE (address,undefined | thread), BUILD (build dir),
 #        PREFIX, DESTDIR.
 
@@ -55,6 +56,8 @@ SONAME   := libripples.so.$(SOMAJOR)
 LIBS     := $(BUILD)/libripples.a $(BUILD)/libripples.so
 PREFIX   ?= /usr/local
 DESTDIR  ?=
+# the Python module, where python/ripples/_lib.py finds PREFIX/lib from
+PYDIR    := $(PREFIX)/lib/python3/dist-packages
 
 .PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests \
         lib install FORCE
@@ -106,11 +109,8 @@ $(BUILD)/libripples.a: $(PIC_OBJ)
 $(BUILD)/ripples.1: $(BUILD)/ripples
 	$(BUILD)/ripples man >$@.tmp && mv -f $@.tmp $@
 
-$(BUILD)/ripples.pc: tools/ripples.pc.in include/version.h | $(BUILD)
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@LIBS@|$(LDLIBS) $(OMPFLAGS)|' \
-	  $< >$@
-
-install: $(BUILD)/ripples $(LIBS) $(BUILD)/ripples.1 $(BUILD)/ripples.pc
+# ripples.pc is written by each install: it names the PREFIX of that install
+install: $(BUILD)/ripples $(LIBS) $(BUILD)/ripples.1
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig \
 	  $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/share/man/man1
 	install -m 755 $(BUILD)/ripples $(DESTDIR)$(PREFIX)/bin/ripples
@@ -119,8 +119,11 @@ install: $(BUILD)/ripples $(LIBS) $(BUILD)/ripples.1 $(BUILD)/ripples.pc
 	ln -sf libripples.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
 	ln -sf $(SONAME) $(DESTDIR)$(PREFIX)/lib/libripples.so
 	install -m 644 include/ripples.h $(DESTDIR)$(PREFIX)/include/ripples.h
-	install -m 644 $(BUILD)/ripples.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/ripples.pc
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@LIBS@|$(LDLIBS) $(OMPFLAGS)|' \
+	  tools/ripples.pc.in >$(DESTDIR)$(PREFIX)/lib/pkgconfig/ripples.pc
 	install -m 644 $(BUILD)/ripples.1 $(DESTDIR)$(PREFIX)/share/man/man1/ripples.1
+	install -d $(DESTDIR)$(PYDIR)/ripples
+	install -m 644 python/ripples/*.py $(DESTDIR)$(PYDIR)/ripples/
 
 $(BUILD)/test_%: tests/test_%.c tests/harness.h $(OBJ) | $(BUILD)
 	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) $(DEPFLAGS) -Itests -o $@ $< $(OBJ) $(LDLIBS)

@@ -19,6 +19,7 @@ BUILD_ABS=$(cd "$ROOT" && realpath "$build")
 in_scratch_dir
 D="$T/root"
 PREFIX=/opt/ripples
+VERSION=$(sed -n 's/^#define RIPPLES_VERSION "\(.*\)"/\1/p' "$ROOT/include/version.h")
 if make -s -C "$ROOT" BUILD="$build" PREFIX=$PREFIX DESTDIR="$D" install >install.log 2>&1; then
     ok make_install
 else
@@ -57,6 +58,17 @@ other=$(nm -D --defined-only "$D$PREFIX/lib/libripples.so" | awk '{print $3}' | 
 [ -z "$other" ] && ok only_api_exported || bad only_api_exported "$other"
 other=$(nm -g --defined-only "$D$PREFIX/lib/libripples.a" | awk 'NF == 3 {print $3}' | grep -v '^ripples_')
 [ -z "$other" ] && ok static_only_api_global || bad static_only_api_global "$other"
+# the Python module of the installed tree finds the installed library
+PY=$(numpy_python)
+if [ -n "$PY" ]; then
+    gotp=$(env -u RIPPLES_LIB PYTHONPATH="$D$PREFIX/lib/python3/dist-packages" "$PY" -c '
+import os, ripples
+s = ripples.Sim(model="sca", size=(100, 60), iters=1e6, seed=7)
+s.advance(1e6)
+print(os.path.realpath(ripples._L._name), s.checksum)' 2>&1)
+    echo "$gotp" | grep -q "^$D$PREFIX/lib/libripples.so.$VERSION $want\$" &&
+        ok python_from_installed_tree || bad python_from_installed_tree "$gotp (want $want)"
+fi
 missing=""
 for k in $("$D$PREFIX/bin/ripples" run --help | awk '/^KEY/ {on = 1; next} on && NF == 0 {exit} on {print $1}'); do
     grep -q "^\\\\fB$k\\\\fR = " "$D$PREFIX/share/man/man1/ripples.1" || missing="$missing $k"

@@ -24,3 +24,15 @@ expect_fail() {
     if [ "$rc" -eq "$code" ] && echo "$err" | grep -qE -- "$pat"; then ok "$name"; else
         bad "$name" "exit $rc (want $code), stderr: $err"; fi
 }
+
+# numpy_python: prints a python3 that imports numpy (Debian's python3-numpy
+# belongs to /usr/bin/python3, which a python3 earlier on PATH may hide), or
+# nothing
+numpy_python() {
+    for p in python3 /usr/bin/python3; do
+        if command -v "$p" >/dev/null 2>&1 && "$p" -c 'import numpy' 2>/dev/null; then
+            echo "$p"
+            return
+        fi
+    done
+}

@@ -7,15 +7,13 @@
 set -u
 build=${1:-build}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+. "$ROOT/tests/lib.sh"
 if [ -n "${RIPPLES_SANITIZED:-}" ]; then
     echo "skipped: sanitized build"
     echo "0 passed, 0 failed"
     exit 0
 fi
-PY=""
-for p in python3 /usr/bin/python3; do
-    if command -v "$p" >/dev/null 2>&1 && "$p" -c 'import numpy' 2>/dev/null; then PY=$p; break; fi
-done
+PY=$(numpy_python)
 if [ -z "$PY" ]; then
     echo "FAIL python_numpy: no python3 with numpy (sh tools/deps.sh installs python3-numpy)"
     echo "0 passed, 1 failed"

@@ -12,11 +12,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 in_scratch_dir
 
 checksum() { grep -E '^checksum' "$1" | awk '{print $2}'; }
-# a python3 with numpy (Debian's python3-numpy is /usr/bin/python3's), or empty
-PY=""
-for p in python3 /usr/bin/python3; do
-    if command -v "$p" >/dev/null 2>&1 && "$p" -c 'import numpy' 2>/dev/null; then PY=$p; break; fi
-done
+PY=$(numpy_python)
 
 SMALL="--size 40x24 --iters 4e5 --seed 3 --frames 2 --quiet"
 for m in no sca; do
