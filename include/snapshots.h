@@ -9,7 +9,8 @@
  * is a valid .npy of the snapshots taken: a run that stops early leaves
  * snapshots.npy.part holding exactly those.  A crash in the middle of an
  * append leaves at most one partial snapshot after the K the header counts,
- * which numpy ignores.
+ * which numpy ignores.  The merge capture stores each burst the same way,
+ * beside its PNGs (merges/merge_NNN/frames.npy and frames.csv).
  */
 #ifndef RIPPLES_SNAPSHOTS_H
 #define RIPPLES_SNAPSHOTS_H
@@ -20,12 +21,33 @@
 #include "fsutil.h"
 #include "params.h"
 
+/* A .npy stack (K, H, W) of float64 lattices written one at a time, its
+ * header rewritten after each so that the file is always valid (above). */
+typedef struct {
+    afile f;
+    int H, W;
+    int count;     /* lattices in the file */
+} npy_stack;
+
+/* Opens path (as path.part until committed) for a stack of H x W lattices.
+ * Returns 0, or -1 with err. */
+int npy_stack_open(npy_stack *st, const char *path, int H, int W, char *err, size_t errlen);
+
+/* Appends the lattice h (H*W, row-major) and counts it in the header.
+ * Returns 0, or -1 with err. */
+int npy_stack_append(npy_stack *st, const double *h, char *err, size_t errlen);
+
+/* Renames the finished stack to its path.  Returns 0, or -1 with err. */
+int npy_stack_commit(npy_stack *st, char *err, size_t errlen);
+
+/* Closes an unfinished stack (left as path.part, valid); no-op if closed. */
+void npy_stack_close(npy_stack *st);
+
 typedef struct {
     const ripples_params *p;
-    afile npy, csv;
+    npy_stack npy;
+    afile csv;
     int next;      /* index of the next snapshot to take */
-    int written;   /* snapshots in the file */
-    size_t hlen;   /* header length (128) */
 } snap_writer;
 
 /* Time of item k of n items spaced over [0, iters]: one item is the end;

@@ -110,6 +110,8 @@ typedef struct {
     defect_watch dw;                   /* capture_defects */
     snap_ring ring;
     afile merges;                      /* merges.csv */
+    npy_stack burst_npy;               /* the burst's frames as numbers (snapshots.h) */
+    afile burst_csv;                   /* their t */
     int bursts;                        /* bursts begun */
     int burst_left;                    /* frames still to write after the merge; 0: no burst */
     int burst_frames, burst_band, burst_before, burst_after;
@@ -128,6 +130,10 @@ static void free_outputs(outputs *o)
     if (o->merges.f)
         fclose(o->merges.f);
     o->series.f = o->merges.f = NULL;
+    npy_stack_close(&o->burst_npy);
+    if (o->burst_csv.f)
+        fclose(o->burst_csv.f);
+    o->burst_csv.f = NULL;
     free(o->dense);
     framer_free(&o->fr);
     sampler_free(&o->sm);
@@ -311,6 +317,10 @@ static int burst_frame(outputs *o, const double *h, uint64_t t)
     snprintf(name, sizeof name, "merges/merge_%03d/frame_%03d.png", o->bursts, o->burst_frames);
     if (framer_add(&o->fr, name, h, t, mid, o->err, sizeof o->err) != 0)
         return -1;
+    fprintf(o->burst_csv.f, "%d,%llu\n", o->burst_frames, (unsigned long long)t);
+    if (npy_stack_append(&o->burst_npy, h, o->err, sizeof o->err) != 0 ||
+        afile_flush(&o->burst_csv, o->err, sizeof o->err) != 0)
+        return -1;
     o->burst_frames++;
     return 0;
 }
@@ -325,6 +335,9 @@ static int burst_end(outputs *o)
             (unsigned long long)o->burst_t, o->burst_trigger, o->burst_band, r0, r1, o->burst_before,
             o->burst_after, o->burst_frames, o->bursts);
     o->burst_left = 0;
+    if (npy_stack_commit(&o->burst_npy, o->err, sizeof o->err) != 0 ||
+        afile_commit(&o->burst_csv, o->err, sizeof o->err) != 0)
+        return -1;
     return afile_flush(&o->merges, o->err, sizeof o->err);
 }
 
@@ -368,6 +381,14 @@ static int capture_check(outputs *o, const sim *s)
     char dir[RIPPLES_PATH_MAX + 64];
     snprintf(dir, sizeof dir, "%s/merges/merge_%03d", o->stage, o->bursts + 1);
     if (fs_mkdir(dir, o->err, sizeof o->err) != 0)
+        return -1;
+    char path[RIPPLES_PATH_MAX + 96];
+    snprintf(path, sizeof path, "%s/frames.csv", dir);
+    if (afile_open(&o->burst_csv, path, o->err, sizeof o->err) != 0)
+        return -1;
+    fprintf(o->burst_csv.f, "frame,t\n");
+    snprintf(path, sizeof path, "%s/frames.npy", dir);
+    if (npy_stack_open(&o->burst_npy, path, o->p->H, o->p->W, o->err, sizeof o->err) != 0)
         return -1;
     o->bursts++;
     o->burst_frames = 0;

@@ -29,30 +29,59 @@ static uint64_t snap_time(const snap_writer *w, int k)
                        p->snapshot_log);
 }
 
-/* Writes the header for w->written snapshots at the start of the file and
+/* Writes the header for st->count lattices at the start of the file and
  * returns to its end. */
-static int write_header(snap_writer *w, char *err, size_t errlen)
+static int write_header(npy_stack *st, char *err, size_t errlen)
 {
     unsigned char hdr[128];
     char shape[96];
-    snprintf(shape, sizeof shape, "(%d, %d, %d)", w->written, w->p->H, w->p->W);
+    snprintf(shape, sizeof shape, "(%d, %d, %d)", st->count, st->H, st->W);
     const size_t n = npy_write_header(hdr, sizeof hdr, shape);
     if (n != sizeof hdr) { /* cannot happen: the dict is under 100 bytes */
-        fs_set_err(err, errlen, "snapshots.npy: header does not fit");
+        fs_set_err(err, errlen, "%s: header does not fit", st->f.tmp);
         return -1;
     }
-    if (fseek(w->npy.f, 0, SEEK_SET) != 0) {
-        fs_set_err(err, errlen, "cannot write %s: %s", w->npy.tmp, strerror(errno));
+    if (fseek(st->f.f, 0, SEEK_SET) != 0) {
+        fs_set_err(err, errlen, "cannot write %s: %s", st->f.tmp, strerror(errno));
         return -1;
     }
-    if (afile_write(&w->npy, hdr, n, err, errlen) != 0)
+    if (afile_write(&st->f, hdr, n, err, errlen) != 0)
         return -1;
-    if (fseek(w->npy.f, 0, SEEK_END) != 0) {
-        fs_set_err(err, errlen, "cannot write %s: %s", w->npy.tmp, strerror(errno));
+    if (fseek(st->f.f, 0, SEEK_END) != 0) {
+        fs_set_err(err, errlen, "cannot write %s: %s", st->f.tmp, strerror(errno));
         return -1;
     }
-    w->hlen = n;
-    return afile_flush(&w->npy, err, errlen);
+    return afile_flush(&st->f, err, errlen);
+}
+
+int npy_stack_open(npy_stack *st, const char *path, int H, int W, char *err, size_t errlen)
+{
+    memset(st, 0, sizeof *st);
+    st->H = H;
+    st->W = W;
+    if (afile_open(&st->f, path, err, errlen) != 0)
+        return -1;
+    return write_header(st, err, errlen);
+}
+
+int npy_stack_append(npy_stack *st, const double *h, char *err, size_t errlen)
+{
+    if (afile_write(&st->f, h, (size_t)st->H * (size_t)st->W * sizeof(double), err, errlen) != 0)
+        return -1;
+    st->count++;
+    return write_header(st, err, errlen);
+}
+
+int npy_stack_commit(npy_stack *st, char *err, size_t errlen)
+{
+    return afile_commit(&st->f, err, errlen);
+}
+
+void npy_stack_close(npy_stack *st)
+{
+    if (st->f.f)
+        fclose(st->f.f);
+    st->f.f = NULL;
 }
 
 int snap_open(snap_writer *w, const ripples_params *p, const char *dir, uint64_t t0, char *err,
@@ -63,16 +92,14 @@ int snap_open(snap_writer *w, const ripples_params *p, const char *dir, uint64_t
     if (p->snapshots <= 0)
         return 0;
     char path[RIPPLES_PATH_MAX + 32];
-    snprintf(path, sizeof path, "%s/snapshots.npy", dir);
-    if (afile_open(&w->npy, path, err, errlen) != 0)
-        return -1;
     snprintf(path, sizeof path, "%s/snapshots.csv", dir);
     if (afile_open(&w->csv, path, err, errlen) != 0)
         return -1;
     fprintf(w->csv.f, "index,t\n");
     while (w->next < p->snapshots && snap_time(w, w->next) < t0)
         w->next++;
-    return write_header(w, err, errlen);
+    snprintf(path, sizeof path, "%s/snapshots.npy", dir);
+    return npy_stack_open(&w->npy, path, p->H, p->W, err, errlen);
 }
 
 uint64_t snap_next_time(const snap_writer *w)
@@ -82,33 +109,28 @@ uint64_t snap_next_time(const snap_writer *w)
 
 int snap_add(snap_writer *w, const double *h, uint64_t t, char *err, size_t errlen)
 {
-    const size_t bytes = (size_t)w->p->W * (size_t)w->p->H * sizeof(double);
     while (w->next < w->p->snapshots && snap_time(w, w->next) <= t) {
-        if (afile_write(&w->npy, h, bytes, err, errlen) != 0)
+        fprintf(w->csv.f, "%d,%llu\n", w->npy.count, (unsigned long long)t);
+        if (npy_stack_append(&w->npy, h, err, errlen) != 0 || afile_flush(&w->csv, err, errlen) != 0)
             return -1;
-        fprintf(w->csv.f, "%d,%llu\n", w->written, (unsigned long long)t);
-        w->written++;
         w->next++;
-        if (write_header(w, err, errlen) != 0 || afile_flush(&w->csv, err, errlen) != 0)
-            return -1;
     }
     return 0;
 }
 
 int snap_commit(snap_writer *w, char *err, size_t errlen)
 {
-    if (!w->npy.f)
+    if (!w->csv.f)
         return 0;
-    if (afile_commit(&w->npy, err, errlen) != 0)
+    if (npy_stack_commit(&w->npy, err, errlen) != 0)
         return -1;
     return afile_commit(&w->csv, err, errlen);
 }
 
 void snap_free(snap_writer *w)
 {
-    if (w->npy.f)
-        fclose(w->npy.f);
+    npy_stack_close(&w->npy);
     if (w->csv.f)
         fclose(w->csv.f);
-    w->npy.f = w->csv.f = NULL;
+    w->csv.f = NULL;
 }

@@ -241,6 +241,33 @@ static void test_merge_burst(test_ctx *t)
             CHECK(t, png_read_text(path, "iteration", it, sizeof it) == 0 && it[0]);
         free(rgb);
     }
+    /* the burst's frames as numbers beside the PNGs: a (frames, H, W) stack
+     * that ends on the lattice of the last PNG's iteration */
+    snprintf(path, sizeof path, "%s/cap/merges/merge_001/frames.npy", dir);
+    FILE *nf = fopen(path, "rb");
+    char hdr[129] = "", want[64];
+    long size = -1;
+    if (nf) {
+        if (fread(hdr, 1, 128, nf) != 128)
+            hdr[0] = '\0';
+        fseek(nf, 0, SEEK_END);
+        size = ftell(nf);
+        fclose(nf);
+    }
+    snprintf(want, sizeof want, "'shape': (%d, %d, %d)", nframes, H, W);
+    /* the dict starts after magic, version (with a NUL) and length */
+    if (!strstr(hdr + 10, want))
+        fprintf(stderr, "  frames.npy header '%.100s', size %ld; want %s\n", hdr + 10, size, want);
+    CHECK(t, strstr(hdr + 10, want) != NULL);
+    CHECK(t, size == 128 + (long)nframes * H * W * 8);
+    snprintf(path, sizeof path, "%s/cap/merges/merge_001/frames.csv", dir);
+    f = fopen(path, "r");
+    rows = 0;
+    while (f && fgets(line, sizeof line, f))
+        rows++;
+    if (f)
+        fclose(f);
+    CHECK(t, rows == nframes + 1);
     /* watching for merges does not change the simulation */
     p.capture = 0;
     if (run_into(t, &p, h, dir, "nocap") == 0) {
