@@ -1,5 +1,5 @@
 # ripples - build, test and benchmark.
-#   make                      build ./ripples (-O2, OpenMP)
+#   make                      build ./ripples (-O2, OpenMP) and the library (make lib)
 #   make check                unit + invariant + statistical + CLI tests, again under
 #                             ASan+UBSan, and the parallel tests under TSan
 #   make check-fast           the tests once, without the sanitizer pass
@@ -62,7 +62,9 @@ PYDIR    := $(PREFIX)/lib/python3/dist-packages
 .PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests \
         lib install FORCE
 
-all: ripples
+# the library is built with the binary: both carry this build's commit, and a
+# checkpoint is read only by the build that wrote it
+all: ripples lib
 
 # the top-level ./ripples is the default (unsanitized) build
 ripples: $(BUILD)/ripples

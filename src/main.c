@@ -36,6 +36,7 @@ static void usage_main(FILE *f)
             "  analyze    measure a saved lattice: wavelength, crests, sigma (ripples analyze --help)\n"
             "  render     re-render a saved lattice as a PNG (ripples render --help)\n"
             "  version    print the version and build\n"
+            "  man        print the manual page ripples.1 (roff; make install installs it)\n"
             "  help       this text\n");
 }
 

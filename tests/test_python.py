@@ -63,8 +63,14 @@ class TestSim(unittest.TestCase):
         # the same view shows the advanced lattice: it is the lattice, not a copy
         self.assertFalse(np.array_equal(h, before))
         self.assertTrue(np.array_equal(h, s.heights_copy()))
-        del s  # the view keeps the simulation alive
+        s.close()  # the view keeps the lattice alive, the Sim is done
         self.assertTrue(np.isfinite(h).all())
+        with self.assertRaises(ripples.RipplesError):
+            s.advance(200000)
+        with ripples.Sim(**KEYS) as s2:
+            h2 = s2.heights
+        del s2
+        self.assertEqual(h2.shape, (24, 40))
 
     def test_analyze(self):
         s = ripples.Sim(**KEYS)

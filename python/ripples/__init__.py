@@ -105,11 +105,25 @@ def analyze(h, prominence=None):
     return _measures(m)
 
 
-class _Live:
-    """Holds the Sim while a numpy view of its heights exists."""
+class _Handle:
+    """Owns one C handle and frees it when the last reference goes: the Sim
+    and every numpy view of its heights hold one, so that a view never
+    outlives the lattice it shows (Sim.close() drops only the Sim's)."""
 
-    def __init__(self, sim, iface):
-        self._sim = sim
+    def __init__(self, ptr):
+        self.ptr = ptr
+
+    def __del__(self):
+        if self.ptr and _L is not None:
+            _L.ripples_free(self.ptr)
+            self.ptr = None
+
+
+class _Live:
+    """The base of a heights view: the array interface and the handle."""
+
+    def __init__(self, handle, iface):
+        self._handle = handle
         self.__array_interface__ = iface
 
 
@@ -120,14 +134,14 @@ class Sim:
     goes up to it; the coloured scheme's last phase is cut to end there."""
 
     def __init__(self, model=None, size=None, seed=None, _handle=None, **keys):
-        self._h = None
+        self._hd = None
         if _handle is not None:
-            self._h = _handle
+            self._hd = _Handle(_handle)
             return
         h = _L.ripples_new()
         if not h:
             raise MemoryError("out of memory")
-        self._h = h
+        self._hd = _Handle(h)
         kv = dict(keys)
         if model is not None:
             kv["model"] = model
@@ -155,6 +169,10 @@ class Sim:
         if not h:
             _raise(code.value, err.value)
         return cls(_handle=h)
+
+    @property
+    def _h(self):
+        return self._hd.ptr if self._hd is not None else None
 
     def _check(self):
         if not self._h:
@@ -214,7 +232,7 @@ class Sim:
         typestr = "<f8" if v.elem_size == 8 else "<f4"
         iface = {"shape": (v.H, v.W), "strides": (v.stride * v.elem_size, v.elem_size),
                  "typestr": typestr, "data": (v.data, True), "version": 3}
-        return np.asarray(_Live(self, iface))
+        return np.asarray(_Live(self._hd, iface))
 
     def heights_copy(self):
         """A copy of the heights as a C-contiguous float64 array (H, W)."""
@@ -241,22 +259,15 @@ class Sim:
             _raise(rc, _L.ripples_error(self._h))
 
     def close(self):
-        """Frees the simulation (views of its heights keep it alive until they go)."""
-        if self._h:
-            _L.ripples_free(self._h)
-            self._h = None
+        """Ends this Sim: later calls raise RipplesError.  The lattice is freed
+        at once, or when the last numpy view of its heights goes."""
+        self._hd = None
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
 
     def __repr__(self):
         if not self._h:
