@@ -171,7 +171,8 @@ RIPPLES_API int ripples_save(ripples_sim *s, const char *path);
 /* A started handle in the state of checkpoint `path` (written by ripples_save
  * or `ripples run`), with its keys; `overrides` (INI text, or NULL) may then
  * change iters, threads, max_topples and output keys, no other.  Advancing it
- * continues the saved simulation bit for bit.  Returns NULL with the reason in
+ * continues the saved simulation bit for bit; threads is this machine's
+ * default (0: OMP_NUM_THREADS, else all cores) unless overridden.  Returns NULL with the reason in
  * err and *code (code may be NULL) RIPPLES_EIO when the file is missing,
  * malformed, damaged, from another build or written at a blow-up,
  * RIPPLES_EINVAL when an override is bad or refused, RIPPLES_ENOMEM. */

@@ -41,6 +41,7 @@ static int fail(ripples_sim *h, int code, const char *fmt, ...)
     return code;
 }
 
+/* Copies msg into the caller's err buffer, if it gave one. */
 static void copy_err(char *err, size_t errlen, const char *msg)
 {
     if (err && errlen)
@@ -177,6 +178,7 @@ typedef struct {
     int n;
 } kv_list;
 
+/* create_with's configure steps: the pairs of a kv_list, or INI text. */
 static int set_pairs(ripples_sim *h, const void *arg)
 {
     const kv_list *kv = arg;
@@ -370,6 +372,7 @@ ripples_sim *ripples_load(const char *path, const char *overrides, int *code, ch
         return NULL;
     }
     h->p = d.p;
+    h->p.threads = 0; /* this machine's cores, unless overridden: results do not depend on it */
     int rc = d.state == CKPT_BLOWUP ? ckpt_check(&d, &h->p, path, 0, h->err, sizeof h->err) : 0;
     if (rc == 0) {
         *code = RIPPLES_EINVAL;

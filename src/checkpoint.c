@@ -69,6 +69,7 @@ static uint64_t params_hash(const ripples_params *p)
     return h;
 }
 
+/* Writes "name = v0 v1 ...": n integers on one header line. */
 static void print_u64s(FILE *f, const char *name, const uint64_t *v, int n)
 {
     fprintf(f, "%s =", name);
@@ -190,6 +191,8 @@ static int field_u64s(reader *r, const char *name, uint64_t *v, int n)
     return *s ? fail(r, "'%s' holds more than %d integers", name, n) : 0;
 }
 
+/* Parses header line `name` as one double (%a hex floats included, so that
+ * relief0 and the sand sum come back bit for bit). */
 static int field_double(reader *r, const char *name, double *v)
 {
     const char *s = field(r, name);

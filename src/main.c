@@ -168,6 +168,11 @@ static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop
         }
     }
 
+    if (ck && strcmp(p.init, ck->p.init) != 0) {
+        fprintf(stderr, "ripples run: --restart continues the lattice of %s; --init %s would be "
+                "ignored: drop one of the two\n", ck_path, p.init);
+        return EXIT_USAGE;
+    }
     double *init = NULL;
     if (!ck && p.init[0] && run_load_init(&p, &init, err, sizeof err) != 0) {
         fprintf(stderr, "ripples run: %s\n", err);
@@ -219,6 +224,7 @@ static int cmd_run(int argc, char **argv)
             return EXIT_USAGE;
         }
         p = ck.p;
+        p.threads = 0; /* this machine's cores, unless set again: results do not depend on it */
     }
     const int rc = cmd_run_keys(argc, argv, &p, &ro, ck_path ? &ck : NULL, ck_path);
     if (ck_path)

@@ -22,6 +22,7 @@ uint64_t spaced_time(uint64_t iters, uint64_t mcs, int n, int k, int logspaced)
     return (uint64_t)((u128)iters * (unsigned)k / (unsigned)(n - 1));
 }
 
+/* Time of snapshot k of the run (spaced_time over its iters). */
 static uint64_t snap_time(const snap_writer *w, int k)
 {
     const ripples_params *p = w->p;

@@ -72,6 +72,11 @@ printf 'Z' | dd of=flip.ckpt bs=1 seek=100 conv=notrunc 2>/dev/null
 expect_fail restart_refuses_damaged 2 'header is damaged' "$R" run --restart flip.ckpt --out x4
 echo 'delta = 3' >notckpt.ini
 expect_fail restart_refuses_other_file 2 'not a ripples checkpoint' "$R" run --restart notckpt.ini --out x5
+expect_fail restart_refuses_init 2 'would be ignored' \
+    "$R" run --restart $CK --init a-sca-serial/final.npy --quiet --out x7
+OMP_NUM_THREADS=2 "$R" run --restart $CK --quiet --out thr >/dev/null 2>&1
+grep -q '^threads *= 2$' thr/params.ini && ok restart_threads_of_this_machine ||
+    bad restart_threads_of_this_machine "$(grep threads thr/params.ini)"
 expect_fail restart_missing_file 2 'cannot open checkpoint nope.ckpt' "$R" run --restart nope.ckpt --out x6
 [ ! -e x1 ] && [ ! -e x1.part ] && [ ! -e x4 ] && ok refused_restart_writes_nothing || bad refused_restart_writes_nothing
 

@@ -160,6 +160,22 @@ class TestSim(unittest.TestCase):
         self.assertEqual(r["series"]["t"][-1], 200000)
         self.assertIn("wavelength", r["observables"].dtype.names)
 
+    def test_read_results(self):
+        out = os.path.join(self.dir, "sw")
+        subprocess.run([BIN, "sweep", "--out", out, "--set", "iters=2e4", "--set", "W=20",
+                        "--set", "H=16", "--set", "frames=0", "--grid", "delta=5,10",
+                        "--seeds", "1"], check=True, stdout=subprocess.DEVNULL)
+        r = ripples.read_results(out, pandas=False)
+        self.assertEqual(list(r["delta"]), [5, 10])
+        self.assertEqual(list(r["status"]), ["ok", "ok"])
+        self.assertTrue(np.all(r["wavelength"] > 0))
+        # every INI file the sweep and its runs wrote opens in configparser
+        for name in ("sweep.ini", "base.ini", "runs/0000.status", "runs/0000/params.ini",
+                     "runs/0000/summary.ini"):
+            cp = configparser.ConfigParser(interpolation=None)
+            cp.read(os.path.join(out, name))
+            self.assertTrue(cp.sections(), name)
+
 
 def main():
     suite = unittest.defaultTestLoader.loadTestsFromModule(sys.modules[__name__])
