@@ -39,4 +39,10 @@ int bench_frames(int repeats, double sca_rate, char *err, size_t n);
  * 0, 1 when a method failed or an output could not be written, 2 on bad options. */
 int bench_accuracy_main(int argc, char **argv);
 
+/* The chart `ripples bench --accuracy` draws, rebuilt from a CSV it wrote
+ * (as --replot does): for tests of the chart.  Returns the plot (plot_free
+ * it), or NULL with a message in err. */
+struct plot;
+struct plot *bench_accuracy_chart(const char *csv, char *err, size_t n);
+
 #endif

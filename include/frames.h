@@ -38,6 +38,8 @@ typedef struct {
     float *row;                     /* W*H conversion buffer */
     double *back;                   /* W*H heights read back at the end */
     char params[512];               /* the "parameters" text chunk */
+    char caption[512];              /* the model line of the annotation strip */
+    const char *scale;              /* "fixed", "run" or "frame": the scale text chunk */
     int written;                    /* frames written to disk */
 } framer;
 
@@ -56,6 +58,10 @@ int framer_add(framer *f, const char *relpath, const double *h, uint64_t t, int 
  * and removes the scratch file.  Called once, also after an interruption or a
  * blow-up, so that no frame taken is lost.  Returns 0, or -1 with a message. */
 int framer_finish(framer *f, char *err, size_t errlen);
+
+/* The model line of a frame's annotation strip: model, size, flux, q0,
+ * delta, eps, D (SCA: theta_r, tau), scheme and seed, into buf. */
+void frames_caption(const ripples_params *p, char *buf, size_t n);
 
 /* Frees the framer and removes the scratch file if still there. */
 void framer_free(framer *f);

@@ -50,6 +50,7 @@ typedef struct {
     double vmin, vmax;     /* fixed colour scale of the frames; vmin >= vmax: frame_scale */
     int zoom;              /* integer pixel zoom of frames; 0: auto */
     int shade;             /* hillshade the frames (0/1) */
+    int annotate;          /* 1: frames get the annotation strip (colour bar, t, model) */
     /* costly observables (sampler.h) */
     uint64_t observe_every;/* iterations between rows of observables.csv; 0: iters/50 */
     uint64_t speed_lag;    /* drift snapshot this long before a row; 0: 1 MCS */

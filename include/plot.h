@@ -26,9 +26,14 @@ void plot_log_x(plot *pl, int on);
 void plot_log_y(plot *pl, int on);
 
 /* Scale of text, line widths and markers: 1 (5 x 7 pixel capitals, 2 px
- * lines), 2, 3 or 4; 0 (the default) picks 2 when the shorter side is at
- * least 900 px, else 1.  Other values are ignored. */
+ * lines), 2, 3 or 4; 0 (the default) picks plot_auto_scale(width, height).
+ * Other values are ignored. */
 void plot_scale(plot *pl, int scale);
+
+/* The automatic scale of a chart (or any figure) of width x height pixels,
+ * by its shorter side m: 1 below 500 px, 2 below 1200, 3 below 1800, else 4,
+ * so that text keeps about the same share of the figure. */
+int plot_auto_scale(int width, int height);
 
 /* Fixes an axis range (lo < hi); otherwise it is taken from the data, padded by 5 %.
  * A range that is not finite with lo < hi is ignored, and so is one with lo <= 0
@@ -48,7 +53,10 @@ void plot_range_y(plot *pl, double lo, double hi);
 int plot_series(plot *pl, const char *label, const double *x, const double *y,
                 const double *xerr, const double *yerr, int n, int style);
 
-/* Writes a short text next to the data point (x, y), e.g. a method's name. */
+/* Writes a short text next to the data point (x, y), e.g. a method's name.
+ * Labels are placed so that none meets another, a marker or the legend
+ * where the data area has room (plot_note_boxes), the far ones with a grey
+ * leader line to their point. */
 int plot_text(plot *pl, double x, double y, const char *text);
 
 /* A horizontal reference line at y (e.g. "0 standard errors"), dashed grey. */
@@ -88,6 +96,29 @@ void plot_tick_label(double v, double step, char *buf, size_t n);
  * xr, yr (may be NULL) receive the ranges used, in data units.  Returns 0,
  * or -1 when pl is NULL. */
 int plot_area(const plot *pl, int *x0, int *y0, int *x1, int *y1, double xr[2], double yr[2]);
+
+/* The boxes plot_render gives the point labels, in the order plot_text
+ * added them: boxes[4i .. 4i+3] = left, top, right, bottom column / row,
+ * inclusive, the white halo included; a label that is not drawn (empty, or
+ * its point not on the axes) gets right < left.  Fills at most max labels;
+ * returns how many it filled, or -1 when pl is NULL or out of memory. */
+int plot_note_boxes(const plot *pl, int *boxes, int max);
+
+/* The chart font for other figures (the annotation strip of frames).  Rows
+ * of a line at scale 1: PLOT_FONT_H (descenders included); capitals
+ * PLOT_FONT_CAP of them. */
+#define PLOT_FONT_H 9
+#define PLOT_FONT_CAP 7
+
+/* Width in pixels of s at scale sc (>= 1); 0 for NULL. */
+int plot_font_width(const char *s, int sc);
+
+/* Draws s at scale sc into the RGB image rgb (w x h, row-major, top row
+ * first), top left of the text at (x, y), clipped to the image and cut with
+ * ".." to maxw pixels; halo (may be NULL): a one-pixel (times sc) outline of
+ * that colour under the text.  Returns the width drawn. */
+int plot_font_draw(unsigned char *rgb, int w, int h, int x, int y, const char *s, int maxw, int sc,
+                   const unsigned char ink[3], const unsigned char *halo);
 
 /* Frees the plot and its copies; NULL is a no-op. */
 void plot_free(plot *pl);

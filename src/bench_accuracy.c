@@ -458,28 +458,24 @@ static int write_acc_csv(const acc_opts *o, const acc_row *rows, int n, char *er
     return afile_commit(&a, err, en);
 }
 
-/* Draws throughput (log x) against max |z| (log y, so that the 1..4 band of
- * the good methods is not squashed by a z of 100; floored at 0.3; error bar
- * 1, dropped where it would reach 0), one series per model, each point
- * labelled.  Returns 0, or -1 with a message. */
-static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *err, size_t en)
+/* The chart: throughput (log x) against max |z| (log y, so that the 1..4
+ * band of the good methods is not squashed by a z of 100; floored at 0.3;
+ * error bar 1, dropped where it would reach 0), one series per model, each
+ * point labelled.  Returns the plot, or NULL when out of memory. */
+static plot *acc_chart(const acc_opts *o, const acc_row *rows, int n)
 {
-    if (fs_mkdir_parents(o->png, err, en) != 0)
-        return -1;
     char title[160];
     snprintf(title, sizeof title, "speed vs accuracy, %dx%d, %d+%d seeds, against serial", o->W,
              o->H, o->seeds, o->seeds);
     plot *pl = plot_new(1100, 720, title, "iterations per second (log)",
                         "max |z| over observables (standard errors, log)");
-    if (!pl) {
-        snprintf(err, en, "out of memory for the chart");
-        return -1;
-    }
+    if (!pl)
+        return NULL;
     plot_log_x(pl, 1);
     plot_log_y(pl, 1);
     int rc = 0;
-    double *x = calloc((size_t)n, sizeof *x), *y = calloc((size_t)n, sizeof *y);
-    double *xe = calloc((size_t)n, sizeof *xe), *ye = calloc((size_t)n, sizeof *ye);
+    double *x = calloc((size_t)n + 1, sizeof *x), *y = calloc((size_t)n + 1, sizeof *y);
+    double *xe = calloc((size_t)n + 1, sizeof *xe), *ye = calloc((size_t)n + 1, sizeof *ye);
     if (!x || !y || !xe || !ye)
         rc = -1;
     for (int mi = 0; rc == 0 && mi < o->nmodels; mi++) {
@@ -492,9 +488,7 @@ static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *er
             y[k] = r->zmax > 0.3 ? r->zmax : 0.3;
             xe[k] = 0.5 * (r->rate_max - r->rate_min);
             ye[k] = y[k] > 1.5 ? 1.0 : 0.0;
-            char lab[64];
-            snprintf(lab, sizeof lab, "%s", r->m->name);
-            if (plot_text(pl, x[k], y[k], lab) != 0)
+            if (plot_text(pl, x[k], y[k], r->m->name) != 0)
                 rc = -1;
             k++;
         }
@@ -504,14 +498,28 @@ static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *er
     }
     if (rc == 0 && plot_hline(pl, 4.0) != 0)
         rc = -1;
-    if (rc != 0)
-        snprintf(err, en, "out of memory for the chart");
-    else
-        rc = plot_write_png(pl, o->png, err, en);
     free(x);
     free(y);
     free(xe);
     free(ye);
+    if (rc != 0) {
+        plot_free(pl);
+        return NULL;
+    }
+    return pl;
+}
+
+/* Writes acc_chart as o->png.  Returns 0, or -1 with a message. */
+static int write_acc_png(const acc_opts *o, const acc_row *rows, int n, char *err, size_t en)
+{
+    if (fs_mkdir_parents(o->png, err, en) != 0)
+        return -1;
+    plot *pl = acc_chart(o, rows, n);
+    if (!pl) {
+        snprintf(err, en, "out of memory for the chart");
+        return -1;
+    }
+    const int rc = plot_write_png(pl, o->png, err, en);
     plot_free(pl);
     return rc;
 }
@@ -624,6 +632,25 @@ static int read_acc_csv(const char *path, acc_opts *o, acc_row *rows, char *buil
         if (o->nmodels == 0 || o->models[o->nmodels - 1] != rows[i].model)
             o->models[o->nmodels++] = rows[i].model;
     return n;
+}
+
+/* Contract in bench.h. */
+plot *bench_accuracy_chart(const char *csv, char *err, size_t en)
+{
+    acc_opts o;
+    memset(&o, 0, sizeof o);
+    acc_row *rows = calloc((size_t)(2 * NMETHODS), sizeof *rows);
+    char build[600];
+    if (!rows) {
+        snprintf(err, en, "out of memory");
+        return NULL;
+    }
+    const int n = read_acc_csv(csv, &o, rows, build, sizeof build, err, en);
+    plot *pl = n > 0 ? acc_chart(&o, rows, n) : NULL;
+    if (n > 0 && !pl)
+        snprintf(err, en, "out of memory for the chart");
+    free(rows);
+    return pl;
 }
 
 /* Prints the table of deviations of rows[0..n) (z columns, spectrum L1). */

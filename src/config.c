@@ -97,6 +97,9 @@ static const config_key KEYS[] = {
      "integer zoom of the frames; 0: auto (about 600 pixels across)"},
     {"shade", KT_INT, OFF(shade), "1", 0, 1, 0, 0, "0|1",
      "hillshade the frames, light from upwind (docs/frames.md); 0: plain colour map"},
+    {"annotate", KT_INT, OFF(annotate), "1", 0, 1, 0, 0, "0|1",
+     "1: a strip below each frame with the colour bar and its height ticks, t and MCS, and the "
+     "model and its parameters; 0: the bare map (for videos and montages)"},
     {"observe_every", KT_U64, OFF(observe_every), "0", 0, 9.2e18, 0, 0, "iterations",
      "iterations between rows of observables.csv (wavelength, crests, sigma, kinks, drift, ...); "
      "0: iters/50"},

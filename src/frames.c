@@ -17,6 +17,19 @@ struct pending_frame {
     double offset;  /* the frame's mean height, subtracted before the float32 store */
 };
 
+/* Contract in frames.h. */
+void frames_caption(const ripples_params *p, char *buf, size_t n)
+{
+    char sca[96] = ""; /* the keys that only SCA reads */
+    if (p->model == MODEL_SCA)
+        snprintf(sca, sizeof sca, ", theta_r = %.6g, tau = %.3g", p->theta_r, p->tau);
+    snprintf(buf, n,
+             "%s %d x %d, flux %s, q0 = %.6g, delta = %.6g, eps = %.6g, D = %.6g%s, scheme %s, "
+             "seed %llu", p->model == MODEL_NO ? "NO" : "SCA", p->W, p->H, model_flux_name(p->flux),
+             p->q0, p->delta, p->eps, p->D, sca, sim_scheme_name(p->scheme),
+             (unsigned long long)p->seed);
+}
+
 int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, size_t errlen)
 {
     memset(f, 0, sizeof *f);
@@ -29,6 +42,7 @@ int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, 
     f->ro.shade = p->shade;
     f->ro.vmin = p->vmin;
     f->ro.vmax = p->vmax;
+    f->ro.annotate = p->annotate;
     f->deferred = !(p->vmin < p->vmax) && p->frame_scale == FRAME_SCALE_RUN;
     if (p->zoom < 1 || p->zoom > 64) { /* found now, not after the run */
         snprintf(err, errlen, "zoom = %d is out of range 1..64", p->zoom);
@@ -40,6 +54,8 @@ int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, 
              "model=%s W=%d H=%d delta=%.6g eps=%.6g D=%.6g theta_r=%.6g flux=%s q0=%.6g tau=%.3g "
              "scheme=%s", p->model == MODEL_NO ? "no" : "sca", p->W, p->H, p->delta, p->eps, p->D,
              p->theta_r, model_flux_name(p->flux), p->q0, p->tau, sim_scheme_name(p->scheme));
+    frames_caption(p, f->caption, sizeof f->caption);
+    f->scale = p->vmin < p->vmax ? "fixed" : p->frame_scale == FRAME_SCALE_RUN ? "run" : "frame";
     if (!f->deferred)
         return 0;
     const size_t n = (size_t)p->W * (size_t)p->H;
@@ -57,15 +73,19 @@ int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, 
 }
 
 /* Renders h with range [vmin, vmax] (vmin >= vmax: the frame's own) and
- * writes it as dir/relpath with the run's text chunks. */
+ * writes it as dir/relpath with the run's text chunks (and render_png's
+ * colour range), the strip captioned with t and the model. */
 static int draw(framer *f, const char *relpath, const double *h, uint64_t t, int profile_row,
                 double vmin, double vmax, char *err, size_t errlen)
 {
-    char path[RIPPLES_PATH_MAX + 128], tbuf[32], mcs[32], seed[32];
+    char path[RIPPLES_PATH_MAX + 128], tbuf[32], mcs[32], seed[32], cap0[96];
     snprintf(path, sizeof path, "%s/%s", f->dir, relpath);
     snprintf(tbuf, sizeof tbuf, "%llu", (unsigned long long)t);
-    snprintf(mcs, sizeof mcs, "%.3f", (double)t / ((double)f->W * f->H));
+    const double m = (double)t / ((double)f->W * f->H);
+    snprintf(mcs, sizeof mcs, "%.3f", m);
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)f->p->seed);
+    snprintf(cap0, sizeof cap0, "t = %llu (%.4g MCS), colour scale: %s", (unsigned long long)t,
+             m, f->scale);
     const char *model = f->p->model == MODEL_NO ? "no" : "sca";
     const char *keys[] = {"Software", "iteration", "mcs", "seed", "model", "parameters"};
     const char *vals[] = {"ripples " RIPPLES_VERSION, tbuf, mcs, seed, model, f->params};
@@ -73,15 +93,13 @@ static int draw(framer *f, const char *relpath, const double *h, uint64_t t, int
     ro.vmin = vmin;
     ro.vmax = vmax;
     ro.profile_row = profile_row;
-    unsigned char *rgb = NULL;
-    int iw, ih;
-    int rc = render_rgb(h, f->W, f->H, &ro, &rgb, &iw, &ih, err, errlen);
-    if (rc == 0)
-        rc = png_write_rgb_file(path, rgb, iw, ih, 6, keys, vals, err, errlen);
-    free(rgb);
+    ro.caption[0] = cap0;
+    ro.caption[1] = f->caption;
+    const int rc = render_png(path, h, f->W, f->H, &ro, f->scale, 6, keys, vals, NULL, NULL, err,
+                              errlen);
     if (rc == 0)
         f->written++;
-    return rc;
+    return rc == 0 ? 0 : -1;
 }
 
 int framer_add(framer *f, const char *relpath, const double *h, uint64_t t, int profile_row,

@@ -171,6 +171,7 @@ static const unsigned char GRID[3] = {228, 228, 228};
 static const unsigned char GRID_MINOR[3] = {243, 243, 243};
 static const unsigned char REFLINE[3] = {120, 120, 120};
 static const unsigned char LEGEND_EDGE[3] = {190, 190, 190};
+static const unsigned char LEADER[3] = {150, 150, 150};
 
 /* A copy of s ("" for NULL); NULL only when out of memory. */
 static char *copy_str(const char *s)
@@ -1049,7 +1050,7 @@ static void axis_fit_ticks(axis *a, int len, int sc, int vertical)
 static void layout_compute(const plot *pl, int reserve, layout *L)
 {
     memset(L, 0, sizeof *L);
-    const int sc = pl->scale ? pl->scale : (pl->w < pl->h ? pl->w : pl->h) >= 900 ? 2 : 1;
+    const int sc = pl->scale ? pl->scale : plot_auto_scale(pl->w, pl->h);
     const int pad = 8 * sc, tick = 4 * sc, lineh = GLYPH_H * sc;
     L->sc = sc;
     L->ax.log = pl->logx;
@@ -1193,28 +1194,148 @@ static void draw_series(canvas *c, const layout *L, const series *s, int k)
                        ink);
 }
 
-/* A label beside its point: up and to the right, or to the left when it
- * would leave the area, below when it would leave the top; a white halo
- * keeps it readable over grid lines and bars. */
-static void draw_note(canvas *c, const layout *L, const note *n)
+/* An inclusive pixel rectangle. */
+typedef struct {
+    int x0, y0, x1, y1;
+} box;
+
+static int boxes_meet(const box *a, const box *b)
 {
-    if (!valid(&L->ax, n->x) || !valid(&L->ay, n->y) || !n->text[0])
+    return a->x0 <= b->x1 && b->x0 <= a->x1 && a->y0 <= b->y1 && b->y0 <= a->y1;
+}
+
+/* 1 when b meets none of the n boxes in list. */
+static int box_free(const box *b, const box *list, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (boxes_meet(b, &list[i]))
+            return 0;
+    return 1;
+}
+
+/* Where a point label goes: text origin (x, y) (top left), its box (halo
+ * included; x1 < x0 when the label is not drawn) and whether it sits away
+ * from its point (a leader line joins them then). */
+typedef struct {
+    int x, y, lead;
+    box b;
+} note_place;
+
+/* Places every label greedily, in the order added: the first candidate
+ * position, nearest first, whose box stays inside the data area and meets no
+ * label placed before it, no marker and not the legend; failing that, one
+ * that meets no label and not the legend (markers allowed); failing that,
+ * the nearest position inside the area.  Candidates: up-right (the usual
+ * place), down-right, the same on the left, level, centred above and below,
+ * then stacked one text line at a time up and down on both sides (these
+ * with a leader).  pos holds pl->nnotes entries. */
+static void place_notes(const plot *pl, const layout *L, note_place *pos)
+{
+    const int sc = L->sc, th = GLYPH_H * sc, maxw = L->x1 - L->x0 - 4 * sc;
+    const box area = {L->x0 + sc, L->y0 + sc, L->x1 - sc, L->y1 - sc};
+    int nmark = 0;
+    for (int k = 0; k < pl->nser; k++)
+        nmark += pl->ser[k].n;
+    box *obst = malloc((size_t)(nmark + pl->nnotes + 1) * sizeof *obst);
+    box *marks = obst, *labels;
+    int nm = 0;
+    const int r = (int)ceil(4.5 * sc) + sc; /* the largest marker (1.3 r triangle) and halo */
+    for (int k = 0; obst && k < pl->nser; k++)
+        if (pl->ser[k].style & PLOT_POINTS)
+            for (int i = 0; i < pl->ser[k].n; i++)
+                if (point_ok(L, &pl->ser[k], i)) {
+                    const int x = pix(map_x(L, pl->ser[k].x[i])), y = pix(map_y(L, pl->ser[k].y[i]));
+                    marks[nm++] = (box){x - r, y - r, x + r, y + r};
+                }
+    labels = obst ? obst + nm : NULL;
+    int nl = 0;
+    if (labels && L->lrows > 0 && !L->outside) /* the legend counts as a placed label */
+        labels[nl++] = (box){L->bx, L->by, L->bx + L->bw - 1, L->by + L->bh - 1};
+    for (int i = 0; i < pl->nnotes; i++) {
+        const note *n = &pl->notes[i];
+        note_place *q = &pos[i];
+        q->b = (box){0, 0, -1, -1};
+        q->lead = 0;
+        if (!valid(&L->ax, n->x) || !valid(&L->ay, n->y) || !n->text[0])
+            continue;
+        const int px = pix(map_x(L, n->x)), py = pix(map_y(L, n->y));
+        const int w = fitted_width(n->text, maxw, sc);
+        const int right = px + 7 * sc, left = px - 7 * sc - w, mid = py - GLYPH_CAP * sc / 2;
+        int cx[64], cy[64], lead[64], nc = 0;
+        const int near_x[8] = {right, right, left, left, right, left, px - w / 2, px - w / 2};
+        const int near_y[8] = {py - GLYPH_CAP * sc - 3 * sc, py + 4 * sc, py - GLYPH_CAP * sc - 3 * sc,
+                               py + 4 * sc, mid, mid, py - 7 * sc - th, py + 7 * sc};
+        for (int k = 0; k < 8; k++, nc++) {
+            cx[nc] = near_x[k];
+            cy[nc] = near_y[k];
+            lead[nc] = 0;
+        }
+        for (int step = 2; nc + 4 <= 64; step++)
+            for (int s = 0; s < 4; s++, nc++) {
+                cx[nc] = s & 1 ? left - 4 * sc : right + 4 * sc;
+                cy[nc] = mid + (s & 2 ? 1 : -1) * step * (th + 2 * sc) / 2;
+                lead[nc] = 1;
+            }
+        int pick = -1;
+        for (int pass = 0; pass < 3 && pick < 0; pass++)
+            for (int k = 0; k < nc && pick < 0; k++) {
+                const box b = {cx[k] - sc, cy[k] - sc, cx[k] + w - 1 + sc, cy[k] + th - 1 + sc};
+                if (b.x0 < area.x0 || b.y0 < area.y0 || b.x1 > area.x1 || b.y1 > area.y1)
+                    continue;
+                if (pass < 2 && labels && !box_free(&b, labels, nl))
+                    continue;
+                if (pass == 0 && marks && !box_free(&b, marks, nm))
+                    continue;
+                pick = k;
+            }
+        if (pick < 0) { /* nothing fits inside: the usual place, pushed in */
+            pick = 0;
+            cx[0] = cx[0] + w > area.x1 - sc ? area.x1 - sc - w + 1 : cx[0];
+            cx[0] = cx[0] < area.x0 + sc ? area.x0 + sc : cx[0];
+            cy[0] = cy[0] < area.y0 + sc ? py + 5 * sc : cy[0];
+        }
+        q->x = cx[pick];
+        q->y = cy[pick];
+        q->lead = lead[pick];
+        q->b = (box){q->x - sc, q->y - sc, q->x + w - 1 + sc, q->y + th - 1 + sc};
+        if (labels)
+            labels[nl++] = q->b;
+    }
+    free(obst);
+}
+
+/* Draws the labels where place_notes put them, each on a white halo that
+ * keeps it readable over grid lines and bars; a label moved away from its
+ * point gets a thin grey leader to it. */
+static void draw_notes(canvas *c, const plot *pl, const layout *L)
+{
+    if (pl->nnotes == 0)
         return;
+    note_place *pos = malloc((size_t)pl->nnotes * sizeof *pos);
+    if (!pos)
+        return;
+    place_notes(pl, L, pos);
     const int sc = L->sc, maxw = L->x1 - L->x0 - 4 * sc;
-    const double px = map_x(L, n->x), py = map_y(L, n->y);
-    const int w = fitted_width(n->text, maxw, sc);
-    int x = pix(px) + 7 * sc, y = pix(py) - GLYPH_CAP * sc - 3 * sc;
-    if (x + w > L->x1 - 2 * sc)
-        x = pix(px) - 7 * sc - w;
-    if (x < L->x0 + 2 * sc)
-        x = L->x0 + 2 * sc;
-    if (y < L->y0 + 2 * sc)
-        y = pix(py) + 5 * sc;
-    for (int dy = -1; dy <= 1; dy++)
-        for (int dx = -1; dx <= 1; dx++)
-            if (dx || dy)
-                draw_text(c, x + dx * sc, y + dy * sc, n->text, maxw, sc, 0, -1, WHITE);
-    draw_text(c, x, y, n->text, maxw, sc, 0, -1, INK);
+    for (int i = 0; i < pl->nnotes; i++) {
+        const note_place *q = &pos[i];
+        if (q->b.x1 < q->b.x0 || !q->lead)
+            continue;
+        const double px = map_x(L, pl->notes[i].x), py = map_y(L, pl->notes[i].y);
+        const double ex = q->b.x0 > px ? q->b.x0 : q->b.x1, ey = (q->b.y0 + q->b.y1) / 2.0;
+        segment(c, px, py, ex, ey, 0.5 * sc, LEADER);
+    }
+    for (int i = 0; i < pl->nnotes; i++) {
+        const note_place *q = &pos[i];
+        if (q->b.x1 < q->b.x0)
+            continue;
+        const char *text = pl->notes[i].text;
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dx = -1; dx <= 1; dx++)
+                if (dx || dy)
+                    draw_text(c, q->x + dx * sc, q->y + dy * sc, text, maxw, sc, 0, -1, WHITE);
+        draw_text(c, q->x, q->y, text, maxw, sc, 0, -1, INK);
+    }
+    free(pos);
 }
 
 /* The frame, tick marks and tick labels; a label that would overlap the
@@ -1448,8 +1569,7 @@ unsigned char *plot_render(const plot *pl)
                          REFLINE);
     for (int k = 0; k < pl->nser; k++)
         draw_series(&c, &L, &pl->ser[k], k);
-    for (int i = 0; i < pl->nnotes; i++)
-        draw_note(&c, &L, &pl->notes[i]);
+    draw_notes(&c, pl, &L);
     clip_all(&c);
     draw_axes(&c, &L);
     draw_labels(&c, pl, &L);
@@ -1501,4 +1621,55 @@ int plot_write_png(const plot *pl, const char *path, char *err, size_t errlen)
                                 errlen);
     free(rgb);
     return rc;
+}
+
+/* Contract in plot.h. */
+int plot_note_boxes(const plot *pl, int *boxes, int max)
+{
+    if (!pl || max < 0)
+        return -1;
+    layout L;
+    full_layout(pl, &L);
+    note_place *pos = pl->nnotes ? malloc((size_t)pl->nnotes * sizeof *pos) : NULL;
+    if (pl->nnotes && !pos)
+        return -1;
+    place_notes(pl, &L, pos);
+    int n = pl->nnotes < max ? pl->nnotes : max;
+    for (int i = 0; i < n; i++) {
+        boxes[4 * i] = pos[i].b.x0;
+        boxes[4 * i + 1] = pos[i].b.y0;
+        boxes[4 * i + 2] = pos[i].b.x1;
+        boxes[4 * i + 3] = pos[i].b.y1;
+    }
+    free(pos);
+    return n;
+}
+
+/* Contract in plot.h. */
+int plot_auto_scale(int width, int height)
+{
+    const int m = width < height ? width : height;
+    return m < 500 ? 1 : m < 1200 ? 2 : m < 1800 ? 3 : 4;
+}
+
+/* Contract in plot.h. */
+int plot_font_width(const char *s, int sc)
+{
+    return s && sc >= 1 ? text_width(s, sc) : 0;
+}
+
+/* Contract in plot.h. */
+int plot_font_draw(unsigned char *rgb, int w, int h, int x, int y, const char *s, int maxw, int sc,
+                   const unsigned char ink[3], const unsigned char *halo)
+{
+    if (!rgb || w < 1 || h < 1 || !s || !s[0] || sc < 1 || maxw < 1)
+        return 0;
+    canvas c = {rgb, w, h, 0, 0, w - 1, h - 1};
+    if (halo)
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dx = -1; dx <= 1; dx++)
+                if (dx || dy)
+                    draw_text(&c, x + dx * sc, y + dy * sc, s, maxw, sc, 0, -1, halo);
+    draw_text(&c, x, y, s, maxw, sc, 0, -1, ink);
+    return fitted_width(s, maxw, sc);
 }

@@ -11,6 +11,7 @@
 
 #include "colormap.h"
 #include "fsutil.h"
+#include "plot.h"
 
 #define RENDER_MAX_SIDE 1000000 /* libpng's default reader limit */
 #define PI 3.14159265358979323846
@@ -20,6 +21,14 @@
 
 static const unsigned char PROFILE_INK[3] = {24, 24, 24};
 static const unsigned char MARKER_INK[3] = {230, 30, 30};
+static const unsigned char WHITE_INK[3] = {255, 255, 255};
+static const unsigned char TEXT_INK[3] = {34, 34, 34};
+static const unsigned char AXIS_INK[3] = {90, 90, 90};
+static const unsigned char GRID_INK[3] = {225, 225, 225};
+
+#define PROFILE_AXIS_MIN_W 64  /* narrower or lower panels stay bare: no room for labels */
+#define PROFILE_AXIS_MIN_H 24
+#define STRIP_CAPTION_LINES 3  /* lines the wrapped caption may take */
 
 void render_opts_default(render_opts *o)
 {
@@ -33,6 +42,8 @@ void render_opts_default(render_opts *o)
     o->crop_x = o->crop_y = o->crop_w = o->crop_h = 0;
     o->profile_row = -1;
     o->profile_height = 96;
+    o->annotate = 0;
+    o->caption[0] = o->caption[1] = NULL;
 }
 
 static int wrap(int i, int n)
@@ -96,6 +107,226 @@ static void line(unsigned char *img, int iw, int ih, int x0, int y0, int x1, int
     }
 }
 
+/* Text scale of the annotations of an image iw pixels wide (the charts'
+ * rule, on the width): 1 below 500 px, 2 up to 1199, ... */
+static int text_scale(int iw)
+{
+    return plot_auto_scale(iw, iw);
+}
+
+/* Ticks of lo..hi (lo < hi) whose labels, at scale sc, keep apart along a
+ * length of len pixels (horizontal: their widths; vertical: gap rows of
+ * text); labels into lab[k] (32 bytes each).  Returns the count (>= 0). */
+static int fit_ticks(double lo, double hi, int len, int sc, int vertical, double *t, char lab[][32])
+{
+    for (int max = 8; max >= 2; max--) {
+        const int n = plot_ticks(lo, hi, 0, t, max);
+        const double step = n >= 2 ? t[1] - t[0] : hi - lo;
+        int ok = n >= 1;
+        for (int k = 0; k < n; k++)
+            plot_tick_label(t[k], step, lab[k], 32);
+        for (int k = 0; ok && k + 1 < n; k++) {
+            const double gap = (t[k + 1] - t[k]) / (hi - lo) * len;
+            const double need = vertical ? 1.4 * PLOT_FONT_H * sc
+                                         : (plot_font_width(lab[k], sc) + plot_font_width(lab[k + 1], sc)) / 2.0 +
+                                               3 * 6 * sc;
+            ok = gap >= need;
+        }
+        if (ok)
+            return n;
+    }
+    return 0;
+}
+
+/* Splits s at spaces into at most maxl lines of at most maxw pixels at scale
+ * sc (a word longer than a line is cut when drawn); line k is
+ * s[start[k] .. start[k] + len[k]).  Returns the number of lines. */
+static int wrap_words(const char *s, int maxw, int sc, int maxl, int *start, int *len)
+{
+    int n = 0;
+    size_t i = 0, L = s ? strlen(s) : 0;
+    while (n < maxl && i < L) {
+        while (i < L && s[i] == ' ')
+            i++;
+        if (i >= L)
+            break;
+        size_t end = i, best = 0;
+        char buf[512];
+        while (end < L) {
+            size_t e = end;
+            while (e < L && s[e] == ' ')
+                e++;
+            while (e < L && s[e] != ' ')
+                e++;
+            const size_t k = e - i < sizeof buf - 1 ? e - i : sizeof buf - 1;
+            memcpy(buf, s + i, k);
+            buf[k] = '\0';
+            if (best && plot_font_width(buf, sc) > maxw)
+                break;
+            best = e;
+            end = e;
+        }
+        start[n] = (int)i;
+        len[n] = (int)(best - i);
+        n++;
+        i = best;
+    }
+    return n;
+}
+
+/* Pixel rows of the annotation strip of an image iw wide with this caption:
+ * padding, colour bar, its ticks and labels, caption line 0, and caption
+ * line 1 wrapped to at most STRIP_CAPTION_LINES lines. */
+static int strip_height(int iw, const render_opts *o)
+{
+    const int sc = text_scale(iw), pad = 6 * sc, lh = (PLOT_FONT_H + 3) * sc;
+    int start[STRIP_CAPTION_LINES], len[STRIP_CAPTION_LINES];
+    int lines = (o->caption[0] && o->caption[0][0]) +
+                wrap_words(o->caption[1], iw - 2 * pad, sc, STRIP_CAPTION_LINES, start, len);
+    return pad + 10 * sc + 4 * sc + 2 * sc + PLOT_FONT_H * sc + (lines ? pad / 2 + lines * lh : 0) +
+           pad;
+}
+
+/* Draws the strip (white, rows y0 .. y0 + sh - 1 of the image): a viridis bar
+ * from vmin (left) to vmax (right) with its height ticks and labels, then the
+ * caption lines. */
+static void draw_strip(unsigned char *img, int iw, int ih, int y0, double vmin, double vmax,
+                       const render_opts *o)
+{
+    const int sc = text_scale(iw), pad = 6 * sc, lh = (PLOT_FONT_H + 3) * sc;
+    const int sh = ih - y0;
+    memset(img + (size_t)y0 * iw * 3, 255, (size_t)sh * iw * 3);
+    /* the bar, inset so that the end labels fit the image */
+    char lab[8][32];
+    double t[8];
+    const char *unit = "h";  /* the unit: "height units", in the profile panel and the docs */
+    const int uw = plot_font_width(unit, sc) + 3 * sc;
+    const int bx0 = pad + uw, bx1 = iw - 1 - pad, by0 = y0 + pad, by1 = by0 + 10 * sc - 1;
+    if (bx1 - bx0 < 8)
+        return;
+    for (int x = bx0; x <= bx1; x++) {
+        const int c = (int)((double)(x - bx0) / (bx1 - bx0) * 255 + 0.5);
+        for (int y = by0; y <= by1; y++)
+            memcpy(img + ((size_t)y * iw + x) * 3, viridis_rgb[c], 3);
+    }
+    plot_font_draw(img, iw, ih, pad, by0 + (10 * sc - PLOT_FONT_CAP * sc) / 2, unit, uw, sc, TEXT_INK,
+                   NULL);
+    const int ly = by1 + 1 + 4 * sc + 2 * sc;
+    if (vmax > vmin) {
+        const int n = fit_ticks(vmin, vmax, bx1 - bx0, sc, 0, t, lab);
+        int prev = -1000000;
+        for (int k = 0; k < n; k++) {
+            const int x = bx0 + (int)((t[k] - vmin) / (vmax - vmin) * (bx1 - bx0) + 0.5);
+            for (int y = by1 + 1; y <= by1 + 4 * sc; y++)
+                for (int d = 0; d < sc; d++)
+                    put(img, iw, ih, x + d, y, AXIS_INK);
+            const int w = plot_font_width(lab[k], sc);
+            int lx = x - w / 2;
+            lx = lx + w > iw - 1 ? iw - 1 - w : lx;
+            lx = lx < 0 ? 0 : lx;
+            if (lx < prev + 2 * sc)
+                continue;
+            plot_font_draw(img, iw, ih, lx, ly, lab[k], iw, sc, TEXT_INK, NULL);
+            prev = lx + w;
+        }
+    } else { /* a flat lattice: one colour, one height */
+        char b[64];
+        snprintf(b, sizeof b, "flat: h = %.6g", vmin);
+        plot_font_draw(img, iw, ih, bx0, ly, b, bx1 - bx0 + 1, sc, TEXT_INK, NULL);
+    }
+    int y = ly + PLOT_FONT_H * sc + pad / 2;
+    if (o->caption[0] && o->caption[0][0]) {
+        plot_font_draw(img, iw, ih, pad, y, o->caption[0], iw - 2 * pad, sc, TEXT_INK, NULL);
+        y += lh;
+    }
+    int start[STRIP_CAPTION_LINES], len[STRIP_CAPTION_LINES];
+    const int nl = wrap_words(o->caption[1], iw - 2 * pad, sc, STRIP_CAPTION_LINES, start, len);
+    for (int k = 0; k < nl; k++, y += lh) {
+        char b[512];
+        const int n = len[k] < (int)sizeof b - 1 ? len[k] : (int)sizeof b - 1;
+        memcpy(b, o->caption[1] + start[k], (size_t)n);
+        b[n] = '\0';
+        plot_font_draw(img, iw, ih, pad, y, b, iw - 2 * pad, sc, TEXT_INK, NULL);
+    }
+}
+
+/* Text scale of the profile's axis: the width's, lowered until four lines
+ * of text fit the panel's height. */
+static int axis_scale(int mapw, int ph)
+{
+    int sc = text_scale(mapw);
+    while (sc > 1 && ph < 4 * PLOT_FONT_H * sc)
+        sc--;
+    return sc;
+}
+
+/* Width of the gutter that holds the profile's tick labels: room for 5
+ * characters, a tick mark and padding, fixed by the scale alone so that
+ * every frame of a run has one size (longer labels are cut). */
+static int gutter_width(int sc)
+{
+    return (3 + 5 * (5 + 1) + 3 + 4) * sc;
+}
+
+/* The ticks of the profile panel (rows y0 .. y0 + ph - 1, map columns from
+ * gx on): heights vmin .. vmax map to rows as the profile does. */
+static int profile_ticks(int ph, double vmin, double vmax, int sc, double *t, char lab[][32],
+                         int y0, int *rows)
+{
+    if (!(vmax > vmin))
+        return 0;
+    const int n = fit_ticks(vmin, vmax, ph - 1, sc, 1, t, lab);
+    for (int k = 0; k < n; k++)
+        rows[k] = y0 + (int)((ph - 1) * (vmax - t[k]) / (vmax - vmin) + 0.5);
+    return n;
+}
+
+/* Light grid lines across the panel at the profile's ticks, drawn before
+ * the profile so that the curve stays on top. */
+static void draw_profile_grid(unsigned char *img, int iw, int ih, int gx, int y0, int ph,
+                              double vmin, double vmax, int sc)
+{
+    double t[8];
+    char lab[8][32];
+    int rows[8];
+    const int n = profile_ticks(ph, vmin, vmax, sc, t, lab, y0, rows);
+    for (int k = 0; k < n; k++)
+        for (int x = gx; x < iw; x++)
+            put(img, iw, ih, x, rows[k], GRID_INK);
+}
+
+/* The height axis of the profile panel: an axis line at the gutter's right
+ * edge, tick marks and right-aligned labels at round heights in the gutter,
+ * and "row Y: h (height units)" at the panel's top right on a white halo. */
+static void draw_profile_labels(unsigned char *img, int iw, int ih, int gx, int y0, int ph,
+                                double vmin, double vmax, int prow, int sc)
+{
+    double t[8];
+    char lab[8][32];
+    int rows[8];
+    const int n = profile_ticks(ph, vmin, vmax, sc, t, lab, y0, rows);
+    for (int y = y0; y < y0 + ph; y++)
+        for (int d = 1; d <= sc; d++)
+            put(img, iw, ih, gx - d, y, AXIS_INK);
+    const int room = gx - 3 * sc - 4 * sc - 2 * sc;
+    for (int k = 0; k < n; k++) {
+        for (int x = gx - sc - 4 * sc; x < gx; x++)
+            for (int d = 0; d < sc; d++)
+                put(img, iw, ih, x, rows[k] + d, AXIS_INK);
+        int ty = rows[k] - PLOT_FONT_CAP * sc / 2;
+        ty = ty < y0 ? y0 : ty;
+        ty = ty + PLOT_FONT_CAP * sc > y0 + ph - 1 ? y0 + ph - 1 - PLOT_FONT_CAP * sc : ty;
+        const int w = plot_font_width(lab[k], sc) < room ? plot_font_width(lab[k], sc) : room;
+        plot_font_draw(img, iw, ih, gx - 7 * sc - w, ty, lab[k], room, sc, TEXT_INK, NULL);
+    }
+    char b[64];
+    snprintf(b, sizeof b, "row %d: h (height units)", prow);
+    const int w = plot_font_width(b, sc);
+    if (w < iw - gx - 6 * sc)
+        plot_font_draw(img, iw, ih, iw - 1 - 3 * sc - w, y0 + 2 * sc, b, w, sc, TEXT_INK,
+                       WHITE_INK);
+}
+
 int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned char **rgb,
                int *img_w, int *img_h, char *err, size_t errlen)
 {
@@ -151,7 +382,11 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
         }
     }
     const int z = o->zoom;
-    const long long iwl = (long long)cw * z, ihl = (long long)ch * z + ph;
+    /* the profile's height axis: labels in a gutter left of map and panel */
+    const int axis = ph > 0 && (long long)cw * z >= PROFILE_AXIS_MIN_W && ph >= PROFILE_AXIS_MIN_H;
+    const int asc = axis ? axis_scale(cw * z, ph) : 0, gx = axis ? gutter_width(asc) : 0;
+    const int sh = o->annotate ? strip_height(cw * z + gx, o) : 0;
+    const long long iwl = (long long)cw * z + gx, ihl = (long long)ch * z + ph + sh;
     if (iwl > RENDER_MAX_SIDE || ihl > RENDER_MAX_SIDE) {
         fs_set_err(err, errlen, "render: image %lld x %lld too large", iwl, ihl);
         return -1;
@@ -171,9 +406,12 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
     const double zen = (90.0 - o->sun_altitude_deg) * PI / 180, az = o->sun_azimuth_deg * PI / 180;
     const double czen = cos(zen), szen = sin(zen), caz = cos(az), saz = sin(az);
     const size_t rowbytes = (size_t)iw * 3;
+    const size_t mapbytes = (size_t)cw * z * 3;
     for (int j = 0; j < ch; j++) {
         int y = wrap(cy + j, H);
-        unsigned char *out = img + (size_t)j * z * rowbytes, *p = out;
+        unsigned char *out = img + (size_t)j * z * rowbytes + (size_t)gx * 3, *p = out;
+        for (int r = 0; r < z && gx > 0; r++)
+            memset(out - (size_t)gx * 3 + (size_t)r * rowbytes, 255, (size_t)gx * 3);
         for (int k = 0; k < cw; k++) {
             int x = wrap(cx + k, W);
             const unsigned char *c = viridis_rgb[colour_index(h[(size_t)y * W + x], vmin, range)];
@@ -189,15 +427,19 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
                 memcpy(p, px, 3);
         }
         for (int r = 1; r < z; r++)
-            memcpy(out + (size_t)r * rowbytes, out, rowbytes);
+            memcpy(out + (size_t)r * rowbytes, out, mapbytes);
     }
 
     if (ph > 0) {
-        /* Marker: one pixel row through the middle of the row's block. */
+        /* Marker: two pixel rows from the even row at or above the middle of
+         * the row's block, so that both chroma rows of a yuv420p 2 x 2 block
+         * are red and the line stays red in an H.264 video; it runs
+         * through the gutter too, a mark beside the map. */
         int j = wrap(prow - cy, H);
         if (j < ch)
-            for (int x = 0; x < iw; x++)
-                put(img, iw, ih, x, j * z + z / 2, MARKER_INK);
+            for (int r = 0; r < 2; r++)
+                for (int x = 0; x < iw; x++)
+                    put(img, iw, ih, x, ((j * z + z / 2) & ~1) + r, MARKER_INK);
         /* Panel: white; v maps to py = (ph - 1) * (vmax - v) / (vmax - vmin)
          * rounded and clamped (vmax at the top row of the panel, vmin at the
          * bottom); point k sits at the centre of column k's pixel block,
@@ -205,6 +447,8 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
         unsigned char *panel = img + (size_t)ch * z * rowbytes;
         memset(panel, 255, (size_t)ph * rowbytes);
         const int y0 = ch * z;
+        if (axis)
+            draw_profile_grid(img, iw, ih, gx, y0, ph, vmin, vmax, asc);
         int have = 0, lx = 0, ly = 0;
         for (int k = 0; k < cw; k++) {
             double v = h[(size_t)prow * W + wrap(cx + k, W)];
@@ -214,21 +458,81 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
             }
             double t = range > 0 ? (vmax - v) / range : 1.0;
             t = t < 0 ? 0 : (t > 1 ? 1 : t);
-            int px = k * z + z / 2, py = y0 + (int)((ph - 1) * t + 0.5);
+            int px = gx + k * z + z / 2, py = y0 + (int)((ph - 1) * t + 0.5);
             if (have)
                 line(img, iw, ih, lx, ly, px, py, PROFILE_INK);
             else
-                line(img, iw, ih, k == 0 ? 0 : px, py, px, py, PROFILE_INK);
+                line(img, iw, ih, k == 0 ? gx : px, py, px, py, PROFILE_INK);
             have = 1;
             lx = px;
             ly = py;
         }
         if (have)
             line(img, iw, ih, lx, ly, iw - 1, ly, PROFILE_INK);
+        if (axis)
+            draw_profile_labels(img, iw, ih, gx, y0, ph, vmin, vmax, prow, asc);
     }
+    if (sh > 0)
+        draw_strip(img, iw, ih, ch * z + ph, vmin, vmax, o);
 
     *rgb = img;
     *img_w = iw;
     *img_h = ih;
     return 0;
+}
+
+/* Contract in render.h. */
+void render_range(const double *h, int W, int H, const render_opts *o, double *vmin, double *vmax)
+{
+    *vmin = o ? o->vmin : 0.0;
+    *vmax = o ? o->vmax : 0.0;
+    colour_range(h, (size_t)W * (size_t)H, vmin, vmax);
+}
+
+/* Contract in render.h. */
+int render_png(const char *path, const double *h, int W, int H, const render_opts *o,
+               const char *scale, int ntext, const char *const *keys, const char *const *vals,
+               int *img_w, int *img_h, char *err, size_t errlen)
+{
+    enum { EXTRA = 4, MAXTEXT = 16 };
+    if (ntext < 0 || ntext > MAXTEXT - EXTRA || (ntext > 0 && (!keys || !vals))) {
+        fs_set_err(err, errlen, "render: invalid text chunk list");
+        return -2;
+    }
+    if (!h || W < 1 || H < 1) {
+        fs_set_err(err, errlen, "render: invalid lattice %d x %d", W, H);
+        return -2;
+    }
+    render_opts ro;
+    if (o)
+        ro = *o;
+    else
+        render_opts_default(&ro);
+    render_range(h, W, H, &ro, &ro.vmin, &ro.vmax);
+    char lo[40], hi[40];
+    snprintf(lo, sizeof lo, "%.17g", ro.vmin);
+    snprintf(hi, sizeof hi, "%.17g", ro.vmax);
+    const char *k[MAXTEXT], *v[MAXTEXT];
+    for (int i = 0; i < ntext; i++) {
+        k[i] = keys[i];
+        v[i] = vals[i];
+    }
+    const char *ek[EXTRA] = {"vmin", "vmax", "scale", "colormap"};
+    const char *ev[EXTRA] = {lo, hi, scale && scale[0] ? scale : "lattice",
+                             ro.shade ? "viridis, hillshaded" : "viridis"};
+    for (int i = 0; i < EXTRA; i++) {
+        k[ntext + i] = ek[i];
+        v[ntext + i] = ev[i];
+    }
+    unsigned char *rgb = NULL;
+    int iw, ih;
+    if (render_rgb(h, W, H, &ro, &rgb, &iw, &ih, err, errlen) != 0)
+        return -2;
+    const int rc = png_write_rgb_file(path, rgb, iw, ih, ntext + EXTRA, k, v, err, errlen);
+    free(rgb);
+    if (rc == 0 && img_w)
+        *img_w = iw;
+    if (rc == 0 && img_h)
+        *img_h = ih;
+    return rc;
 }

@@ -5,7 +5,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "config.h"
+#include "frames.h"
 #include "npy.h"
 #include "render.h"
 #include "version.h"
@@ -22,7 +25,10 @@ static void usage(FILE *f)
             "  --vmin V --vmax V      fixed colour scale (default: the lattice's range)\n"
             "  --no-shade             plain colour map, no hillshade\n"
             "  --profile-row Y        draw the profile of row Y below the map\n"
-            "  --crop X,Y,W,H         render only this window (periodic)\n");
+            "  --crop X,Y,W,H         render only this window (periodic)\n"
+            "  --no-annotate          the bare map: no strip with the colour bar, its height\n"
+            "                         ticks and the caption (--annotate, the default, keeps it)\n"
+            "The PNG's text chunks hold vmin, vmax and scale (docs/frames.md).\n");
 }
 
 /* Parses a double option value; returns 0 or -1 after printing a message. */
@@ -37,12 +43,40 @@ static int num(const char *opt, const char *s, double *v)
     return 0;
 }
 
+/* The captions of a render's strip: the file, its size and the colour
+ * scale; and, when a params.ini of a run lies beside the file, the model
+ * line of the run's frames (with t at the end of the run for final.npy). */
+static void render_captions(const char *in, int W, int H, const render_opts *o, char *cap0,
+                            size_t n0, char *cap1, size_t n1)
+{
+    char dir[RIPPLES_PATH_MAX + 16], err[256];
+    const char *slash = strrchr(in, '/');
+    const char *base = slash ? slash + 1 : in;
+    snprintf(dir, sizeof dir, "%.*s%sparams.ini", slash ? (int)(slash - in) : 0, in,
+             slash ? "/" : "");
+    ripples_params p;
+    params_defaults(&p);
+    const int have = access(dir, R_OK) == 0 && config_load_file(&p, dir, err, sizeof err) == 0 &&
+                     p.W == W && p.H == H;
+    cap1[0] = '\0';
+    if (have)
+        frames_caption(&p, cap1, n1);
+    if (have && strcmp(base, "final.npy") == 0)
+        snprintf(cap0, n0, "%s: t = %llu (%.4g MCS), colour scale: %s", base,
+                 (unsigned long long)p.iters, (double)p.iters / ((double)W * H),
+                 o->vmin < o->vmax ? "fixed" : "lattice");
+    else
+        snprintf(cap0, n0, "%s, %d x %d, colour scale: %s", base, W, H,
+                 o->vmin < o->vmax ? "fixed" : "lattice");
+}
+
 int render_main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
     render_opts o;
     render_opts_default(&o);
     o.zoom = 4;
+    o.annotate = 1;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         double v;
@@ -68,6 +102,8 @@ int render_main(int argc, char **argv)
                 return 2;
         } else if (strcmp(a, "--no-shade") == 0) {
             o.shade = 0;
+        } else if (strcmp(a, "--annotate") == 0 || strcmp(a, "--no-annotate") == 0) {
+            o.annotate = a[2] == 'a';
         } else if (strcmp(a, "--profile-row") == 0 && has) {
             if (num(a, argv[++i], &v) != 0)
                 return 2;
@@ -99,23 +135,21 @@ int render_main(int argc, char **argv)
         fprintf(stderr, "ripples render: %s\n", err);
         return 2;
     }
-    unsigned char *rgb = NULL;
-    int iw, ih;
-    int rc = 0;
-    if (render_rgb(h, W, H, &o, &rgb, &iw, &ih, err, sizeof err) != 0) {
+    char cap0[RIPPLES_PATH_MAX + 160], cap1[512];
+    render_captions(in, W, H, &o, cap0, sizeof cap0, cap1, sizeof cap1);
+    o.caption[0] = cap0;
+    o.caption[1] = cap1;
+    const char *keys[] = {"Software", "source"};
+    const char *vals[] = {"ripples " RIPPLES_VERSION, in};
+    int iw = 0, ih = 0, rc = 0;
+    const int wr = render_png(out, h, W, H, &o, o.vmin < o.vmax ? "fixed" : "lattice", 2, keys,
+                              vals, &iw, &ih, err, sizeof err);
+    if (wr != 0) {
         fprintf(stderr, "ripples render: %s\n", err);
-        rc = 2;
+        rc = wr == -2 ? 2 : 1;
     } else {
-        const char *keys[] = {"Software", "source"};
-        const char *vals[] = {"ripples " RIPPLES_VERSION, in};
-        if (png_write_rgb_file(out, rgb, iw, ih, 2, keys, vals, err, sizeof err) != 0) {
-            fprintf(stderr, "ripples render: %s\n", err);
-            rc = 1;
-        } else {
-            printf("wrote %s (%d x %d pixels)\n", out, iw, ih);
-        }
+        printf("wrote %s (%d x %d pixels)\n", out, iw, ih);
     }
-    free(rgb);
     free(h);
     return rc;
 }

@@ -306,8 +306,10 @@ static int burst_end(outputs *o)
 }
 
 /* One check of the ripple counts at the current state: continues a burst,
- * begins one on a drop (the ring's snapshots, then this state), or keeps this
- * state in the ring.  Returns 0, or -1 with o->err. */
+ * or begins one on a drop (the ring's snapshots, then this state); every
+ * checked state then goes into the ring, burst frames included, so that a
+ * burst that begins soon after another still has its capture_before frames
+ * (some of them the other's last ones).  Returns 0, or -1 with o->err. */
 static int capture_check(outputs *o, const sim *s)
 {
     const double *h = dense_now(o, s);
@@ -334,6 +336,7 @@ static int capture_check(outputs *o, const sim *s)
     if (o->burst_left > 0) {
         if (burst_frame(o, h, s->t) != 0)
             return -1;
+        snap_ring_push(&o->ring, h, s->t);
         if (--o->burst_left == 0)
             return burst_end(o);
         return 0;
@@ -359,9 +362,9 @@ static int capture_check(outputs *o, const sim *s)
         if (burst_frame(o, h, t) != 0)
             return -1;
     }
-    snap_ring_clear(&o->ring);
     if (burst_frame(o, h, s->t) != 0)
         return -1;
+    snap_ring_push(&o->ring, h, s->t);
     o->burst_left = o->p->capture_after;
     if (o->burst_left == 0)
         return burst_end(o);

@@ -120,7 +120,10 @@ expect_fail analyze_bad_option 2 "unknown option '--bogus'" "$R" analyze r1/fina
 # --- ripples render re-renders a saved lattice
 mkdir -p rr
 "$R" render r1/final.npy --out rr/img.png --zoom 3 --profile-row 5 >rr.log 2>&1 &&
-    [ -s rr/img.png ] && ! ls rr | grep -q part && grep -q '120 x' rr.log && ok render_writes || bad render_writes "$(cat rr.log)"
+    [ -s rr/img.png ] && ! ls rr | grep -q part && grep -q '(160 x' rr.log && ok render_writes || bad render_writes "$(cat rr.log)"
+# (120 columns of map and the 40 of the profile's height axis; --no-annotate: the bare map)
+"$R" render r1/final.npy --out rr/bare.png --zoom 3 --no-annotate >rr.log 2>&1 &&
+    grep -q '(120 x 72 pixels)' rr.log && ok render_no_annotate || bad render_no_annotate "$(cat rr.log)"
 expect_fail render_bad_zoom 2 'zoom 0 out of range' "$R" render r1/final.npy --out rr/x.png --zoom 0
 expect_fail render_bad_row 2 'profile' "$R" render r1/final.npy --out rr/x.png --profile-row 99
 expect_fail render_no_out 2 'need FILE.npy and --out' "$R" render r1/final.npy

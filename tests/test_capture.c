@@ -266,6 +266,7 @@ static void test_run_scale(test_ctx *t)
     p.iters = 200000;
     p.frames = 3;
     p.shade = 0;
+    p.annotate = 0; /* the bare map: its pixels are what is measured */
     p.threads = 1;
     if (run_both_scales(t, &p, dir) != 0)
         return;
@@ -394,6 +395,7 @@ static void test_run_scale_far_from_zero(test_ctx *t)
     p.h0 = 1e6;
     p.frames = 2;
     p.shade = 0;
+    p.annotate = 0;
     p.threads = 1;
     if (run_both_scales(t, &p, dir) != 0)
         return;
@@ -406,6 +408,134 @@ static void test_run_scale_far_from_zero(test_ctx *t)
     fs_remove_tree(dir);
 }
 
+/* The colour range of a frame as its text chunks give it ("vmin", "vmax"
+ * parsed, "scale" copied); 0, or -1 when a chunk is missing. */
+static int frame_range(const char *path, double *lo, double *hi, char *scale, size_t n)
+{
+    char v[64];
+    if (png_read_text(path, "vmin", v, sizeof v) != 0)
+        return -1;
+    *lo = strtod(v, NULL);
+    if (png_read_text(path, "vmax", v, sizeof v) != 0)
+        return -1;
+    *hi = strtod(v, NULL);
+    return png_read_text(path, "scale", scale, n);
+}
+
+/* Every frame names its colour range: under the run-wide scale all frames
+ * one range (the grown ripples' span, far more than the t = 0 noise), each
+ * its own under frame_scale = frame (the t = 0 frame: the noise of 0.01),
+ * and the fixed vmin / vmax when set.  Annotated frames of one run share one
+ * size, taller than the bare map. */
+static void test_frame_range_chunks(test_ctx *t)
+{
+    char dir[] = "/tmp/ripples_capture_XXXXXX";
+    CHECK(t, mkdtemp(dir) != NULL);
+    ripples_params p;
+    params_defaults(&p);
+    p.W = p.H = 32;
+    p.iters = 200000;
+    p.frames = 3;
+    p.threads = 1;
+    if (run_both_scales(t, &p, dir) != 0)
+        return;
+    ripples_params q = p;
+    q.vmin = -2;
+    q.vmax = 2.5;
+    if (run_into(t, &q, NULL, dir, "fixed") != 0)
+        return;
+    const char *sub[3] = {"run", "frame", "fixed"};
+    for (int s = 0; s < 3; s++) {
+        double lo0 = 0, hi0 = 0;
+        int w0 = 0, h0 = 0;
+        for (int k = 0; k < 3; k++) {
+            char path[RIPPLES_PATH_MAX + 64], scale[16] = "", err[256];
+            snprintf(path, sizeof path, "%s/%s/frames/frame_%06d.png", dir, sub[s], k);
+            double lo = NAN, hi = NAN;
+            CHECK(t, frame_range(path, &lo, &hi, scale, sizeof scale) == 0);
+            CHECK(t, strcmp(scale, sub[s]) == 0 && lo < hi);
+            unsigned char *rgb = NULL;
+            int w = 0, h = 0;
+            CHECK(t, png_read_rgb(path, &rgb, &w, &h, err, sizeof err) == 0);
+            free(rgb);
+            if (k == 0) {
+                lo0 = lo;
+                hi0 = hi;
+                w0 = w;
+                h0 = h;
+                CHECK(t, h > w + 40); /* square map plus the strip */
+                if (s == 1)
+                    CHECK(t, hi - lo < 0.05); /* t = 0: the initial noise */
+                if (s == 0)
+                    CHECK(t, hi - lo > 0.5);
+                if (s == 2)
+                    CHECK(t, lo == -2 && hi == 2.5);
+            } else {
+                CHECK(t, w == w0 && h == h0);
+                if (s != 1)
+                    CHECK(t, lo == lo0 && hi == hi0);
+                else
+                    CHECK(t, hi - lo > 10 * (hi0 - lo0));
+            }
+        }
+    }
+    fs_remove_tree(dir);
+}
+
+/* The README's merge command (NO, legacy-A, 150 x 150, 6e7 iterations,
+ * capture = 4 every 1e6 from 1e7; about 3 s): its bursts 3 and 4 begin 2 and
+ * 1 checks after the previous burst ended, and had 6 and 5 frames while the
+ * ring was emptied by each burst.  Now every burst holds capture_before +
+ * 1 + capture_after = 9 frames (the ring keeps the states of the burst
+ * before), and merges.csv's frames column says how many are on disk. */
+static void test_bursts_full(test_ctx *t)
+{
+    char dir[] = "/tmp/ripples_capture_XXXXXX";
+    CHECK(t, mkdtemp(dir) != NULL);
+    ripples_params p;
+    params_defaults(&p);
+    char err[512];
+    CHECK(t, config_load_file(&p, "data/legacy-A.ini", err, sizeof err) == 0);
+    p.model = MODEL_NO;
+    p.iters = 60000000;
+    p.capture = 4;
+    p.capture_every = 1000000;
+    p.capture_from = 10000000;
+    p.frames = 0;
+    p.annotate = 0;
+    p.threads = 1; /* the coloured scheme's result does not depend on it */
+    if (run_into(t, &p, NULL, dir, "m") != 0)
+        return;
+    char path[RIPPLES_PATH_MAX + 64], line[256];
+    snprintf(path, sizeof path, "%s/m/merges.csv", dir);
+    FILE *f = fopen(path, "r");
+    CHECK(t, f != NULL);
+    int bursts = 0, full = 0, ondisk = 0;
+    unsigned long long prev_t = 0, tm;
+    int close = 0; /* bursts that begin within capture_before checks of the last one's end */
+    while (f && fgets(line, sizeof line, f)) {
+        int id, nf;
+        if (sscanf(line, "%d,%llu,%*[^,],%*d,%*d,%*d,%*d,%*d,%d", &id, &tm, &nf) != 3)
+            continue;
+        bursts++;
+        full += nf == 9;
+        close += prev_t && tm - prev_t <= (4 + 4) * 1000000ull;
+        prev_t = tm;
+        int n = 0;
+        for (int k = 0; k < 12; k++) {
+            snprintf(path, sizeof path, "%s/m/merges/merge_%03d/frame_%03d.png", dir, id, k);
+            n += access(path, F_OK) == 0;
+        }
+        ondisk += n == nf;
+    }
+    if (f)
+        fclose(f);
+    printf("     %d bursts (%d close to the one before), %d of 9 frames, %d match the disk\n",
+           bursts, close, full, ondisk);
+    CHECK(t, bursts == 4 && close >= 2 && full == 4 && ondisk == 4);
+    fs_remove_tree(dir);
+}
+
 static const test_case cases[] = {
     {"run_scale_far_from_zero", test_run_scale_far_from_zero},
     {"aval_bins", test_aval_bins},
@@ -415,6 +545,8 @@ static const test_case cases[] = {
     {"ring", test_ring},
     {"merge_burst", test_merge_burst},
     {"run_scale", test_run_scale},
+    {"frame_range_chunks", test_frame_range_chunks},
+    {"bursts_full", test_bursts_full},
 };
 
 int main(int argc, char **argv)

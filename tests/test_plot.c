@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "bench.h"
 #include "plot.h"
 #include "png_out.h"
 
@@ -634,6 +635,60 @@ static void test_demo_charts(test_ctx *t)
     }
 }
 
+/* The charts `ripples bench --accuracy` draws (rebuilt, as --replot does,
+ * from the rows of docs/speed-vs-accuracy.md's two tables, where "sync" and
+ * "sync tanh=fast", "coloured" and "coloured bands=2" sit close): no two
+ * point labels meet, none leaves the data area, and every label is drawn.
+ * Written to $PLOT_DEMO_DIR when set, to be looked at. */
+static void test_accuracy_labels(test_ctx *t)
+{
+    const char *csv[2] = {"tests/data/accuracy-defaults.csv", "tests/data/accuracy-legacy-a.csv"};
+    const char *dir = getenv("PLOT_DEMO_DIR");
+    for (int c = 0; c < 2; c++) {
+        char err[512] = "";
+        plot *pl = bench_accuracy_chart(csv[c], err, sizeof err);
+        CHECK(t, pl != NULL);
+        if (!pl) {
+            printf("     %s\n", err);
+            continue;
+        }
+        int box[4 * 64], x0, y0, x1, y1;
+        const int n = plot_note_boxes(pl, box, 64);
+        plot_area(pl, &x0, &y0, &x1, &y1, NULL, NULL);
+        CHECK(t, n == 24); /* 10 NO and 14 SCA methods besides the reference */
+        int meet = 0, out = 0, hidden = 0;
+        for (int i = 0; i < n; i++) {
+            const int *a = box + 4 * i;
+            hidden += a[2] < a[0];
+            out += a[0] < x0 || a[1] < y0 || a[2] > x1 || a[3] > y1;
+            for (int j = 0; j < i; j++) {
+                const int *b = box + 4 * j;
+                meet += a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3];
+            }
+        }
+        printf("     %s: %d labels, %d pairs meet, %d outside, %d not drawn\n", csv[c], n, meet,
+               out, hidden);
+        CHECK(t, meet == 0 && out == 0 && hidden == 0);
+        if (dir) {
+            char path[512];
+            snprintf(path, sizeof path, "%s/bench-accuracy-%d.png", dir, c);
+            CHECK(t, plot_write_png(pl, path, err, sizeof err) == 0);
+        }
+        plot_free(pl);
+    }
+}
+
+/* Text grows with the figure: the sweep and reproduce charts (800 x 560)
+ * get scale 2, small ones 1, and the labels of a chart there are twice as
+ * tall as at scale 1. */
+static void test_auto_scale(test_ctx *t)
+{
+    CHECK(t, plot_auto_scale(800, 560) == 2 && plot_auto_scale(1100, 720) == 2);
+    CHECK(t, plot_auto_scale(400, 300) == 1 && plot_auto_scale(200, 499) == 1);
+    CHECK(t, plot_auto_scale(1600, 1200) == 3 && plot_auto_scale(4000, 3000) == 4);
+    CHECK(t, plot_font_width("x=1", 2) == 2 * plot_font_width("x=1", 1));
+}
+
 static const test_case cases[] = {
     {"ticks_linear_125", test_ticks_linear_125},
     {"ticks_log", test_ticks_log},
@@ -651,6 +706,8 @@ static const test_case cases[] = {
     {"far_points", test_far_points},
     {"hline_and_legend", test_hline_and_legend},
     {"demo_charts", test_demo_charts},
+    {"accuracy_labels", test_accuracy_labels},
+    {"auto_scale", test_auto_scale},
 };
 
 int main(int argc, char **argv)

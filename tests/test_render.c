@@ -316,11 +316,12 @@ static void test_profile_panel(test_ctx *t)
         joined += is_dark(px(img, iw, 7, y)) || is_dark(px(img, iw, 8, y)) ||
                   is_dark(px(img, iw, 9, y));
     CHECK(t, joined == 7);
-    /* red marker through the middle of row 1's block (pixel row 3) */
+    /* red marker: 2 rows from the even row at or above the middle of row
+     * 1's block (pixel rows 2..3; the middle is row 3) */
     const unsigned char red[3] = {230, 30, 30};
     for (int x = 0; x < iw; x++) {
-        CHECK(t, same(px(img, iw, x, 3), red));
-        CHECK(t, !same(px(img, iw, x, 2), red));
+        CHECK(t, same(px(img, iw, x, 2), red) && same(px(img, iw, x, 3), red));
+        CHECK(t, !same(px(img, iw, x, 1), red) && !same(px(img, iw, x, 4), red));
     }
     free(img);
     /* a crop without that row: no marker, panel still there */
@@ -442,6 +443,269 @@ static void test_png_text_and_atomic(test_ctx *t)
     rmdir(dir);
 }
 
+/* BT.601 full-range RGB -> Y, Cb, Cr and back, as ffmpeg's yuv420p does
+ * it, to check what survives chroma subsampling. */
+static void to_ycc(const unsigned char *p, double *y, double *cb, double *cr)
+{
+    *y = 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2];
+    *cb = 128 - 0.168736 * p[0] - 0.331264 * p[1] + 0.5 * p[2];
+    *cr = 128 + 0.5 * p[0] - 0.418688 * p[1] - 0.081312 * p[2];
+}
+
+/* The row marker is 2 pixels tall from an even row at every zoom and row, so
+ * each 2 x 2 chroma block it touches is all red: after yuv420p subsampling
+ * (chroma averaged over 2 x 2 blocks, each pixel keeping its own luma) the
+ * line is still red (R well above G and B), where a 1-pixel line mixed with
+ * the map's greens (the old marker) goes grey. */
+static void test_marker_survives_yuv420p(test_ctx *t)
+{
+    enum { W = 40, H = 30 };
+    double h[W * H];
+    for (int i = 0; i < W * H; i++)
+        h[i] = (i % W) * 0.1 + (i / W) * 0.05; /* mid-map greens and blues */
+    const unsigned char red[3] = {230, 30, 30};
+    int bad = 0, checked = 0;
+    for (int z = 1; z <= 5; z++)
+        for (int row = 0; row < H; row += 7) {
+            render_opts o;
+            render_opts_default(&o);
+            o.zoom = z;
+            o.profile_row = row;
+            o.profile_height = 16;
+            unsigned char *img = NULL;
+            int iw, ih;
+            char err[256];
+            if (render_rgb(h, W, H, &o, &img, &iw, &ih, err, sizeof err) != 0) {
+                CHECK(t, 0);
+                continue;
+            }
+            int first = -1, rows = 0;
+            for (int y = 0; y < H * z; y++)
+                if (same(px(img, iw, iw / 2, y), red)) {
+                    first = first < 0 ? y : first;
+                    rows++;
+                }
+            CHECK(t, rows == 2 && first % 2 == 0 && first / z <= row && (first + 1) / z >= row);
+            for (int y = first & ~1; first >= 0 && y < first + 2; y++)
+                for (int x = 0; x + 1 < iw; x += 2) {
+                    double cb = 0, cr = 0, yy, b, r;
+                    for (int k = 0; k < 4; k++) {
+                        to_ycc(px(img, iw, x + (k & 1), (y & ~1) + (k >> 1)), &yy, &b, &r);
+                        cb += b / 4;
+                        cr += r / 4;
+                    }
+                    to_ycc(px(img, iw, x, y), &yy, &b, &r);
+                    const double R = yy + 1.402 * (cr - 128);
+                    const double G = yy - 0.344136 * (cb - 128) - 0.714136 * (cr - 128);
+                    const double B = yy + 1.772 * (cb - 128);
+                    bad += !(R > G + 120 && R > B + 120);
+                    checked++;
+                }
+            free(img);
+        }
+    printf("     %d marker pixels after 4:2:0 subsampling, %d not red\n", checked, bad);
+    CHECK(t, checked > 0 && bad == 0);
+}
+
+/* render_png's text chunks give back the colour range exactly: the lattice's
+ * own min and max, or the fixed vmin / vmax, with the caller's scale word;
+ * bad options write nothing and return -2. */
+static void test_range_chunks(test_ctx *t)
+{
+    enum { W = 9, H = 7 };
+    double h[W * H];
+    for (int i = 0; i < W * H; i++)
+        h[i] = sin(i * 0.7) * 3.1 + 0.123456789;
+    h[5] = NAN; /* skipped by the range, like render_rgb */
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (int i = 0; i < W * H; i++)
+        if (isfinite(h[i])) {
+            lo = h[i] < lo ? h[i] : lo;
+            hi = h[i] > hi ? h[i] : hi;
+        }
+    char dir[64], path[128], err[256], v[64];
+    if (make_tmpdir(t, dir) != 0)
+        return;
+    snprintf(path, sizeof path, "%s/r.png", dir);
+    const char *keys[] = {"source"}, *vals[] = {"test"};
+    for (int fixed = 0; fixed < 2; fixed++) {
+        render_opts o;
+        render_opts_default(&o);
+        o.annotate = fixed; /* the strip changes the image, not the chunks */
+        if (fixed) {
+            o.vmin = -1.25;
+            o.vmax = 0.1 + 0.2; /* 0.30000000000000004: must come back bit for bit */
+        }
+        int iw = 0, ih = 0;
+        CHECK(t, render_png(path, h, W, H, &o, fixed ? "fixed" : NULL, 1, keys, vals, &iw, &ih,
+                            err, sizeof err) == 0);
+        CHECK(t, iw == W && (fixed ? ih > H : ih == H));
+        double a = NAN, b = NAN;
+        CHECK(t, png_read_text(path, "vmin", v, sizeof v) == 0 && (a = strtod(v, NULL), 1));
+        CHECK(t, png_read_text(path, "vmax", v, sizeof v) == 0 && (b = strtod(v, NULL), 1));
+        CHECK(t, a == (fixed ? -1.25 : lo) && b == (fixed ? 0.1 + 0.2 : hi));
+        CHECK(t, png_read_text(path, "scale", v, sizeof v) == 0 &&
+                     strcmp(v, fixed ? "fixed" : "lattice") == 0);
+        CHECK(t, png_read_text(path, "colormap", v, sizeof v) == 0 &&
+                     strcmp(v, "viridis, hillshaded") == 0);
+        CHECK(t, png_read_text(path, "source", v, sizeof v) == 0 && strcmp(v, "test") == 0);
+        /* the heights come back from an unshaded frame to within half a level */
+        o.shade = 0;
+        o.annotate = 0;
+        CHECK(t, render_png(path, h, W, H, &o, NULL, 0, NULL, NULL, NULL, NULL, err,
+                            sizeof err) == 0);
+        png_read_text(path, "vmin", v, sizeof v);
+        a = strtod(v, NULL);
+        png_read_text(path, "vmax", v, sizeof v);
+        b = strtod(v, NULL);
+        unsigned char *img = NULL;
+        int w2, h2;
+        double worst = 0;
+        if (png_read_rgb(path, &img, &w2, &h2, err, sizeof err) == 0) {
+            for (int i = 0; i < W * H; i++) {
+                if (!isfinite(h[i]) || h[i] < a || h[i] > b)
+                    continue;
+                int best = 0, bd = 1 << 30;
+                for (int c = 0; c < 256; c++) {
+                    int d = 0;
+                    for (int m = 0; m < 3; m++)
+                        d += abs(viridis_rgb[c][m] - img[3 * i + m]);
+                    if (d < bd) {
+                        bd = d;
+                        best = c;
+                    }
+                }
+                const double e = fabs(a + best / 255.0 * (b - a) - h[i]);
+                worst = e > worst ? e : worst;
+            }
+        }
+        CHECK(t, img != NULL && worst <= (b - a) / 510 * 1.000001);
+        free(img);
+    }
+    render_opts bad;
+    render_opts_default(&bad);
+    bad.zoom = 0;
+    remove(path);
+    CHECK(t, render_png(path, h, W, H, &bad, NULL, 0, NULL, NULL, NULL, NULL, err, sizeof err) == -2);
+    CHECK(t, !fs_exists(path));
+    rmdir(dir);
+}
+
+/* Number of pixels darker than 100 in every channel inside a rectangle. */
+static int dark_pixels(const unsigned char *img, int iw, int x0, int y0, int x1, int y1)
+{
+    int n = 0;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            const unsigned char *p = px(img, iw, x, y);
+            n += p[0] < 100 && p[1] < 100 && p[2] < 100;
+        }
+    return n;
+}
+
+/* The annotation strip: the map above it is the bare render's, pixel for
+ * pixel; below it the colour bar runs from viridis 0 (left) to 255 (right);
+ * the captions are inked; and the strip's height does not depend on the
+ * heights or on the length of caption line 0, so a run's frames (t changes)
+ * keep one size. */
+static void test_annotation_strip(test_ctx *t)
+{
+    enum { W = 150, H = 40, Z = 4 };
+    static double h[W * H];
+    for (int i = 0; i < W * H; i++)
+        h[i] = sin((i % W) * 0.2) * 2 + (i / W) * 0.01;
+    render_opts o;
+    render_opts_default(&o);
+    o.zoom = Z;
+    unsigned char *bare = NULL, *ann = NULL, *ann2 = NULL;
+    int bw, bh, aw, ah, aw2, ah2;
+    char err[256];
+    CHECK(t, render_rgb(h, W, H, &o, &bare, &bw, &bh, err, sizeof err) == 0);
+    o.annotate = 1;
+    o.caption[0] = "t = 100 (0.01667 MCS), colour scale: run";
+    o.caption[1] = "SCA 150 x 40, flux E, q0 = 0.3, delta = 12.5, eps = 0.3, D = 0.4, theta_r = 37, "
+                   "tau = 1e-09, scheme coloured, seed 1";
+    CHECK(t, render_rgb(h, W, H, &o, &ann, &aw, &ah, err, sizeof err) == 0);
+    double h2[W * H];
+    for (int i = 0; i < W * H; i++)
+        h2[i] = h[i] * 1000;
+    o.caption[0] = "t = 123456789012 (2.058e+07 MCS), colour scale: run";
+    CHECK(t, render_rgb(h2, W, H, &o, &ann2, &aw2, &ah2, err, sizeof err) == 0);
+    if (bare && ann && ann2) {
+        CHECK(t, aw == bw && ah > bh + 40 && aw2 == aw && ah2 == ah);
+        CHECK(t, memcmp(bare, ann, (size_t)bw * bh * 3) == 0);
+        /* the bar: its first row of colour, found below the map */
+        int by = -1;
+        for (int y = bh; y < ah && by < 0; y++)
+            if (!same(px(ann, aw, aw / 2, y), (const unsigned char[3]){255, 255, 255}))
+                by = y;
+        CHECK(t, by > bh);
+        if (by > bh) {
+            int l = 0, r = aw - 1;
+            while (l < aw && !same(px(ann, aw, l, by + 2), viridis_rgb[0]))
+                l++;
+            while (r > 0 && !same(px(ann, aw, r, by + 2), viridis_rgb[255]))
+                r--;
+            CHECK(t, l < aw / 4 && r > aw * 3 / 4);
+            /* text: tick labels and three caption lines below the bar */
+            CHECK(t, dark_pixels(ann, aw, 0, by + 12, aw - 1, ah - 1) > 500);
+        }
+    }
+    free(bare);
+    free(ann);
+    free(ann2);
+}
+
+/* A wide panel gets a height axis: a gutter left of map and panel (the map
+ * moves right by it, unchanged), tick marks on the axis line at round
+ * heights, each with a label in the gutter, and grid lines across. */
+static void test_profile_axis(test_ctx *t)
+{
+    enum { W = 100, H = 10, Z = 2, PH = 96 };
+    double h[W * H];
+    for (int i = 0; i < W * H; i++)
+        h[i] = (i % W) / 9.9; /* 0 .. 10 along x */
+    render_opts o;
+    render_opts_default(&o);
+    o.zoom = Z;
+    o.shade = 0;
+    o.vmin = 0;
+    o.vmax = 10;
+    unsigned char *map = NULL, *img = NULL;
+    int mw, mh, iw, ih;
+    char err[256];
+    CHECK(t, render_rgb(h, W, H, &o, &map, &mw, &mh, err, sizeof err) == 0);
+    o.profile_row = 3;
+    o.profile_height = PH;
+    CHECK(t, render_rgb(h, W, H, &o, &img, &iw, &ih, err, sizeof err) == 0);
+    if (map && img) {
+        const int gx = iw - mw;
+        CHECK(t, gx >= 20 && gx <= 60 && ih == mh + PH);
+        int same_map = 1;
+        for (int y = 0; y < mh; y++)
+            if (y / Z != 3)
+                same_map &= memcmp(px(img, iw, gx, y), px(map, mw, 0, y), (size_t)mw * 3) == 0;
+        CHECK(t, same_map);
+        /* ticks at 0, 2, .., 10 or 0, 5, 10: rows y0 + (PH - 1) (10 - v) / 10 */
+        int ticks = 0, labelled = 0, grid = 0;
+        for (int v = 0; v <= 10; v++) {
+            const int y = mh + (int)((PH - 1) * (10 - v) / 10.0 + 0.5);
+            const unsigned char *tk = px(img, iw, gx - 3, y);
+            if (!(tk[0] < 120 && tk[1] < 120 && tk[2] < 120))
+                continue;
+            ticks++;
+            labelled += dark_pixels(img, iw, 0, y - 6 < mh ? mh : y - 6, gx - 8,
+                                    y + 6 >= ih ? ih - 1 : y + 6) > 5;
+            grid += same(px(img, iw, gx + 3 * iw / 4 - gx / 2, y), (const unsigned char[3]){225, 225, 225}) ||
+                    same(px(img, iw, gx + 10, y), (const unsigned char[3]){225, 225, 225});
+        }
+        printf("     axis: %d ticks, %d labelled, %d with grid lines\n", ticks, labelled, grid);
+        CHECK(t, ticks >= 3 && labelled == ticks && grid >= ticks - 1);
+    }
+    free(map);
+    free(img);
+}
+
 static const test_case cases[] = {
     {"unshaded_viridis", test_unshaded_viridis},
     {"flat_shade", test_flat_shade},
@@ -452,6 +716,10 @@ static const test_case cases[] = {
     {"profile_panel", test_profile_panel},
     {"bad_options", test_bad_options},
     {"png_text_and_atomic", test_png_text_and_atomic},
+    {"marker_survives_yuv420p", test_marker_survives_yuv420p},
+    {"range_chunks", test_range_chunks},
+    {"annotation_strip", test_annotation_strip},
+    {"profile_axis", test_profile_axis},
 };
 
 int main(int argc, char **argv)
