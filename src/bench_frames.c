@@ -32,7 +32,7 @@ static double median(double *v, int n)
 }
 
 /* Builds the developed 150 x 150 SCA lattice into *p (defaults, frames on at
- * the default zoom) and dense.  Returns 0 or -1 with err. */
+ * the default zoom, annotated) and dense.  Returns 0 or -1 with err. */
 static int developed_lattice(ripples_params *p, double *dense, char *err, size_t n)
 {
     params_defaults(p);
@@ -101,7 +101,11 @@ int bench_frames(int repeats, double sca_rate, char *err, size_t n)
     const double f_now = time_frames(&p, FRAME_SCALE_FRAME, dense, dir, repeats, t, err, n);
     const double f_run = f_now >= 0 ? time_frames(&p, FRAME_SCALE_RUN, dense, dir, repeats, t,
                                                   err, n) : -1;
-    if (f_run < 0)
+    p.annotate = 0;
+    const double f_bare = f_run >= 0 ? time_frames(&p, FRAME_SCALE_FRAME, dense, dir, repeats, t,
+                                                   err, n) : -1;
+    p.annotate = 1;
+    if (f_bare < 0)
         goto out;
     merge_detector md;
     if (merge_detector_init(&md, 150, 150, 16) != 0) {
@@ -133,6 +137,7 @@ int bench_frames(int repeats, double sca_rate, char *err, size_t n)
            p.zoom, repeats);
     printf("frame, drawn at once (frame_scale=frame)       %7.2f ms\n", 1e3 * f_now);
     printf("frame, run-wide scale (store + draw at end)    %7.2f ms\n", 1e3 * f_run);
+    printf("frame, bare map (annotate=0, drawn at once)    %7.2f ms\n", 1e3 * f_bare);
     printf("merge-capture check (crests of all rows)       %7.2f ms\n", 1e3 * cap);
     printf("default run (20 frames, 1e7 SCA iterations at %.3g it/s): frames %.3f s of %.2f s, "
            "%.1f %%\n", sca_rate, frames_s, run_s + frames_s, 100 * frames_s / (run_s + frames_s));

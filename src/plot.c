@@ -1044,6 +1044,35 @@ static void axis_fit_ticks(axis *a, int len, int sc, int vertical)
     }
 }
 
+/* How the title is set at text scale sc: on one line at sc + 1 when it
+ * fits the page (less padding), else at sc; when it does not fit at sc either,
+ * on two lines at sc, split at the space that makes the longer line
+ * shortest (*cut: its index).  Returns the number of lines. */
+static int title_layout(const plot *pl, int sc, int *tsc, int *cut)
+{
+    const int room = pl->w - 2 * 8 * sc;
+    *cut = -1;
+    *tsc = text_width(pl->title, sc + 1) <= room ? sc + 1 : sc;
+    if (*tsc == sc + 1 || text_width(pl->title, sc) <= room)
+        return 1;
+    const int len = (int)strlen(pl->title);
+    int best = -1, bestw = 0;
+    for (int i = 1; i + 1 < len && i < 511; i++) {
+        if (pl->title[i] != ' ')
+            continue;
+        const int a = text_width_n(pl->title, (size_t)i, sc), b = text_width(pl->title + i + 1, sc);
+        const int w = a > b ? a : b;
+        if (best < 0 || w < bestw) {
+            best = i;
+            bestw = w;
+        }
+    }
+    if (best < 0)
+        return 1; /* one long word: cut with ".." as before */
+    *cut = best;
+    return 2;
+}
+
 /* Margins from the text they hold: title on top, y tick labels and the
  * rotated y label on the left, x tick labels and the x label below, and on
  * the right half the last x tick label. */
@@ -1060,8 +1089,10 @@ static void layout_compute(const plot *pl, int reserve, layout *L)
     axis_range(&L->ax, &ex, pl->fixx, pl->fx);
     axis_range(&L->ay, &ey, pl->fixy, pl->fy);
 
-    const int tsc = text_width(pl->title, 2 * sc) <= pl->w - 2 * pad ? 2 * sc : sc;
-    const int top = pl->title[0] ? pad + GLYPH_H * tsc + pad : 2 * pad;
+    int tsc, cut;
+    const int tlines = title_layout(pl, sc, &tsc, &cut);
+    const int top = pl->title[0] ? pad + tlines * GLYPH_H * tsc + (tlines - 1) * 3 * sc + pad
+                                 : 2 * pad;
     const int bottom = tick + 3 * sc + lineh + (pl->xlabel[0] ? pad / 2 + lineh : 0) + pad;
     L->y0 = top;
     L->y1 = pl->h - 1 - bottom;
@@ -1221,14 +1252,50 @@ typedef struct {
     box b;
 } note_place;
 
-/* Places every label greedily, in the order added: the first candidate
- * position, nearest first, whose box stays inside the data area and meets no
- * label placed before it, no marker and not the legend; failing that, one
- * that meets no label and not the legend (markers allowed); failing that,
- * the nearest position inside the area.  Candidates: up-right (the usual
- * place), down-right, the same on the left, level, centred above and below,
- * then stacked one text line at a time up and down on both sides (these
- * with a leader).  pos holds pl->nnotes entries. */
+enum { NOTE_NEAR = 8, NOTE_MAXC = NOTE_NEAR + 12 * 2 * 4 * 2 };
+
+/* The candidate positions of a label w pixels wide for the point at pixel
+ * (px, py), best first, into x, y (text origin), cost and lead: up-right
+ * (the usual place), down-right, up-left, down-left, level right, level
+ * left, centred above, centred below (costs 0..7); then a grid of rows a
+ * text line apart and columns 24 sc apart on both sides, costing 8 plus
+ * the distance from the point to the box, with a leader line.  Returns the
+ * count. */
+static int note_candidates(int px, int py, int w, int sc, int *x, int *y, double *cost, int *lead)
+{
+    const int th = GLYPH_H * sc, right = px + 7 * sc, left = px - 7 * sc - w;
+    const int mid = py - GLYPH_CAP * sc / 2, up = py - GLYPH_CAP * sc - 3 * sc, dn = py + 4 * sc;
+    const int nx[NOTE_NEAR] = {right, right, left, left, right, left, px - w / 2, px - w / 2};
+    const int ny[NOTE_NEAR] = {up, dn, up, dn, mid, mid, py - 7 * sc - th, py + 7 * sc};
+    int n = 0;
+    for (int k = 0; k < NOTE_NEAR; k++, n++) {
+        x[n] = nx[k];
+        y[n] = ny[k];
+        cost[n] = k;
+        lead[n] = 0;
+    }
+    for (int row = 1; row <= 12; row++)
+        for (int sgn = -1; sgn <= 1; sgn += 2)
+            for (int col = 0; col < 4; col++)
+                for (int side = 0; side < 2; side++, n++) {
+                    x[n] = side ? left - col * 24 * sc : right + col * 24 * sc;
+                    y[n] = mid + sgn * row * (th + 2 * sc);
+                    const double gx = side ? px - (x[n] + w) : x[n] - px;
+                    cost[n] = NOTE_NEAR + hypot(gx, fabs(y[n] + th / 2.0 - py));
+                    lead[n] = 1;
+                }
+    return n;
+}
+
+/* Places every label: first greedily in the order added, each at its
+ * cheapest candidate (note_candidates) whose box (halo included) stays
+ * inside the data area and meets no label placed so far, no marker and not
+ * the legend; failing that, one that meets no label and not the legend
+ * (markers allowed, cost + 1000); failing that, the usual place pushed
+ * inside the area.  Then three passes of repair: each label in turn moves to
+ * a cheaper free candidate, the others staying, so a label pushed far off
+ * by an early neighbour comes back once that neighbour has moved.  pos
+ * holds pl->nnotes entries. */
 static void place_notes(const plot *pl, const layout *L, note_place *pos)
 {
     const int sc = L->sc, th = GLYPH_H * sc, maxw = L->x1 - L->x0 - 4 * sc;
@@ -1236,72 +1303,79 @@ static void place_notes(const plot *pl, const layout *L, note_place *pos)
     int nmark = 0;
     for (int k = 0; k < pl->nser; k++)
         nmark += pl->ser[k].n;
-    box *obst = malloc((size_t)(nmark + pl->nnotes + 1) * sizeof *obst);
-    box *marks = obst, *labels;
+    const int nn = pl->nnotes;
+    box *marks = malloc((size_t)(nmark + 1) * sizeof *marks);
+    box *labels = malloc((size_t)(nn + 1) * sizeof *labels); /* placed boxes, by note */
+    double *cur = malloc((size_t)(nn + 1) * sizeof *cur);     /* cost of each placement */
     int nm = 0;
     const int r = (int)ceil(4.5 * sc) + sc; /* the largest marker (1.3 r triangle) and halo */
-    for (int k = 0; obst && k < pl->nser; k++)
+    for (int k = 0; marks && k < pl->nser; k++)
         if (pl->ser[k].style & PLOT_POINTS)
             for (int i = 0; i < pl->ser[k].n; i++)
                 if (point_ok(L, &pl->ser[k], i)) {
                     const int x = pix(map_x(L, pl->ser[k].x[i])), y = pix(map_y(L, pl->ser[k].y[i]));
                     marks[nm++] = (box){x - r, y - r, x + r, y + r};
                 }
-    labels = obst ? obst + nm : NULL;
-    int nl = 0;
-    if (labels && L->lrows > 0 && !L->outside) /* the legend counts as a placed label */
-        labels[nl++] = (box){L->bx, L->by, L->bx + L->bw - 1, L->by + L->bh - 1};
-    for (int i = 0; i < pl->nnotes; i++) {
-        const note *n = &pl->notes[i];
-        note_place *q = &pos[i];
-        q->b = (box){0, 0, -1, -1};
-        q->lead = 0;
-        if (!valid(&L->ax, n->x) || !valid(&L->ay, n->y) || !n->text[0])
-            continue;
-        const int px = pix(map_x(L, n->x)), py = pix(map_y(L, n->y));
-        const int w = fitted_width(n->text, maxw, sc);
-        const int right = px + 7 * sc, left = px - 7 * sc - w, mid = py - GLYPH_CAP * sc / 2;
-        int cx[64], cy[64], lead[64], nc = 0;
-        const int near_x[8] = {right, right, left, left, right, left, px - w / 2, px - w / 2};
-        const int near_y[8] = {py - GLYPH_CAP * sc - 3 * sc, py + 4 * sc, py - GLYPH_CAP * sc - 3 * sc,
-                               py + 4 * sc, mid, mid, py - 7 * sc - th, py + 7 * sc};
-        for (int k = 0; k < 8; k++, nc++) {
-            cx[nc] = near_x[k];
-            cy[nc] = near_y[k];
-            lead[nc] = 0;
-        }
-        for (int step = 2; nc + 4 <= 64; step++)
-            for (int s = 0; s < 4; s++, nc++) {
-                cx[nc] = s & 1 ? left - 4 * sc : right + 4 * sc;
-                cy[nc] = mid + (s & 2 ? 1 : -1) * step * (th + 2 * sc) / 2;
-                lead[nc] = 1;
-            }
-        int pick = -1;
-        for (int pass = 0; pass < 3 && pick < 0; pass++)
-            for (int k = 0; k < nc && pick < 0; k++) {
+    const int have_legend = L->lrows > 0 && !L->outside;
+    const box legend = {L->bx, L->by, L->bx + L->bw - 1, L->by + L->bh - 1};
+    for (int i = 0; i < nn; i++) {
+        pos[i].b = (box){0, 0, -1, -1};
+        pos[i].lead = 0;
+        if (labels)
+            labels[i] = pos[i].b;
+    }
+    for (int pass = 0; pass < 4; pass++)
+        for (int i = 0; i < nn; i++) {
+            const note *n = &pl->notes[i];
+            if (!valid(&L->ax, n->x) || !valid(&L->ay, n->y) || !n->text[0])
+                continue;
+            if (pass > 0 && (!labels || !cur || cur[i] < 1))
+                continue; /* repair: only labels away from their best place */
+            const int px = pix(map_x(L, n->x)), py = pix(map_y(L, n->y));
+            const int w = fitted_width(n->text, maxw, sc);
+            int cx[NOTE_MAXC], cy[NOTE_MAXC], lead[NOTE_MAXC];
+            double cost[NOTE_MAXC];
+            const int nc = note_candidates(px, py, w, sc, cx, cy, cost, lead);
+            int pick = -1;
+            double best = pass > 0 ? cur[i] : HUGE_VAL;
+            for (int k = 0; k < nc; k++) {
                 const box b = {cx[k] - sc, cy[k] - sc, cx[k] + w - 1 + sc, cy[k] + th - 1 + sc};
                 if (b.x0 < area.x0 || b.y0 < area.y0 || b.x1 > area.x1 || b.y1 > area.y1)
                     continue;
-                if (pass < 2 && labels && !box_free(&b, labels, nl))
+                if (have_legend && boxes_meet(&b, &legend))
                     continue;
-                if (pass == 0 && marks && !box_free(&b, marks, nm))
+                int free_of_labels = 1;
+                for (int j = 0; labels && j < nn && free_of_labels; j++)
+                    free_of_labels = j == i || !boxes_meet(&b, &labels[j]);
+                if (!free_of_labels)
                     continue;
-                pick = k;
+                const double c = cost[k] + (marks && !box_free(&b, marks, nm) ? 1000 : 0);
+                if (c < best) {
+                    best = c;
+                    pick = k;
+                }
             }
-        if (pick < 0) { /* nothing fits inside: the usual place, pushed in */
-            pick = 0;
-            cx[0] = cx[0] + w > area.x1 - sc ? area.x1 - sc - w + 1 : cx[0];
-            cx[0] = cx[0] < area.x0 + sc ? area.x0 + sc : cx[0];
-            cy[0] = cy[0] < area.y0 + sc ? py + 5 * sc : cy[0];
+            if (pick < 0 && pass > 0)
+                continue;
+            if (pick < 0) { /* nothing fits inside: the usual place, pushed in */
+                pick = 0;
+                cx[0] = cx[0] + w > area.x1 - sc ? area.x1 - sc - w + 1 : cx[0];
+                cx[0] = cx[0] < area.x0 + sc ? area.x0 + sc : cx[0];
+                cy[0] = cy[0] < area.y0 + sc ? py + 5 * sc : cy[0];
+                best = 2000;
+            }
+            pos[i].x = cx[pick];
+            pos[i].y = cy[pick];
+            pos[i].lead = lead[pick];
+            pos[i].b = (box){cx[pick] - sc, cy[pick] - sc, cx[pick] + w - 1 + sc, cy[pick] + th - 1 + sc};
+            if (labels)
+                labels[i] = pos[i].b;
+            if (cur)
+                cur[i] = best;
         }
-        q->x = cx[pick];
-        q->y = cy[pick];
-        q->lead = lead[pick];
-        q->b = (box){q->x - sc, q->y - sc, q->x + w - 1 + sc, q->y + th - 1 + sc};
-        if (labels)
-            labels[nl++] = q->b;
-    }
-    free(obst);
+    free(marks);
+    free(labels);
+    free(cur);
 }
 
 /* Draws the labels where place_notes put them, each on a white halo that
@@ -1540,14 +1614,27 @@ static void draw_labels(canvas *c, const plot *pl, const layout *L)
 {
     const int sc = L->sc, pad = 8 * sc, tick = 4 * sc, mid = (L->x0 + L->x1) / 2;
     if (pl->title[0]) {
-        const int tsc = text_width(pl->title, 2 * sc) <= pl->w - 2 * pad ? 2 * sc : sc;
-        draw_centred(c, mid, pad, pl->w - 1 - pad, pad, pl->title, tsc);
+        int tsc, cut;
+        if (title_layout(pl, sc, &tsc, &cut) == 1) {
+            draw_centred(c, mid, pad, pl->w - 1 - pad, pad, pl->title, tsc);
+        } else {
+            char first[512];
+            snprintf(first, sizeof first, "%.*s", cut, pl->title);
+            draw_centred(c, mid, pad, pl->w - 1 - pad, pad, first, tsc);
+            draw_centred(c, mid, pad, pl->w - 1 - pad, pad + (GLYPH_H + 3) * tsc,
+                         pl->title + cut + 1, tsc);
+        }
     }
     if (pl->xlabel[0])
         draw_centred(c, mid, pad, pl->w - 1 - pad, L->y1 + tick + 3 * sc + GLYPH_H * sc + pad / 2,
                      pl->xlabel, sc);
-    if (pl->ylabel[0])
-        draw_text(c, pad, (L->y0 + L->y1) / 2, pl->ylabel, L->y1 - L->y0, sc, 1, 0, INK);
+    if (pl->ylabel[0]) { /* a smaller scale before a cut: the label says what y is */
+        int ysc = sc;
+        while (ysc > 1 && text_width(pl->ylabel, ysc) > L->y1 - L->y0)
+            ysc--;
+        draw_text(c, pad + (sc - ysc) * GLYPH_H / 2, (L->y0 + L->y1) / 2, pl->ylabel,
+                  L->y1 - L->y0, ysc, 1, 0, INK);
+    }
 }
 
 /* Contract in plot.h. */

@@ -138,9 +138,32 @@ static int fit_ticks(double lo, double hi, int len, int sc, int vertical, double
     return 0;
 }
 
-/* Splits s at spaces into at most maxl lines of at most maxw pixels at scale
- * sc (a word longer than a line is cut when drawn); line k is
- * s[start[k] .. start[k] + len[k]).  Returns the number of lines. */
+/* End of the longest prefix of s[i..] that fits maxw pixels at scale sc
+ * and ends before a break: a space after a comma ("D = 0.4, scheme" breaks
+ * only after the comma), or, with any_space, any space.  0 if none fits. */
+static size_t fit_prefix(const char *s, size_t i, size_t L, int maxw, int sc, int any_space)
+{
+    char buf[512];
+    size_t best = 0;
+    for (size_t e = i + 1; e <= L; e++) {
+        const int brk = e == L || (s[e] == ' ' && (any_space || s[e - 1] == ','));
+        if (!brk)
+            continue;
+        const size_t k = e - i < sizeof buf - 1 ? e - i : sizeof buf - 1;
+        memcpy(buf, s + i, k);
+        buf[k] = '\0';
+        if (plot_font_width(buf, sc) > maxw)
+            break;
+        best = e;
+    }
+    return best;
+}
+
+/* Splits s into at most maxl lines of at most maxw pixels at scale sc,
+ * breaking after the commas of a "key = value, key = value" list (at any
+ * space where one item is longer than a line; a word longer than a line is
+ * cut when drawn); line k is s[start[k] .. start[k] + len[k]).  Returns the
+ * number of lines. */
 static int wrap_words(const char *s, int maxw, int sc, int maxl, int *start, int *len)
 {
     int n = 0;
@@ -150,26 +173,18 @@ static int wrap_words(const char *s, int maxw, int sc, int maxl, int *start, int
             i++;
         if (i >= L)
             break;
-        size_t end = i, best = 0;
-        char buf[512];
-        while (end < L) {
-            size_t e = end;
-            while (e < L && s[e] == ' ')
-                e++;
+        size_t e = fit_prefix(s, i, L, maxw, sc, 0);
+        if (e == 0)
+            e = fit_prefix(s, i, L, maxw, sc, 1);
+        if (e == 0) { /* one word wider than the line: it alone, cut */
+            e = i;
             while (e < L && s[e] != ' ')
                 e++;
-            const size_t k = e - i < sizeof buf - 1 ? e - i : sizeof buf - 1;
-            memcpy(buf, s + i, k);
-            buf[k] = '\0';
-            if (best && plot_font_width(buf, sc) > maxw)
-                break;
-            best = e;
-            end = e;
         }
         start[n] = (int)i;
-        len[n] = (int)(best - i);
+        len[n] = (int)(e - i);
         n++;
-        i = best;
+        i = e;
     }
     return n;
 }
