@@ -43,31 +43,31 @@ static int num(const char *opt, const char *s, double *v)
     return 0;
 }
 
-/* The captions of a render's strip: the file, its size and the colour
- * scale; and, when a params.ini of a run lies beside the file, the model
- * line of the run's frames (with t at the end of the run for final.npy). */
+/* The captions of a render's strip: the colour scale, with t at the end of
+ * the run for the final.npy of a run folder; then the file, and, when a
+ * params.ini of the same size lies beside it, the model line of the run's
+ * frames. */
 static void render_captions(const char *in, int W, int H, const render_opts *o, char *cap0,
                             size_t n0, char *cap1, size_t n1)
 {
-    char dir[RIPPLES_PATH_MAX + 16], err[256];
+    char ini[RIPPLES_PATH_MAX + 16], err[256], model[512] = "";
     const char *slash = strrchr(in, '/');
     const char *base = slash ? slash + 1 : in;
-    snprintf(dir, sizeof dir, "%.*s%sparams.ini", slash ? (int)(slash - in) : 0, in,
+    const char *scale = o->vmin < o->vmax ? "fixed" : "lattice";
+    snprintf(ini, sizeof ini, "%.*s%sparams.ini", slash ? (int)(slash - in) : 0, in,
              slash ? "/" : "");
     ripples_params p;
     params_defaults(&p);
-    const int have = access(dir, R_OK) == 0 && config_load_file(&p, dir, err, sizeof err) == 0 &&
+    const int have = access(ini, R_OK) == 0 && config_load_file(&p, ini, err, sizeof err) == 0 &&
                      p.W == W && p.H == H;
-    cap1[0] = '\0';
     if (have)
-        frames_caption(&p, cap1, n1);
+        frames_caption(&p, model, sizeof model);
     if (have && strcmp(base, "final.npy") == 0)
-        snprintf(cap0, n0, "%s: t = %llu (%.4g MCS), colour scale: %s", base,
-                 (unsigned long long)p.iters, (double)p.iters / ((double)W * H),
-                 o->vmin < o->vmax ? "fixed" : "lattice");
+        snprintf(cap0, n0, "t = %llu (%.4g MCS), colour scale: %s", (unsigned long long)p.iters,
+                 (double)p.iters / ((double)W * H), scale);
     else
-        snprintf(cap0, n0, "%s, %d x %d, colour scale: %s", base, W, H,
-                 o->vmin < o->vmax ? "fixed" : "lattice");
+        snprintf(cap0, n0, "%d x %d, colour scale: %s", W, H, scale);
+    snprintf(cap1, n1, "%s%s%s", base, model[0] ? ", " : "", model);
 }
 
 int render_main(int argc, char **argv)
@@ -135,7 +135,7 @@ int render_main(int argc, char **argv)
         fprintf(stderr, "ripples render: %s\n", err);
         return 2;
     }
-    char cap0[RIPPLES_PATH_MAX + 160], cap1[512];
+    char cap0[160], cap1[RIPPLES_PATH_MAX + 600];
     render_captions(in, W, H, &o, cap0, sizeof cap0, cap1, sizeof cap1);
     o.caption[0] = cap0;
     o.caption[1] = cap1;
