@@ -1,6 +1,7 @@
 /* render.h - shaded, zoomed, cropped RGB frames of a height field, with an
- * optional transverse profile panel, and an RGB PNG writer.  Link with
- * -lpng -lz -lm.  docs/frames.md describes the picture. */
+ * optional transverse profile panel and annotation strip, and a PNG writer
+ * that records the colour range.  Link with -lpng -lz -lm.  docs/frames.md
+ * describes the picture. */
 #ifndef RIPPLES_RENDER_H
 #define RIPPLES_RENDER_H
 

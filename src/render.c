@@ -1,6 +1,8 @@
-/* render.c - shaded, zoomed, cropped RGB frames with a profile panel, and an
- * images are written by png_write_rgb_file (png_out.h).  Contract in render.h;
- * picture in docs/frames.md. */
+/* render.c - shaded, zoomed, cropped RGB frames with a profile panel (and its
+ * height axis) and an annotation strip, in the chart module's font (plot.h);
+ * render_png writes them with their colour range in text chunks through
+ * png_write_rgb_file (png_out.h).  Contract in render.h; picture in
+ * docs/frames.md. */
 #include "render.h"
 
 #include <math.h>
