@@ -195,8 +195,17 @@ expect_fail video_no_frames 2 'no frames in nf/frames' sh "$VIDEO" nf
 expect_fail video_no_ffmpeg 3 'apt-get install ffmpeg' env PATH=/nonexistent /bin/sh "$VIDEO" r1
 if command -v ffmpeg >/dev/null 2>&1; then
     sh "$VIDEO" r1 r1.mp4 >/dev/null 2>&1 && [ -s r1.mp4 ] && ok video_written || bad video_written
+    # the red row marker survives H.264 in yuv420p: rows 22-23 of the map (row 5 at
+    # zoom 4), right of the 40-pixel axis gutter, decoded back, are red (a 1-pixel
+    # marker turns green-grey there: docs/frames.md)
+    mkdir -p mv && "$R" render r1/final.npy --out mv/frame_000.png --zoom 4 --profile-row 5 \
+        --no-annotate >/dev/null 2>&1 && sh "$VIDEO" mv mv/m.mp4 >/dev/null 2>&1 &&
+        ffmpeg -loglevel error -y -i mv/m.mp4 -vf crop=160:2:40:22 -f rawvideo -pix_fmt rgb24 \
+            mv/row.rgb && reds=$(od -An -v -tu1 -w3 mv/row.rgb |
+            awk '$1 > $2 + 100 && $1 > $3 + 100 {n++} END {print n + 0}') &&
+        [ "$reds" -ge 300 ] && ok video_marker_red || bad video_marker_red "red pixels: ${reds:-none} of 320"
 else
-    echo "skip video_written (ffmpeg not installed)"
+    echo "skip video_written, video_marker_red (ffmpeg not installed)"
 fi
 
 # --- the benchmark harness: a tiny run verifies 1 vs 2 threads and writes its CSV
