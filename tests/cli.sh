@@ -120,7 +120,10 @@ expect_fail analyze_bad_option 2 "unknown option '--bogus'" "$R" analyze r1/fina
 # --- ripples render re-renders a saved lattice
 mkdir -p rr
 "$R" render r1/final.npy --out rr/img.png --zoom 3 --profile-row 5 >rr.log 2>&1 &&
-    [ -s rr/img.png ] && ! ls rr | grep -q part && grep -q '120 x' rr.log && ok render_writes || bad render_writes "$(cat rr.log)"
+    [ -s rr/img.png ] && ! ls rr | grep -q part && grep -q '(160 x' rr.log && ok render_writes || bad render_writes "$(cat rr.log)"
+# (120 columns of map and the 40 of the profile's height axis; --no-annotate: the bare map)
+"$R" render r1/final.npy --out rr/bare.png --zoom 3 --no-annotate >rr.log 2>&1 &&
+    grep -q '(120 x 72 pixels)' rr.log && ok render_no_annotate || bad render_no_annotate "$(cat rr.log)"
 expect_fail render_bad_zoom 2 'zoom 0 out of range' "$R" render r1/final.npy --out rr/x.png --zoom 0
 expect_fail render_bad_row 2 'profile' "$R" render r1/final.npy --out rr/x.png --profile-row 99
 expect_fail render_no_out 2 'need FILE.npy and --out' "$R" render r1/final.npy
@@ -192,8 +195,17 @@ expect_fail video_no_frames 2 'no frames in nf/frames' sh "$VIDEO" nf
 expect_fail video_no_ffmpeg 3 'apt-get install ffmpeg' env PATH=/nonexistent /bin/sh "$VIDEO" r1
 if command -v ffmpeg >/dev/null 2>&1; then
     sh "$VIDEO" r1 r1.mp4 >/dev/null 2>&1 && [ -s r1.mp4 ] && ok video_written || bad video_written
+    # the red row marker survives H.264 in yuv420p: rows 22-23 of the map (row 5 at
+    # zoom 4), right of the 40-pixel axis gutter, decoded back, are red (a 1-pixel
+    # marker turns green-grey there: docs/frames.md)
+    mkdir -p mv && "$R" render r1/final.npy --out mv/frame_000.png --zoom 4 --profile-row 5 \
+        --no-annotate >/dev/null 2>&1 && sh "$VIDEO" mv mv/m.mp4 >/dev/null 2>&1 &&
+        ffmpeg -loglevel error -y -i mv/m.mp4 -vf crop=160:2:40:22 -f rawvideo -pix_fmt rgb24 \
+            mv/row.rgb && reds=$(od -An -v -tu1 -w3 mv/row.rgb |
+            awk '$1 > $2 + 100 && $1 > $3 + 100 {n++} END {print n + 0}') &&
+        [ "$reds" -ge 300 ] && ok video_marker_red || bad video_marker_red "red pixels: ${reds:-none} of 320"
 else
-    echo "skip video_written (ffmpeg not installed)"
+    echo "skip video_written, video_marker_red (ffmpeg not installed)"
 fi
 
 # --- the benchmark harness: a tiny run verifies 1 vs 2 threads and writes its CSV
