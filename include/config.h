@@ -55,7 +55,8 @@ int config_set_pair(ripples_params *p, const char *pair, char *err, size_t errle
 
 /* Reads an INI file: "key = value" lines, '#' or ';' comments (whole line, or
  * after whitespace), blank lines, and [section] headers (ignored).  Keys are
- * applied in file order.  Returns 0, or -1 with "FILE:LINE: message". */
+ * applied in file order.  Returns 0, or -1 with "FILE:LINE: message", one line
+ * for each bad value (reading goes on past a bad value, not past a bad line). */
 int config_load_file(ripples_params *p, const char *path, char *err, size_t errlen);
 
 /* Parses a finite number written as an integer or in floating notation that
@@ -76,6 +77,14 @@ double params_tau_floor(const ripples_params *p);
  * build's; float SCA needs tau >= params_tau_floor).  Returns 0 or -1 + message. */
 int params_validate(const ripples_params *p, char *err, size_t errlen);
 
+/* params_validate reporting every broken rule, one per line of err, so that a
+ * command can show them all at once.  Returns 0 or -1 + message(s). */
+int params_validate_all(const ripples_params *p, char *err, size_t errlen);
+
+/* A valid but doubtful combination (sync with D > SYNC_D_MAX: outside the
+ * scheme's stable range).  Returns 1 with a message for the user, else 0. */
+int params_warning(const ripples_params *p, char *msg, size_t n);
+
 /* Formats key `k` of *p as text that config_set reads back bit for bit. */
 void config_format(const ripples_params *p, const config_key *k, char *buf, size_t n);
 
@@ -84,5 +93,11 @@ void config_write(FILE *f, const ripples_params *p);
 
 /* Prints the key table for --help: name, default, valid range, meaning. */
 void config_print_help(FILE *f);
+
+/* Prints `text` (words separated by spaces) wrapped to lines of at most
+ * `width` columns and a newline: the first line goes on after the `col`
+ * columns already printed, the next ones start with `indent` spaces; a word
+ * longer than the room gets a line of its own.  For help texts. */
+void config_print_wrapped(FILE *f, const char *text, int col, int indent, int width);
 
 #endif

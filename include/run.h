@@ -12,7 +12,7 @@
 typedef struct {
     char out[RIPPLES_PATH_MAX];  /* run folder */
     int force;                   /* replace an existing run folder */
-    int quiet;                   /* no banner, no progress bar */
+    int quiet;                   /* nothing on stdout and no progress bar: errors only */
 } run_opts;
 
 /* Exit codes of a run. */

@@ -123,6 +123,15 @@ typedef struct {
     double *iters_done;   /* summary.ini t of each ok run, else 0 */
 } sweep_table;
 
+/* The most columns results.csv can have (sweep_result_columns). */
+#define SWEEP_MAX_COLUMNS 128
+
+/* Writes into names[0..n) the column names of the sweep's results.csv, in
+ * order (index, folder, the swept keys, seed, the parameters not swept,
+ * status, exit_code, error, the measurements, wall_seconds); names must hold
+ * SWEEP_MAX_COLUMNS.  Returns n. */
+int sweep_result_columns(const sweep_def *d, const char **names);
+
 /* Builds the table from the run folders of dir (one row per run, pending
  * ones included).  Returns 0, or -1 with a message (out of memory). */
 int sweep_collect(const sweep_def *d, const char *dir, sweep_table *t, char *err, size_t errlen);

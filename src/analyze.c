@@ -17,8 +17,8 @@
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: ripples analyze FILE.npy|RUNDIR [--prominence P] [--fit-from T] [--fit-to T]\n"
-            "                       [--defects]\n"
+            "usage: ripples analyze FILE.npy|RUNDIR [--prominence P] [--fit-from T]\n"
+            "                       [--fit-to T] [--defects]\n"
             "\n"
             "Prints one 'name = value' line per measurement of the lattice in FILE.npy\n"
             "(float64, shape (H, W), e.g. a run's final.npy); definitions in\n"

@@ -135,10 +135,12 @@ static void usage_accuracy(FILE *f)
             "  --compare REF.csv METHOD.csv\n"
             "                     run nothing: z of every row of METHOD.csv against the\n"
             "                     serial (reference) row of REF.csv, from their means and\n"
-            "                     standard errors (e.g. ripples-float's CSV against the double\n"
-            "                     build's, same options); writes the table, --csv and --png\n"
+            "                     standard errors (e.g. ripples-float's CSV against the\n"
+            "                     double build's, same options); writes the table, --csv\n"
+            "                     and --png\n"
             "\n"
-            "exit status: 0 every method ran, 1 a method failed (its row says why), 2 bad options.\n",
+            "exit status: 0 every method ran, 1 a method failed (its row says why), 2 bad\n"
+            "options.\n",
             ACC_MAX_SEEDS);
 }
 

@@ -4,6 +4,7 @@
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -234,6 +235,18 @@ static int parse_u64(const char *s, uint64_t *out)
     return 0;
 }
 
+/* The hint that fits an integer key: counts of iterations (and topples) are
+ * often written 1e7, other integers (a seed, a size, a count of frames) are
+ * plain whole numbers. */
+static const char *count_hint(const config_key *k)
+{
+    if (strcmp(k->unit, "iterations") == 0 || strcmp(k->unit, "topples") == 0)
+        return " (forms like 10000000 or 1e7 are fine)";
+    if (strcmp(k->name, "seed") == 0)
+        return " (a seed is a whole number from 0 to 2^64 - 1, e.g. 42)";
+    return " (a whole number, e.g. 100)";
+}
+
 static int out_of_range(const config_key *k, double v)
 {
     if (k->min_open ? !(v > k->min) : !(v >= k->min))
@@ -291,8 +304,8 @@ int config_set(ripples_params *p, const char *name, const char *value, char *err
     case KT_U64: {
         uint64_t v;
         if (parse_u64(value, &v) != 0) {
-            snprintf(err, errlen, "%s = '%s' is not a non-negative integer (forms like 10000000 "
-                     "or 1e7 are fine); valid range %s", name, value, range);
+            snprintf(err, errlen, "%s = '%s' is not a non-negative integer%s; valid range %s", name,
+                     value, count_hint(k), range);
             return -1;
         }
         if (out_of_range(k, (double)v) || (k->type == KT_INT && v > 2147483647u)) {
@@ -353,6 +366,21 @@ int config_set_pair(ripples_params *p, const char *pair, char *err, size_t errle
     return config_set(p, key, value, err, errlen);
 }
 
+/* Writes a formatted message into err, replacing it when `first`, else on a
+ * new line after what err holds (cut at errlen). */
+static void append_line(char *err, size_t errlen, int first, const char *fmt, ...)
+{
+    size_t used = first ? 0 : strlen(err);
+    if (!first && used + 1 < errlen)
+        err[used++] = '\n';
+    if (used >= errlen)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err + used, errlen - used, fmt, ap);
+    va_end(ap);
+}
+
 int config_load_file(ripples_params *p, const char *path, char *err, size_t errlen)
 {
     FILE *f = fopen(path, "r");
@@ -388,9 +416,9 @@ int config_load_file(ripples_params *p, const char *path, char *err, size_t errl
             break;
         }
         if (config_set_pair(p, t, msg, sizeof msg) != 0) {
-            snprintf(err, errlen, "%s:%d: %s", path, lineno, msg);
+            /* a bad value: note it and read on, so that one try shows every one */
+            append_line(err, errlen, rc == 0, "%s:%d: %s", path, lineno, msg);
             rc = -1;
-            break;
         }
     }
     if (rc == 0 && ferror(f)) {
@@ -413,48 +441,84 @@ double params_tau_floor(const ripples_params *p)
 #endif
 }
 
-int params_validate(const ripples_params *p, char *err, size_t errlen)
+/* The checks of params_validate; with `all`, every broken rule is reported
+ * (one per line of err), else the first only.  Returns 0 or -1. */
+static int validate(const ripples_params *p, int all, char *err, size_t errlen)
 {
+    int bad = 0;
     if (p->precision != BUILD_PRECISION) {
-        snprintf(err, errlen, "precision = %s, but this binary stores heights as %s: use %s",
+        append_line(err, errlen, !bad, "precision = %s, but this binary stores heights as %s: use %s",
                  p->precision == PRECISION_FLOAT ? "float" : "double", RIPPLES_PRECISION_NAME,
                  p->precision == PRECISION_FLOAT ? "ripples-float (make float)" : "ripples (make)");
-        return -1;
+        if (!all)
+            return -1;
+        bad = 1;
     }
     if (p->model == MODEL_SCA && p->tau < params_tau_floor(p)) {
-        snprintf(err, errlen, "tau = %g is below the float resolution of the heights: with float "
+        append_line(err, errlen, !bad, "tau = %g is below the float resolution of the heights: with float "
                  "heights a bond left at tan(theta_r) + one ulp re-topples forever (the move "
                  "rounds to nothing) where |h| 2^-23 > tau; this build needs tau >= %.3g "
                  "(safe while |h| < |h0| + noise + 8) or the double build", p->tau,
                  params_tau_floor(p));
-        return -1;
+        if (!all)
+            return -1;
+        bad = 1;
     }
     if (p->capture > 0 && p->capture_rows > p->H) {
-        snprintf(err, errlen, "capture_rows = %d is more than the lattice's H = %d rows; "
+        append_line(err, errlen, !bad, "capture_rows = %d is more than the lattice's H = %d rows; "
                  "use capture_rows <= %d (0: automatic)", p->capture_rows, p->H, p->H);
-        return -1;
+        if (!all)
+            return -1;
+        bad = 1;
     }
     if (p->frame_every > 0 && p->iters / p->frame_every >= 100000) {
-        snprintf(err, errlen, "frame_every = %llu would write %llu frames over %llu iterations; "
+        append_line(err, errlen, !bad, "frame_every = %llu would write %llu frames over %llu iterations; "
                  "the limit is 100000 (raise frame_every)", (unsigned long long)p->frame_every,
                  (unsigned long long)(p->iters / p->frame_every + 1), (unsigned long long)p->iters);
-        return -1;
+        if (!all)
+            return -1;
+        bad = 1;
     }
     if (p->scheme == SCHEME_COLOURED) {
         int nb, m;
         uint64_t pl;
         if (p->H < 4) {
-            snprintf(err, errlen, "the coloured scheme needs H >= 4 (two bands of two rows); "
+            append_line(err, errlen, !bad, "the coloured scheme needs H >= 4 (two bands of two rows); "
                      "H = %d: use --scheme serial", p->H);
-            return -1;
-        }
-        if (coloured_geometry(p, &nb, &m, &pl) != 0) {
-            snprintf(err, errlen,
+            if (!all)
+                return -1;
+            bad = 1;
+        } else if (coloured_geometry(p, &nb, &m, &pl) != 0) {
+            append_line(err, errlen, !bad,
                      "bands = %d does not fit H = %d: the coloured scheme needs an even number "
                      "of bands with at least 2 rows each (H >= 4); set bands=0 (auto), another "
                      "even number, or scheme=serial", p->bands, p->H);
-            return -1;
+            if (!all)
+                return -1;
+            bad = 1;
         }
+    }
+    return bad ? -1 : 0;
+}
+
+int params_validate(const ripples_params *p, char *err, size_t errlen)
+{
+    return validate(p, 0, err, errlen);
+}
+
+int params_validate_all(const ripples_params *p, char *err, size_t errlen)
+{
+    return validate(p, 1, err, errlen);
+}
+
+int params_warning(const ripples_params *p, char *msg, size_t n)
+{
+    if (p->scheme == SCHEME_SYNC && p->D > SYNC_D_MAX) {
+        snprintf(msg, n, "scheme = sync with D = %g is outside its stable range D <= %g: its "
+                 "explicit creep step amplifies a checkerboard by 8D/3 - 1 per step, so NO runs "
+                 "blow up (exit 3) and SCA runs stay bounded only by their avalanches "
+                 "(docs/speed-vs-accuracy.md)", p->D, SYNC_D_MAX);
+        return 1;
     }
     return 0;
 }
@@ -496,13 +560,38 @@ void config_write(FILE *f, const ripples_params *p)
     }
 }
 
+/* Contract in config.h. */
+void config_print_wrapped(FILE *f, const char *text, int col, int indent, int width)
+{
+    if (col == 0)
+        col = fprintf(f, "%*s", indent, "");
+    int fresh = 1; /* nothing printed yet on this line after its start */
+    for (const char *c = text; *c;) {
+        while (*c == ' ')
+            c++;
+        const int len = (int)strcspn(c, " ");
+        if (len == 0)
+            break;
+        if (!fresh && col + 1 + len > width) {
+            col = fprintf(f, "\n%*s", indent, "") - 1;
+            fresh = 1;
+        }
+        if (!fresh)
+            col += fprintf(f, " ");
+        col += fprintf(f, "%.*s", len, c);
+        fresh = 0;
+        c += len;
+    }
+    fputc('\n', f);
+}
+
 void config_print_help(FILE *f)
 {
     char range[96];
-    fprintf(f, "%-15s %-10s %-22s %s\n", "KEY", "DEFAULT", "VALID", "MEANING");
+    fprintf(f, "%-15s %-10s %s\n%16s%s\n", "KEY", "DEFAULT", "VALID", "", "MEANING");
     for (int i = 0; i < NKEYS; i++) {
         range_text(&KEYS[i], range, sizeof range);
-        fprintf(f, "%-15s %-10s %-22s %s\n", KEYS[i].name, KEYS[i].def[0] ? KEYS[i].def : "\"\"",
-                range, KEYS[i].help);
+        fprintf(f, "%-15s %-10s %s\n", KEYS[i].name, KEYS[i].def[0] ? KEYS[i].def : "\"\"", range);
+        config_print_wrapped(f, KEYS[i].help, 0, 16, 80);
     }
 }

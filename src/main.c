@@ -29,10 +29,13 @@ static void usage_main(FILE *f)
             "\n"
             "commands:\n"
             "  run        run one simulation into a run folder (ripples run --help)\n"
-            "  bench      benchmark sim_advance: rates, speedups, verification (ripples bench --help)\n"
-            "  sweep      run a parameter sweep into one folder, resumable (ripples sweep --help)\n"
+            "  bench      benchmark sim_advance: rates, speedups, verification\n"
+            "             (ripples bench --help)\n"
+            "  sweep      run a parameter sweep into one folder, resumable\n"
+            "             (ripples sweep --help)\n"
             "  reproduce  run and judge every claim of the paper (ripples reproduce --help)\n"
-            "  analyze    measure a saved lattice: wavelength, crests, sigma (ripples analyze --help)\n"
+            "  analyze    measure a saved lattice: wavelength, crests, sigma\n"
+            "             (ripples analyze --help)\n"
             "  render     re-render a saved lattice as a PNG (ripples render --help)\n"
             "  version    print the version and build\n"
             "  help       this text\n");
@@ -43,9 +46,10 @@ static void usage_run(FILE *f)
     fprintf(f,
             "usage: ripples run [OPTIONS]\n"
             "\n"
-            "Runs one simulation and writes params.ini, series.csv, frames/frame_NNNNNN.png and\n"
-            "final.npy into the run folder.  Time t counts iterations (single-site updates);\n"
-            "one Monte Carlo sweep (MCS) is W*H iterations.\n"
+            "Runs one simulation and writes params.ini, series.csv, summary.ini,\n"
+            "frames/frame_NNNNNN.png and final.npy into the run folder.  Time t counts\n"
+            "iterations (single-site updates); one Monte Carlo sweep (MCS) is W*H\n"
+            "iterations.\n"
             "\n"
             "options:\n"
             "  --config FILE      read KEY = VALUE lines ('#' or ';' comments); repeatable\n"
@@ -54,17 +58,21 @@ static void usage_run(FILE *f)
             "  --size WxH         --set W=... --set H=...\n"
             "  --iters N          --set iters=N (1e7 and 10000000 both work)\n"
             "  --seed S           --set seed=S\n"
-            "  --scheme serial|coloured|sync, --threads N, --frames N, --init FILE.npy: the same keys\n"
+            "  --scheme serial|coloured|sync, --threads N, --frames N, --init FILE.npy:\n"
+            "                     the same keys\n"
             "  --out DIR          run folder (default runs/MODEL-WxH-sSEED)\n"
-            "  --force            replace an existing run folder (only once the new run is done)\n"
-            "  --quiet            no configuration banner, no progress bar\n"
+            "  --force            replace an existing run folder (only once the new run is\n"
+            "                     done)\n"
+            "  --quiet            print nothing but errors and warnings (the results are in\n"
+            "                     DIR/summary.ini)\n"
             "  -h, --help         this text\n"
             "\n"
             "keys:\n");
     config_print_help(f);
     fprintf(f,
             "\n"
-            "exit status: 0 done, 1 runtime error, 2 bad input, 3 blow-up (last.npy saved),\n"
+            "exit status: 0 done, 1 runtime error, 2 bad input (every bad value is named),\n"
+            "3 blow-up (last.npy saved), "
             "130 interrupted (partial outputs kept in DIR.part).\n");
 }
 
@@ -82,23 +90,44 @@ static const char *short_form_key(const char *opt)
     return NULL;
 }
 
-/* Parses "WxH" into the W and H keys.  Returns 0 or -1 with a message. */
-static int set_size(ripples_params *p, const char *v, char *err, size_t n)
+/* The errors of one command: each is printed as it is found, and the command
+ * exits once all its values were read, so that one try shows every bad value. */
+typedef struct {
+    const char *cmd; /* "ripples run" */
+    int n;           /* errors reported */
+} err_list;
+
+/* Prints each line of msg as an error of e's command and counts it. */
+static void report(err_list *e, const char *msg)
 {
+    for (const char *c = msg; *c;) {
+        const size_t len = strcspn(c, "\n");
+        fprintf(stderr, "%s: %.*s\n", e->cmd, (int)len, c);
+        e->n++;
+        c += len + (c[len] == '\n');
+    }
+}
+
+/* Parses "WxH" into the W and H keys, reporting a bad W and a bad H both. */
+static void set_size(ripples_params *p, const char *v, err_list *e)
+{
+    char err[512];
     const char *x = strchr(v, 'x');
     if (!x)
         x = strchr(v, 'X');
     if (!x || x == v || !x[1]) {
-        snprintf(err, n, "--size '%s': expected WxH, e.g. 150x150", v);
-        return -1;
+        snprintf(err, sizeof err, "--size '%s': expected WxH, e.g. 150x150", v);
+        report(e, err);
+        return;
     }
     char w[32];
     size_t len = (size_t)(x - v) < sizeof w - 1 ? (size_t)(x - v) : sizeof w - 1;
     memcpy(w, v, len);
     w[len] = '\0';
-    if (config_set(p, "W", w, err, n) != 0)
-        return -1;
-    return config_set(p, "H", x + 1, err, n);
+    if (config_set(p, "W", w, err, sizeof err) != 0)
+        report(e, err);
+    if (config_set(p, "H", x + 1, err, sizeof err) != 0)
+        report(e, err);
 }
 
 /* Loads the --init file into *init and adopts its shape, unless W or H were
@@ -120,11 +149,14 @@ static int load_init(ripples_params *p, double **init, char *err, size_t n)
     return 0;
 }
 
+/* ripples run: reads the options and keys (reporting every bad value before
+ * it gives up), then runs the simulation. */
 static int cmd_run(int argc, char **argv)
 {
     ripples_params p;
     run_opts ro;
-    char err[2048];
+    char err[4096];
+    err_list e = {"ripples run", 0};
     memset(&ro, 0, sizeof ro);
     params_defaults(&p);
 
@@ -145,16 +177,13 @@ static int cmd_run(int argc, char **argv)
                 return EXIT_USAGE;
             }
             i++;
-            if (strcmp(a, "--config") == 0 && config_load_file(&p, argv[i], err, sizeof err) != 0) {
-                fprintf(stderr, "ripples run: %s\n", err);
-                return EXIT_USAGE;
-            }
+            if (strcmp(a, "--config") == 0 && config_load_file(&p, argv[i], err, sizeof err) != 0)
+                report(&e, err);
             if (strcmp(a, "--out") == 0) {
-                if (strlen(argv[i]) >= sizeof ro.out - 16) {
-                    fprintf(stderr, "ripples run: --out path too long\n");
-                    return EXIT_USAGE;
-                }
-                strcpy(ro.out, argv[i]);
+                if (strlen(argv[i]) >= sizeof ro.out - 16)
+                    report(&e, "--out path too long");
+                else
+                    strcpy(ro.out, argv[i]);
             }
         } else {
             fprintf(stderr, "ripples run: unknown option '%s' (ripples run --help lists them)\n", a);
@@ -168,27 +197,28 @@ static int cmd_run(int argc, char **argv)
         if (strcmp(a, "--set") == 0)
             rc = config_set_pair(&p, argv[++i], err, sizeof err);
         else if (strcmp(a, "--size") == 0)
-            rc = set_size(&p, argv[++i], err, sizeof err);
+            set_size(&p, argv[++i], &e);
         else if (short_form_key(a))
             rc = config_set(&p, short_form_key(a), argv[++i], err, sizeof err);
         else if (strcmp(a, "--config") == 0 || strcmp(a, "--out") == 0)
             i++;
-        if (rc != 0) {
-            fprintf(stderr, "ripples run: %s\n", err);
-            return EXIT_USAGE;
-        }
+        if (rc != 0)
+            report(&e, err);
     }
+    if (e.n > 0) /* the rules between keys would only repeat what is wrong */
+        return EXIT_USAGE;
 
     double *init = NULL;
-    if (p.init[0] && load_init(&p, &init, err, sizeof err) != 0) {
-        fprintf(stderr, "ripples run: %s\n", err);
-        return EXIT_USAGE;
-    }
-    if (params_validate(&p, err, sizeof err) != 0) {
-        fprintf(stderr, "ripples run: %s\n", err);
+    if (p.init[0] && load_init(&p, &init, err, sizeof err) != 0)
+        report(&e, err);
+    if (params_validate_all(&p, err, sizeof err) != 0)
+        report(&e, err);
+    if (e.n > 0) {
         free(init);
         return EXIT_USAGE;
     }
+    if (params_warning(&p, err, sizeof err))  /* also with --quiet: it is about the results */
+        fprintf(stderr, "ripples run: warning: %s\n", err);
     if (!ro.out[0])
         snprintf(ro.out, sizeof ro.out, "runs/%s-%dx%d-s%llu", p.model == MODEL_NO ? "no" : "sca",
                  p.W, p.H, (unsigned long long)p.seed);

@@ -1119,21 +1119,24 @@ typedef struct {
 static void usage_reproduce(FILE *f)
 {
     fprintf(f,
-            "usage: ripples reproduce [--quick] [--only ID,...] [--jobs N] [--seeds N] [--out DIR]\n"
-            "                         [--set KEY=VALUE]... [--scenes DIR] [--force] [--verbose]\n"
+            "usage: ripples reproduce [--quick] [--only ID,...] [--jobs N] [--seeds N]\n"
+            "                         [--out DIR] [--set KEY=VALUE]... [--scenes DIR]\n"
+            "                         [--force] [--verbose]\n"
             "\n"
             "Runs a scene for each claim of Caps & Vandewalle (2001) through the sweep\n"
             "machinery (parallel child runs, resumable, results.csv), measures it with the\n"
             "project's observables and judges it by the rule written beside the claim:\n"
             "reproduced (every sub-test holds), partly (some do) or not reproduced.  Prints\n"
-            "the table and writes DIR/reproduction.md and DIR/reproduction.csv.  Rerunning the\n"
-            "same command resumes; the claims already run are judged again from their runs.\n"
+            "the table and writes DIR/reproduction.md and DIR/reproduction.csv.  Rerunning\n"
+            "the same command resumes; the claims already run are judged again from their\n"
+            "runs.\n"
             "\n"
             "options:\n"
             "  --quick          a reduced table: fewer scan points, one seed, shorter runs\n"
             "  --only ID,...    only these claims (1-%d)\n"
             "  --jobs N         child runs at once (default: one per core)\n"
-            "  --seeds N        seeds per scan point, for every claim (default: each claim's)\n"
+            "  --seeds N        seeds per scan point, for every claim (default: each\n"
+            "                   claim's)\n"
             "  --out DIR        output folder (default runs/reproduce, runs/reproduce-quick)\n"
             "  --set KEY=VALUE  a model key for every scene (e.g. flux=A, q0=1): scores a\n"
             "                   calibration; applied after the scene's own keys; repeatable\n"
@@ -1146,7 +1149,7 @@ static void usage_reproduce(FILE *f)
             "claims:\n",
             NCLAIMS);
     for (int i = 0; i < NCLAIMS; i++)
-        fprintf(f, "  %2d  %s\n", CLAIMS[i].id, CLAIMS[i].claim);
+        config_print_wrapped(f, CLAIMS[i].claim, fprintf(f, "  %2d  ", CLAIMS[i].id), 6, 80);
     fprintf(f,
             "\n"
             "exit status: 0 every selected claim measured, 1 a claim's runs failed or are\n"

@@ -639,7 +639,7 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     }
     t_output += wall_seconds() - to0;
 
-    if (rc == EXIT_OK) {
+    if (rc == EXIT_OK && !ro->quiet) { /* quiet: the results are in summary.ini */
         const double total = t_init + t_update + t_output;
         printf("=== results ===\n");
         printf("iterations      %llu (%.1f MCS), topples %llu (%.3f per iteration)\n",

@@ -74,10 +74,10 @@ typedef struct {
 static void usage_sweep(FILE *f)
 {
     fprintf(f,
-            "usage: ripples sweep --out DIR [--config F]... [--set K=V]... [--grid KEY=SPEC]...\n"
-            "                     [--seeds N | --seed-list a,b,c] [--jobs N] [--threads-per-run N]\n"
-            "                     [--plot Y:X[:LINE]]... [--force] [--quiet]\n"
-            "       ripples sweep --out DIR ... --emit-jobs FILE    define, write a job list, run nothing\n"
+            "usage: ripples sweep --out DIR [--config F]... [--set K=V]... [--grid K=SPEC]...\n"
+            "           [--seeds N | --seed-list a,b,c] [--jobs N] [--threads-per-run N]\n"
+            "           [--plot Y:X[:LINE]]... [--force] [--quiet]\n"
+            "       ripples sweep --out DIR ... --emit-jobs FILE   define, write a job list\n"
             "       ripples sweep --out DIR --job-index I [--threads-per-run N] [--force]\n"
             "       ripples sweep --collect DIR [--plot Y:X[:LINE]]...\n"
             "\n"
@@ -91,33 +91,38 @@ static void usage_sweep(FILE *f)
             "  --out DIR            the sweep folder\n"
             "  --config FILE        base parameters (as for ripples run); repeatable\n"
             "  --set KEY=VALUE      a base parameter, overriding the files; repeatable.  The\n"
-            "                       sweep's base has frames = 0 unless set; threads is ignored\n"
+            "                       sweep's base has frames = 0 unless set; threads is\n"
+            "                       ignored\n"
             "  --grid KEY=SPEC      an axis; repeatable (first axis outermost).  SPEC:\n"
             "                         a,b,c           a list\n"
             "                         lo:hi:step      lo, lo+step, ... up to hi (included)\n"
             "                         lin:lo:hi:N     N evenly spaced values from lo to hi\n"
             "                         log:lo:hi:N     N log-spaced values (lo, hi > 0)\n"
             "                       ranges are rounded for integer keys (duplicates dropped)\n"
-            "  --seeds N            seeds s, s+1, ..., s+N-1 where s is the base seed (default 1)\n"
+            "  --seeds N            seeds s, s+1, ..., s+N-1 where s is the base seed\n"
+            "                       (default 1)\n"
             "  --seed-list a,b,c    these seeds\n"
             "  --jobs N             runs at once (default: see below)\n"
-            "  --threads-per-run N  threads of each run's coloured scheme (default: see below)\n"
-            "  --force              a different definition into DIR: move the old sweep's files\n"
-            "                       into DIR/old-YYYYmmdd-HHMMSS first (nothing is deleted);\n"
-            "                       with --job-index: redo the run even if it finished\n"
+            "  --threads-per-run N  threads of each run's coloured scheme (default: below)\n"
+            "  --force              a different definition into DIR: move the old sweep's\n"
+            "                       files into DIR/old-YYYYmmdd-HHMMSS first (nothing is\n"
+            "                       deleted); with --job-index: redo the run even if it\n"
+            "                       finished\n"
             "  --quiet              no progress and no summary (failures are still reported)\n"
             "  --emit-jobs FILE     define the sweep in DIR and write one command line per\n"
             "                       unfinished run to FILE (for GNU parallel, Slurm arrays)\n"
-            "  --job-index I        run exactly run I of DIR/sweep.ini (exit status: the run's)\n"
+            "  --job-index I        run exactly run I of DIR/sweep.ini (exit status: the\n"
+            "                       run's)\n"
             "  --collect [DIR]      rebuild DIR/results.csv from the run folders, run nothing\n"
-            "  --plot Y:X[:LINE]    DIR/plot-Y-vs-X[-by-LINE].png: results column Y against X,\n"
-            "                       mean and standard error over the rows sharing X (and LINE)\n"
+            "  --plot Y:X[:LINE]    DIR/plot-Y-vs-X[-by-LINE].png: results column Y against\n"
+            "                       X, mean and standard error over the rows sharing X (and\n"
+            "                       LINE); the columns are checked before the first run\n"
             "  -h, --help           this text\n"
             "\n"
-            "scheduling: with neither --jobs nor --threads-per-run, runs of W*H <= 512*512, or\n"
-            "at least as many unfinished runs as cores, go one per core on 1 thread each;\n"
-            "otherwise each of the (fewer) runs gets cores/runs threads.  Results do not depend\n"
-            "on it (the coloured scheme is thread-count independent).\n"
+            "scheduling: with neither --jobs nor --threads-per-run, runs of W*H <= 512*512,\n"
+            "or at least as many unfinished runs as cores, go one per core on 1 thread each;\n"
+            "otherwise each of the (fewer) runs gets cores/runs threads.  Results do not\n"
+            "depend on it (the coloured scheme is thread-count independent).\n"
             "\n"
             "exit status: 0 every run ok; 1 a run failed, blew up or is still missing;\n"
             "2 bad input, or DIR holds a different sweep; 130 interrupted (rerun to resume).\n"
@@ -831,6 +836,66 @@ static int emit_jobs(const sweep_cli *c, const launcher *L, const long *todo, lo
     return EXIT_OK;
 }
 
+/* Edit distance between a and b (insertions, deletions, substitutions and
+ * swaps of neighbours), capped at 9: enough to spot a typo. */
+static int typo_distance(const char *a, const char *b)
+{
+    const int na = (int)strlen(a), nb = (int)strlen(b);
+    if (na > 40 || nb > 40 || abs(na - nb) > 8)
+        return 9;
+    int d[41][41];
+    for (int i = 0; i <= na; i++)
+        for (int j = 0; j <= nb; j++) {
+            if (i == 0 || j == 0) {
+                d[i][j] = i + j;
+                continue;
+            }
+            int v = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+            v = d[i - 1][j] + 1 < v ? d[i - 1][j] + 1 : v;
+            v = d[i][j - 1] + 1 < v ? d[i][j - 1] + 1 : v;
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < v)
+                v = d[i - 2][j - 2] + 1;
+            d[i][j] = v;
+        }
+    return d[na][nb] < 9 ? d[na][nb] : 9;
+}
+
+/* Checks that every column the --plot specs name is one of the sweep's
+ * results.csv, before any run starts (a typo found after the runs would turn
+ * a good sweep into a failed one).  Reports each unknown name, with the
+ * closest column when one is near; returns 0 or 2. */
+static int check_plots(const sweep_cli *c, const sweep_def *d)
+{
+    const char *names[SWEEP_MAX_COLUMNS];
+    const int n = sweep_result_columns(d, names);
+    int bad = 0;
+    for (int k = 0; k < c->nplots; k++) {
+        char spec[256];
+        snprintf(spec, sizeof spec, "%s", c->plots[k]);
+        for (char *w = strtok(spec, ":"); w; w = strtok(NULL, ":")) {
+            int found = 0, best = 9, bi = -1;
+            for (int j = 0; j < n && !found; j++) {
+                found = strcmp(w, names[j]) == 0;
+                const int dist = typo_distance(w, names[j]);
+                if (dist < best) {
+                    best = dist;
+                    bi = j;
+                }
+            }
+            if (found)
+                continue;
+            fprintf(stderr, "ripples sweep: --plot %s: no column '%s' in results.csv", c->plots[k], w);
+            if (bi >= 0 && best <= 2)
+                fprintf(stderr, " (did you mean '%s'?)", names[bi]);
+            fprintf(stderr, "; the columns are listed in docs/sweeps.md (results.csv)\n");
+            bad = 1;
+        }
+    }
+    if (bad)
+        fprintf(stderr, "ripples sweep: nothing was run or written\n");
+    return bad ? EXIT_USAGE : 0;
+}
+
 /* Rebuilds DIR/results.csv, draws the plots and prints the summary; returns
  * the exit status for the counts found (0 all ok, 1 otherwise). */
 static int finish(const sweep_cli *c, const sweep_def *d, const tally *t, double wall, int jobs,
@@ -909,6 +974,10 @@ int sweep_main(int argc, char **argv, const char *argv0)
             fprintf(stderr, "ripples sweep: %s\n", err);
             return EXIT_USAGE;
         }
+        if (check_plots(&c, &d) != 0) {
+            sweep_def_free(&d);
+            return EXIT_USAGE;
+        }
         if (c.job_index >= d.nruns) {
             fprintf(stderr, "ripples sweep: --job-index %ld: %s has runs 0 to %ld\n", c.job_index,
                     c.out, d.nruns - 1);
@@ -918,7 +987,7 @@ int sweep_main(int argc, char **argv, const char *argv0)
     } else {
         if ((rc = build_def(&c, &d)) != 0)
             return rc;
-        if ((rc = prepare_dir(&c, &d)) != 0) {
+        if ((rc = check_plots(&c, &d)) != 0 || (rc = prepare_dir(&c, &d)) != 0) {
             sweep_def_free(&d);
             return rc;
         }

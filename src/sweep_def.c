@@ -25,6 +25,7 @@ static const char *const MEAS_COLS[] = {
     "linear_slope_se", "defect_long_tracks", "defect_long_mean_life", "t", "mcs", "topples_per_iter", "update_seconds", "rate", "checksum"};
 #define NPARAM ((int)(sizeof PARAM_COLS / sizeof PARAM_COLS[0]))
 #define NMEAS ((int)(sizeof MEAS_COLS / sizeof MEAS_COLS[0]))
+_Static_assert(SWEEP_MAX_AXES + NPARAM + NMEAS + 8 <= SWEEP_MAX_COLUMNS, "raise SWEEP_MAX_COLUMNS");
 
 int sweep_def_count(sweep_def *d, char *err, size_t errlen)
 {
@@ -291,14 +292,15 @@ const char *sweep_status_name(run_status s)
     return names[s];
 }
 
-/* The first error line of a run's log: the first line starting "ripples" and
- * a colon within its first words (run.c and main.c print "ripples: ..." and
- * "ripples run: ..."). */
+/* The first error line of a run's log: the first line starting "ripples: "
+ * or "ripples run: " (run.c and main.c print these), warnings skipped (a
+ * warning at the start is not why a run failed). */
 static void first_error(const char *log, char *buf, size_t n)
 {
     buf[0] = '\0';
     for (const char *l = log; l && *l; l = strchr(l, '\n'), l = l ? l + 1 : NULL) {
-        if (strncmp(l, "ripples: ", 9) != 0 && strncmp(l, "ripples run: ", 13) != 0)
+        if ((strncmp(l, "ripples: ", 9) != 0 && strncmp(l, "ripples run: ", 13) != 0) ||
+            strncmp(l, "ripples run: warning: ", 22) == 0)
             continue;
         size_t len = strcspn(l, "\r\n");
         if (len >= n)
@@ -407,10 +409,8 @@ static int collect_row(const sweep_def *d, const char *dir, long i, sweep_table 
     return 0;
 }
 
-int sweep_collect(const sweep_def *d, const char *dir, sweep_table *t, char *err, size_t errlen)
+int sweep_result_columns(const sweep_def *d, const char **names)
 {
-    memset(t, 0, sizeof *t);
-    const char *names[SWEEP_MAX_AXES + NPARAM + NMEAS + 8];
     int n = 0;
     names[n++] = "index";
     names[n++] = "folder";
@@ -430,6 +430,14 @@ int sweep_collect(const sweep_def *d, const char *dir, sweep_table *t, char *err
     for (int m = 0; m < NMEAS; m++)
         names[n++] = MEAS_COLS[m];
     names[n++] = "wall_seconds";
+    return n;
+}
+
+int sweep_collect(const sweep_def *d, const char *dir, sweep_table *t, char *err, size_t errlen)
+{
+    memset(t, 0, sizeof *t);
+    const char *names[SWEEP_MAX_COLUMNS];
+    const int n = sweep_result_columns(d, names);
     t->ncols = n;
     t->head = calloc((size_t)n, sizeof *t->head);
     t->rows = calloc((size_t)d->nruns, sizeof *t->rows);

@@ -9,7 +9,9 @@ LEGACY="$HERE/../data/legacy-A.ini"   # flux A, q0 = 1: SCA cascades at every it
 . "$HERE/lib.sh"
 in_scratch_dir
 
-checksum() { grep -E '^checksum' "$1" | awk '{print $2}'; }
+# checksum NAME.log: the lattice checksum of the run folder NAME (its summary.ini;
+# the runs below are --quiet, so their logs are empty)
+checksum() { awk '$1 == "checksum" {print $3}' "${1%.log}/summary.ini" 2>/dev/null; }
 
 SMALL="--size 40x24 --iters 2e5 --seed 7 --frames 3 --quiet"
 
@@ -34,7 +36,13 @@ last_t=$(tail -n 1 r1/series.csv | cut -d, -f1)
 [ "$last_t" = 200000 ] && ok series_ends_at_iters || bad series_ends_at_iters "last t = $last_t"
 head -c 6 r1/final.npy | od -c | grep -q 'N   U   M   P   Y' && ok npy_magic || bad npy_magic
 [ "$(stat -c %s r1/final.npy)" -eq $((128 + 40 * 24 * 8)) ] && ok npy_size || bad npy_size "$(stat -c %s r1/final.npy)"
-grep -q '^checksum' r1.log && grep -q '^rate' r1.log && grep -q '^time .*update' r1.log && ok results_banner || bad results_banner "$(cat r1.log)"
+# --quiet prints nothing at all on success; without it, the banner and the results block
+r1sum=$(checksum r1.log)  # r1 is replaced by --force below
+[ ! -s r1.log ] && ok quiet_prints_nothing || bad quiet_prints_nothing "$(cat r1.log)"
+"$R" run ${SMALL% --quiet} --model sca --out loud >loud.log 2>&1
+grep -q '^checksum' loud.log && grep -q '^rate' loud.log && grep -q '^time .*update' loud.log &&
+    [ "$(grep '^checksum' loud.log | awk '{print $2}')" = "$(checksum r1.log)" ] &&
+    ok results_banner || bad results_banner "$(cat loud.log)"
 
 # --- params.ini reruns bit for bit
 "$R" run --config r1/params.ini --out r2 --quiet >r2.log 2>&1
@@ -146,8 +154,8 @@ expect_fail frame_scale_bad 2 "frame_scale = 'auto' is not one of run\|frame" \
 if "$R" run $SMALL --model sca --set capture=2 --set capture_every=960 --out cap >cap.log 2>&1 &&
     head -n 1 cap/merges.csv | grep -q '^merge,t,trigger,band,row0,row1,count_before,count_after,frames,folder$'; then
     ok capture_run; else bad capture_run "$(cat cap.log)"; fi
-[ "$(checksum cap.log)" = "$(checksum r1.log)" ] && ok capture_does_not_change_run ||
-    bad capture_does_not_change_run "$(checksum cap.log) vs $(checksum r1.log)"
+[ "$(checksum cap.log)" = "$r1sum" ] && ok capture_does_not_change_run ||
+    bad capture_does_not_change_run "$(checksum cap.log) vs $r1sum"
 n=$(tail -n +2 cap/merges.csv | wc -l)
 [ "$n" -le 2 ] && [ "$(ls -d cap/merges/merge_* 2>/dev/null | wc -l)" -eq "$n" ] && ok capture_folders ||
     bad capture_folders "$n rows, $(ls cap/merges)"
@@ -166,8 +174,8 @@ awk -F, 'NR > 2 && ($15 == "" || $1 - $14 < 480 || $1 - $14 > 960 + 2000) { bad 
 grep -qE '^ripple_speed = -?[0-9]' r1/summary.ini && grep -q '^kinks = ' r1/summary.ini &&
     ok summary_speed || bad summary_speed
 "$R" run $SMALL --model sca --set observe_every=4000 --set track_every=960 --out trk >trk.log 2>&1
-[ "$(checksum trk.log)" = "$(checksum r1.log)" ] && ok sampling_does_not_change_run ||
-    bad sampling_does_not_change_run "$(checksum trk.log) vs $(checksum r1.log)"
+[ "$(checksum trk.log)" = "$r1sum" ] && ok sampling_does_not_change_run ||
+    bad sampling_does_not_change_run "$(checksum trk.log) vs $r1sum"
 [ "$(tail -n +2 trk/observables.csv | wc -l)" -eq 51 ] && grep -qE '^defect_snapshots = 2(0[89]|1[0-9])$' trk/summary.ini &&
     grep -q '^defect_mean_life = ' trk/summary.ini && ok tracking_summary || bad tracking_summary "$(grep defect_ trk/summary.ini)"
 ntr=$(sed -n 's/^defect_tracks = //p' trk/summary.ini)
@@ -221,6 +229,37 @@ expect_fail bench_set_bad_geometry 2 'size 150x150 with the --set keys' "$R" ben
 expect_fail blowup_exit3 3 'exceeded max_topples = 1000' "$R" run --config "$LEGACY" --set theta_r=5 --set max_topples=1000 --size 40x40 --iters 1e4 --out bl
 [ -s bl.part/last.npy ] && [ ! -e bl ] && ok blowup_keeps_last || bad blowup_keeps_last
 expect_fail coloured_h3 2 'H >= 4' "$R" run --size 3x3 --out x3
+
+# --- every bad value of one command is reported at once, with a hint that fits the key
+expect_fail size_0x0_reports_w 2 'W = 0 is out of range' "$R" run --size 0x0 --out x
+expect_fail size_0x0_reports_h 2 'H = 0 is out of range' "$R" run --size 0x0 --out x
+err=$("$R" run --size 0x0 --seed -1 --set D=9 --config bad2.ini --out x 2>&1)
+rc=$?
+[ $rc -eq 2 ] && [ "$(echo "$err" | grep -c '^ripples run: ')" -eq 5 ] && ok all_errors_at_once ||
+    bad all_errors_at_once "exit $rc: $err"
+expect_fail seed_hint_fits 2 "seed = '-1' is not a non-negative integer \(a seed is a whole number" \
+    "$R" run --seed -1 --out x
+"$R" run --seed -1 --out x 2>&1 | grep -q '1e7' && bad seed_hint_no_1e7 || ok seed_hint_no_1e7
+expect_fail iters_hint_keeps_1e7 2 "iters = 'x' .*1e7 are fine" "$R" run --iters x --out x
+expect_fail validate_reports_all 2 'capture_rows = 5 is more .*|H >= 4' "$R" run --size 3x3 --set capture=1 --set capture_rows=5 --out x
+[ "$("$R" run --size 3x3 --set capture=1 --set capture_rows=5 --out x 2>&1 | grep -c '^ripples run: ')" -eq 2 ] &&
+    ok validate_reports_both || bad validate_reports_both
+
+# --- sync beyond its stable D: a warning at start (even with --quiet), the run goes on
+"$R" run --quiet --set scheme=sync --set D=0.8 --size 16x16 --iters 1000 --frames 0 --out syncw >syncw.out 2>syncw.err
+rc=$?
+[ $rc -eq 0 ] && [ ! -s syncw.out ] && grep -q 'warning: scheme = sync with D = 0.8 is outside its stable range D <= 0.75' syncw.err &&
+    ok sync_d_warning || bad sync_d_warning "exit $rc: $(cat syncw.err)"
+"$R" run --quiet --set scheme=sync --set D=0.75 --size 16x16 --iters 1000 --frames 0 --out syncq 2>&1 | grep -q warning &&
+    bad sync_d_no_warning_at_limit || ok sync_d_no_warning_at_limit
+
+# --- every --help fits 80 columns
+# bench --help lives in src/bench.c, which the issue17-bench branch rewrites: it wraps it there
+for sub in "" run "bench --accuracy" sweep reproduce analyze render; do
+    # shellcheck disable=SC2086
+    long=$("$R" $sub --help 2>&1 | awk 'length > 80')
+    [ -z "$long" ] && ok "help_80_columns_${sub:-main}" || bad "help_80_columns_${sub:-main}" "$long"
+done
 
 # --- a full disk: a tiny tmpfs (only where this machine lets us mount one)
 mkdir full

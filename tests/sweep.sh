@@ -168,7 +168,21 @@ if "$R" sweep --collect s2 --plot wavelength:delta:eps --plot relief:delta >pl.l
 else
     bad plot_png "$(cat pl.log)"
 fi
-expect_fail plot_unknown_column 1 "no column 'nope' in results.csv" "$R" sweep --collect s2 --plot nope:delta
+expect_fail plot_unknown_column 2 "no column 'nope' in results.csv" "$R" sweep --collect s2 --plot nope:delta
+# a typo in --plot stops the sweep before its first run, every bad name reported
+"$R" sweep --out pt $TINY --grid delta=5,10 --plot wavelenght:delta --plot relief:dleta >pt.log 2>&1
+rc=$?
+[ $rc -eq 2 ] && [ ! -e pt ] && grep -q "no column 'wavelenght' in results.csv (did you mean 'wavelength'?)" pt.log &&
+    grep -q "no column 'dleta' in results.csv (did you mean 'delta'?)" pt.log &&
+    ok plot_typo_before_runs || bad plot_typo_before_runs "exit $rc: $(cat pt.log; ls pt 2>&1)"
+# the sync warning at a run's start is not taken for its error
+"$R" sweep --out sw8 --set W=24 --set H=24 --set iters=2e5 --set model=no --set scheme=sync --grid D=0.7,0.8 --quiet >sw8.log 2>&1
+rc=$?
+[ $rc -eq 1 ] && grep -q 'warning: scheme = sync' sw8/runs/0001.log && col sw8/results.csv error | sed -n 2p | grep -q 'runaway relief' &&
+    ok warning_not_error || bad warning_not_error "exit $rc: $(cat sw8.log; col sw8/results.csv error)"
+# a swept key and the seed are columns too
+"$R" sweep --out pk $TINY --grid bands=2,4 --seeds 2 --plot relief:bands --plot relief:seed --quiet >pk.log 2>&1 &&
+    [ -s pk/plot-relief-vs-bands.png ] && ok plot_swept_key || bad plot_swept_key "$(cat pk.log)"
 expect_fail plot_bad_spec 2 "--plot 'wavelength': expected Y:X" "$R" sweep --collect s2 --plot wavelength
 expect_fail plot_no_paths 2 "expected Y:X" "$R" sweep --collect s2 --plot ../x:delta
 
