@@ -100,4 +100,9 @@ void config_print_help(FILE *f);
  * longer than the room gets a line of its own.  For help texts. */
 void config_print_wrapped(FILE *f, const char *text, int col, int indent, int width);
 
+/* Prints each line of msg (the messages of config_load_file and
+ * params_validate_all may hold several) to stderr as "PREFIX: line".
+ * Returns the number of lines printed. */
+int config_report(const char *prefix, const char *msg);
+
 #endif

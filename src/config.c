@@ -561,6 +561,18 @@ void config_write(FILE *f, const ripples_params *p)
 }
 
 /* Contract in config.h. */
+int config_report(const char *prefix, const char *msg)
+{
+    int n = 0;
+    for (const char *c = msg; *c; n++) {
+        const size_t len = strcspn(c, "\n");
+        fprintf(stderr, "%s: %.*s\n", prefix, (int)len, c);
+        c += len + (c[len] == '\n');
+    }
+    return n;
+}
+
+/* Contract in config.h. */
 void config_print_wrapped(FILE *f, const char *text, int col, int indent, int width)
 {
     if (col == 0)

@@ -100,12 +100,7 @@ typedef struct {
 /* Prints each line of msg as an error of e's command and counts it. */
 static void report(err_list *e, const char *msg)
 {
-    for (const char *c = msg; *c;) {
-        const size_t len = strcspn(c, "\n");
-        fprintf(stderr, "%s: %.*s\n", e->cmd, (int)len, c);
-        e->n++;
-        c += len + (c[len] == '\n');
-    }
+    e->n += config_report(e->cmd, msg);
 }
 
 /* Parses "WxH" into the W and H keys, reporting a bad W and a bad H both. */

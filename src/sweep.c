@@ -274,16 +274,20 @@ static int build_def(const sweep_cli *c, sweep_def *d)
     memset(d, 0, sizeof *d);
     params_defaults(&d->base);
     d->base.frames = 0;  /* a sweep is about numbers; --set frames=N brings frames back */
+    /* the files, --set and --grid: every bad value reported before giving up */
+    int nbad = 0;
     for (int i = 0; i < c->nconfigs; i++)
         if (config_load_file(&d->base, c->configs[i], err, sizeof err) != 0)
-            goto bad;
+            nbad += config_report("ripples sweep", err);
     for (int i = 0; i < c->nsets; i++)
         if (config_set_pair(&d->base, c->sets[i], err, sizeof err) != 0)
-            goto bad;
+            nbad += config_report("ripples sweep", err);
     d->base.threads = 0;
     for (int i = 0; i < c->ngrids; i++) {
-        if (sweep_axis_parse(&d->axes[d->naxes], c->grids[i], err, sizeof err) != 0)
-            goto bad;
+        if (sweep_axis_parse(&d->axes[d->naxes], c->grids[i], err, sizeof err) != 0) {
+            nbad += config_report("ripples sweep", err);
+            continue;
+        }
         for (int a = 0; a < d->naxes; a++)
             if (strcmp(d->axes[a].key, d->axes[d->naxes].key) == 0) {
                 snprintf(err, sizeof err, "--grid %s: %s is already an axis", c->grids[i],
@@ -292,6 +296,10 @@ static int build_def(const sweep_cli *c, sweep_def *d)
                 goto bad;
             }
         d->naxes++;
+    }
+    if (nbad > 0) {
+        sweep_def_free(d);
+        return EXIT_USAGE;
     }
     if (c->seed_list) {
         if (sweep_parse_seeds(c->seed_list, &d->seeds, &d->nseeds, err, sizeof err) != 0)

@@ -175,6 +175,11 @@ rc=$?
 [ $rc -eq 2 ] && [ ! -e pt ] && grep -q "no column 'wavelenght' in results.csv (did you mean 'wavelength'?)" pt.log &&
     grep -q "no column 'dleta' in results.csv (did you mean 'delta'?)" pt.log &&
     ok plot_typo_before_runs || bad plot_typo_before_runs "exit $rc: $(cat pt.log; ls pt 2>&1)"
+# every bad --set and --grid value of one sweep is reported at once
+"$R" sweep --out ae --set D=9 --set W=1 --grid eps=a,b --grid bogus=1 >ae.log 2>&1
+rc=$?
+[ $rc -eq 2 ] && [ ! -e ae ] && [ "$(grep -c '^ripples sweep: ' ae.log)" -eq 4 ] && ok sweep_all_errors_at_once ||
+    bad sweep_all_errors_at_once "exit $rc: $(cat ae.log)"
 # the sync warning at a run's start is not taken for its error
 "$R" sweep --out sw8 --set W=24 --set H=24 --set iters=2e5 --set model=no --set scheme=sync --grid D=0.7,0.8 --quiet >sw8.log 2>&1
 rc=$?
