@@ -36,7 +36,7 @@ in_scratch_dir
 marker_table() {
     case "$1:$2" in
     "docs/performance.md:make && ./ripples bench --quick"*)
-        echo "sed: s/bench --quick /bench --quick --sizes 24 --repeats 1 /" ;;
+        echo "sed: s/bench --quick /bench --quick --sizes 24 --repeats 1 --iters-scale 0.1 --warmup 0 /" ;;
     esac
 }
 # commands outside ```sh blocks that another branch's page still has
