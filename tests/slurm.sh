@@ -26,15 +26,21 @@ in_scratch_dir
 S=$T/cluster
 mkdir -p "$S/munge" "$S/state" "$S/spool" "$S/log" "$S/run" bin
 chmod 700 "$S/munge"
-stop_cluster() {  # the daemons this script started, by their pid files
-    for p in "$S/run/slurmd.pid" "$S/run/slurmctld.pid" "$S/munge/munged.pid"; do
-        [ -s "$p" ] && kill "$(cat "$p")" 2>/dev/null
+stop_cluster() {  # the jobs left (a test that failed midway), then the daemons, by their pid files
+    local pids="" p f
+    if [ -n "${SLURM_CONF:-}" ] && [ -n "$(squeue -h 2>/dev/null)" ]; then
+        scancel --user=root 2>/dev/null
+        for _ in $(seq 100); do [ -z "$(squeue -h 2>/dev/null)" ] && break; sleep 0.1; done
+    fi
+    for f in "$S/run/slurmd.pid" "$S/run/slurmctld.pid" "$S/munge/munged.pid"; do
+        p=$(cat "$f" 2>/dev/null) && [ -n "$p" ] && pids="$pids $p"
     done
+    [ -n "$pids" ] || return 0
+    # shellcheck disable=SC2086
+    kill $pids 2>/dev/null
     for _ in $(seq 50); do
-        alive=0
-        for p in "$S/run/slurmd.pid" "$S/run/slurmctld.pid" "$S/munge/munged.pid"; do
-            [ -s "$p" ] && kill -0 "$(cat "$p")" 2>/dev/null && alive=1
-        done
+        local alive=0
+        for p in $pids; do kill -0 "$p" 2>/dev/null && alive=1; done
         [ $alive -eq 0 ] && break
         sleep 0.1
     done
