@@ -38,7 +38,8 @@ static const config_key KEYS[] = {
      "stoss-slope asymmetry of the flux law: the flux tends to 2 eps delta q0 on steep stoss "
      "slopes (reading B: times delta again; see flux)"},
     {"D", KT_DOUBLE, OFF(D), "0.4", 0, 2, 0, 1, "",
-     "creep (reptation) coefficient; above 1 a site over-relaxes past its neighbours' mean"},
+     "creep (reptation) coefficient; above 1 a site over-relaxes past its neighbours' mean; "
+     "scheme sync is stable only for D <= 3/4 (a warning says so)"},
     {"theta_r", KT_DOUBLE, OFF(theta_r), "37", 0, 90, 1, 1, "degrees", "angle of repose (SCA)"},
     {"flux", KT_ENUM, OFF(flux), "E", 0, 0, 0, 0, "A|B|C|E",
      "reading of the paper's flux law, Eq. (5), with T = tanh(slope): A: lift q0 (1 + eps - T), "
