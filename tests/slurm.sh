@@ -15,6 +15,7 @@ DOC="$HERE/../docs/sweeps.md"
 . "$HERE/lib.sh"
 
 skip() { echo "skipped: $1"; echo "0 passed, 0 failed"; exit 0; }
+export PATH="$PATH:/usr/sbin:/sbin"  # the daemons, where a user's PATH lacks them
 [ -n "${RIPPLES_SANITIZED:-}" ] && skip "the cluster recipe runs in the default build's pass only"
 for c in munged slurmctld slurmd sbatch squeue scancel sinfo; do
     command -v "$c" >/dev/null 2>&1 || skip "$c not installed (sh tools/deps.sh --cluster installs munge and slurm-wlm)"
