@@ -15,6 +15,9 @@ typedef enum { MODEL_NO = 0, MODEL_SCA = 1 } model_kind;
 typedef enum { SCHEME_SERIAL = 0, SCHEME_COLOURED = 1, SCHEME_SYNC = 2 } scheme_kind;
 typedef enum { TANH_EXACT = 0, TANH_FAST = 1 } tanh_kind;
 typedef enum { PRECISION_DOUBLE = 0, PRECISION_FLOAT = 1 } precision_kind;
+/* The coloured scheme's SIMD lanes across bands (lanes.h); results never
+ * depend on it. */
+typedef enum { SIMD_AUTO = 0, SIMD_OFF = 1, SIMD_AVX2 = 2, SIMD_AVX512 = 3 } simd_kind;
 enum { FRAME_SCALE_RUN = 0, FRAME_SCALE_FRAME = 1 };
 enum { CASCADE_FIFO = 0, CASCADE_LIFO = 1 };
 /* Readings of the paper's flux law, Eq. (5) (docs/model.md, "Readings of the
@@ -35,6 +38,7 @@ typedef struct {
     int bands;             /* coloured: number of row bands (even); 0: auto */
     uint64_t phase_len;    /* coloured: iterations per band per phase; 0: auto */
     int shift;             /* coloured: random band origin each sweep (0/1) */
+    int simd;              /* coloured: simd_kind, the lane width (results do not depend on it) */
     uint64_t max_topples;  /* SCA: a single cascade longer than this is a blow-up */
     int cascade_order;     /* CASCADE_FIFO (the reference) or CASCADE_LIFO */
     int tanh_mode;         /* tanh_kind: libm tanh (the reference) or model.h's tanh_fast */

@@ -24,6 +24,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "lanes.h"
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -42,6 +44,7 @@ _Static_assert(sizeof(worklist) <= 128, "padded_worklist must hold a worklist");
 
 struct coloured {
     int nb, margin, nthreads;
+    int lanes;               /* bands one thread advances at once (lanes.h): 1, 4 or 8 */
     int *lo, *rows;          /* [nb] first row (before the shift) and row count */
     uint64_t *len;           /* [nb] iterations per full phase */
     uint64_t plen[2];        /* iterations of a full phase of each colour */
@@ -51,7 +54,7 @@ struct coloured {
     uint64_t *topples;       /* [nb] topples of the current phase */
     aval_stats *aval;        /* [nb] cascades of the current phase */
     int *failed;             /* [nb] 1 if a cascade blew up */
-    padded_worklist *twl;    /* [nthreads] per-thread worklists */
+    padded_worklist *twl;    /* [nthreads * lanes] worklists: thread t's lane l at t lanes + l */
 };
 
 int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t *phase_len)
@@ -97,6 +100,9 @@ int coloured_init(sim *s)
     s->col = C;
     C->nb = nb;
     C->margin = margin;
+    C->lanes = lanes_resolve(p->simd, s->err, sizeof s->err);
+    if (C->lanes < 0)
+        return -1; /* s->err says why; sim_init frees C */
 #ifdef _OPENMP
     C->nthreads = p->threads > 0 ? p->threads : omp_get_max_threads();
 #else
@@ -111,7 +117,7 @@ int coloured_init(sim *s)
     C->topples = calloc((size_t)nb, sizeof *C->topples);
     C->aval = calloc((size_t)nb, sizeof *C->aval);
     C->failed = calloc((size_t)nb, sizeof *C->failed);
-    C->twl = calloc_lines((size_t)C->nthreads * sizeof *C->twl);
+    C->twl = calloc_lines((size_t)C->nthreads * (size_t)C->lanes * sizeof *C->twl);
     if (!C->lo || !C->rows || !C->len || !C->budget || !C->defer || !C->ndefer ||
         !C->topples || !C->aval || !C->failed || !C->twl)
         goto oom;
@@ -129,7 +135,7 @@ int coloured_init(sim *s)
             goto oom;
     }
     const size_t window = (size_t)(max_rows + 2 * margin) * (size_t)p->W;
-    for (int i = 0; i < C->nthreads; i++) {
+    for (int i = 0; i < C->nthreads * C->lanes; i++) {
         if (worklist_init(&C->twl[i].w, window) != 0)
             goto oom;
     }
@@ -146,7 +152,7 @@ void coloured_free(sim *s)
         return;
     for (int b = 0; C->defer && b < C->nb; b++)
         free(C->defer[b]);
-    for (int i = 0; C->twl && i < C->nthreads; i++)
+    for (int i = 0; C->twl && i < C->nthreads * C->lanes; i++)
         worklist_free(&C->twl[i].w);
     free(C->lo);
     free(C->rows);
@@ -206,6 +212,47 @@ static void prefetch_rows(const lattice *L, int first, int rows)
 #endif
 }
 
+/* Where band b lies in a phase whose band origin is shifted by `off` rows:
+ * its first row y0, and the first row and row count of its window. */
+typedef struct {
+    int y0, wfirst, wrows;
+} band_place;
+
+static band_place band_place_of(const struct coloured *C, int H, int b, int off)
+{
+    band_place bp;
+    bp.y0 = C->lo[b] + off >= H ? C->lo[b] + off - H : C->lo[b] + off;
+    bp.wfirst = bp.y0 - C->margin < 0 ? bp.y0 - C->margin + H : bp.y0 - C->margin;
+    bp.wrows = C->rows[b] + 2 * C->margin;
+    return bp;
+}
+
+/* Readies SCA band b, placed at *bp, to run its cascades on worklist w:
+ * marks its window and attaches its deferred list (empty) to w. */
+static void band_sca_open(const lattice *L, struct coloured *C, int b, const band_place *bp,
+                          worklist *w)
+{
+    mark_window(L, bp->wfirst, bp->wrows, 1);
+    w->defer = C->defer[b];
+    w->defer_cap = (size_t)bp->wrows * (size_t)L->W;
+    w->ndefer = 0;
+}
+
+/* Ends what band_sca_open began: records the band's topples, failure and
+ * deferred sites in its slots, detaches its list from w, clears the marks. */
+static void band_sca_close(const lattice *L, struct coloured *C, int b, const band_place *bp,
+                           worklist *w, uint64_t topples, int failed)
+{
+    if (failed)
+        C->failed[b] = 1;
+    C->topples[b] = topples;
+    C->ndefer[b] = w->ndefer;
+    w->defer = NULL;
+    w->defer_cap = 0;
+    w->ndefer = 0;
+    mark_window(L, bp->wfirst, bp->wrows, 0);
+}
+
 /* Runs band b for C->budget[b] iterations of phase `phase` with its rows
  * starting at lo + off (mod H), using the calling thread's worklist.
  * Touches only the band's window; records deferred sites, topples and failure
@@ -215,36 +262,20 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
 {
     const lattice *L = &s->L;
     const model_coeffs *c = &s->c;
-    const int H = L->H, m = C->margin, nr = C->rows[b];
-    const uint32_t W = (uint32_t)L->W;
-    int y0 = C->lo[b] + off;
-    if (y0 >= H)
-        y0 -= H;
-    const int wfirst = y0 - m < 0 ? y0 - m + H : y0 - m;
+    const int nr = C->rows[b];
+    const band_place bp = band_place_of(C, L->H, b, off);
     rng_t r;
     rng_derive(&r, s->p->seed, phase, (uint64_t)b);
     const uint64_t n = C->budget[b];
-    prefetch_rows(L, y0 - 1, nr + 2);
+    prefetch_rows(L, bp.y0 - 1, nr + 2);
     if (!c->sca) { /* C->topples[b] and C->ndefer[b] stay 0 */
-        no_updates_k(L, c, &r, n, y0, nr, fast);
+        no_updates_k(L, c, &r, n, bp.y0, nr, fast);
         return;
     }
-
-    mark_window(L, wfirst, nr + 2 * m, 1);
-    /* the band's own deferred list is the worklist's while the band runs */
-    w->defer = C->defer[b];
-    w->defer_cap = (size_t)(nr + 2 * m) * W;
-    w->ndefer = 0;
-
+    band_sca_open(L, C, b, &bp, w);
     uint64_t topples = 0, done;
-    if (sca_updates_k(L, c, &r, n, y0, nr, w, &C->aval[b], &topples, &done, fast) != 0)
-        C->failed[b] = 1;
-    C->topples[b] = topples;
-    C->ndefer[b] = w->ndefer;
-    w->defer = NULL;
-    w->defer_cap = 0;
-    w->ndefer = 0;
-    mark_window(L, wfirst, nr + 2 * m, 0);
+    const int failed = sca_updates_k(L, c, &r, n, bp.y0, nr, w, &C->aval[b], &topples, &done, fast);
+    band_sca_close(L, C, b, &bp, w, topples, failed != 0);
 }
 
 /* run_band_k for the coefficients' tanh, each instantiation branch-free on it. */
@@ -255,6 +286,36 @@ static void run_band(const sim *s, struct coloured *C, int b, uint64_t phase, in
         run_band_k(s, C, b, phase, off, w, 1);
     else
         run_band_k(s, C, b, phase, off, w, 0);
+}
+
+/* Runs the n bands bands[0..n) of phase `phase` (2 <= n <= C->lanes) at
+ * once, one per SIMD lane (lanes.h), band i's cascades on worklist tw[i].w:
+ * the lattice and every band slot end as run_band on each band in turn
+ * would leave them, since the bands' windows are disjoint. */
+static void run_bands_in_lanes(const sim *s, struct coloured *C, const int *bands, int n,
+                               uint64_t phase, int off, padded_worklist *tw)
+{
+    const lattice *L = &s->L;
+    lane_band lb[LANES_MAX];
+    band_place bp[LANES_MAX];
+    for (int i = 0; i < n; i++) {
+        const int b = bands[i];
+        bp[i] = band_place_of(C, L->H, b, off);
+        memset(&lb[i], 0, sizeof lb[i]);
+        rng_derive(&lb[i].rng, s->p->seed, phase, (uint64_t)b);
+        lb[i].y0 = bp[i].y0;
+        lb[i].nr = C->rows[b];
+        lb[i].budget = C->budget[b];
+        prefetch_rows(L, bp[i].y0 - 1, C->rows[b] + 2);
+        if (s->c.sca) {
+            band_sca_open(L, C, b, &bp[i], &tw[i].w);
+            lb[i].w = &tw[i].w;
+            lb[i].aval = &C->aval[b];
+        }
+    }
+    lanes_run(C->lanes, L, &s->c, lb, n);
+    for (int i = 0; s->c.sca && i < n; i++)
+        band_sca_close(L, C, bands[i], &bp[i], &tw[i].w, lb[i].topples, lb[i].failed);
 }
 
 /* Sets the iteration budget of each band of `colour` so that they add up to
@@ -308,15 +369,27 @@ static int phase_shift(const sim *s, uint64_t phase)
  * lattice; in this order thread t always gets about the rows
  * [t H / T, (t + 1) H / T), whatever the shift, and finds them in its own
  * cache.  (In band order every shift moved about half of each thread's rows
- * to the other core: NO on 2 threads ran 25 % slower than with shift = 0.) */
+ * to the other core: NO on 2 threads ran 25 % slower than with shift = 0.)
+ * With C->lanes > 1 the share goes in runs of up to C->lanes consecutive
+ * bands, each run in SIMD lanes (a run of one band: the scalar loop). */
 static void run_phase_share(const sim *s, struct coloured *C, uint64_t phase, int tid, int T)
 {
     const int nbc = C->nb / 2, colour = (int)(phase & 1);
     const int off = phase_shift(s, phase);
     const int j0 = first_band_from_row0(C, colour, off, s->L.H);
-    for (int u = (int)((int64_t)tid * nbc / T); u < (int)((int64_t)(tid + 1) * nbc / T); u++) {
-        const int j = u + j0 < nbc ? u + j0 : u + j0 - nbc;
-        run_band(s, C, 2 * j + colour, phase, off, &C->twl[tid].w);
+    const int u1 = (int)((int64_t)(tid + 1) * nbc / T);
+    padded_worklist *tw = &C->twl[(size_t)tid * (size_t)C->lanes];
+    for (int u = (int)((int64_t)tid * nbc / T); u < u1; u += C->lanes) {
+        const int g = u1 - u < C->lanes ? u1 - u : C->lanes;
+        int bands[LANES_MAX];
+        for (int i = 0; i < g; i++) {
+            const int j = u + i + j0 < nbc ? u + i + j0 : u + i + j0 - nbc;
+            bands[i] = 2 * j + colour;
+        }
+        if (g == 1)
+            run_band(s, C, bands[0], phase, off, &tw[0].w);
+        else
+            run_bands_in_lanes(s, C, bands, g, phase, off, tw);
     }
 }
 

@@ -1,0 +1,62 @@
+/* lanes.c - which lane width this CPU and build have, and the dispatch to
+ * the width's kernel (contracts in lanes.h). */
+#include "lanes.h"
+
+#include <stdio.h>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(RIPPLES_FLOAT)
+#define LANES_X86 1
+void lanes_run_avx2(const lattice *L, const model_coeffs *c, lane_band *lb, int n);
+void lanes_run_avx512(const lattice *L, const model_coeffs *c, lane_band *lb, int n);
+#else
+#define LANES_X86 0
+#endif
+
+/* The widest lane count this CPU and build can run: 8, 4 or 1.
+ * __builtin_cpu_supports also asks whether the OS saves the registers. */
+static int lanes_widest(void)
+{
+#if LANES_X86
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx512f"))
+        return 8;
+    if (__builtin_cpu_supports("avx2"))
+        return 4;
+#endif
+    return 1;
+}
+
+int lanes_resolve(int simd, char *err, size_t errlen)
+{
+    const int widest = lanes_widest();
+    switch (simd) {
+    case SIMD_OFF:
+        return 1;
+    case SIMD_AVX2:
+    case SIMD_AVX512: {
+        const int want = simd == SIMD_AVX2 ? 4 : 8;
+        if (widest >= want)
+            return want;
+        snprintf(err, errlen,
+                 "simd = %s: %s; use simd=auto (the widest this machine has) or simd=off",
+                 want == 4 ? "avx2" : "avx512",
+                 LANES_X86 ? (want == 4 ? "this CPU has no AVX2" : "this CPU has no AVX-512F")
+                           : "this build has no SIMD lanes (not an x86-64 double build)");
+        return -1;
+    }
+    default:
+        return widest;
+    }
+}
+
+void lanes_run(int width, const lattice *L, const model_coeffs *c, lane_band *lb, int n)
+{
+#if LANES_X86
+    if (width == 8)
+        lanes_run_avx512(L, c, lb, n);
+    else
+        lanes_run_avx2(L, c, lb, n);
+#else
+    (void)width, (void)L, (void)c, (void)lb, (void)n; /* lanes_resolve gave 1: never called */
+#endif
+}
