@@ -13,6 +13,7 @@
 #include "cascade.h"
 #include "config.h"
 #include "harness.h"
+#include "lanes.h"
 #include "model.h"
 #include "observe.h"
 #include "run.h"
@@ -771,6 +772,163 @@ static void test_parallel_geometry(test_ctx *t)
     CHECK(t, coloured_geometry(&p, &nb, &m, &pl) == 0 && nb == 2 && m == 1);
 }
 
+/* ---------------------------------------------------------------- lanes */
+
+/* What a run ends with, for comparing two runs field by field. */
+typedef struct {
+    int rc;
+    uint64_t checksum, t, topples, deferred, quiet, cascades, sum_size, max_size, sum_sand_bits;
+} run_end;
+
+static run_end run_to_end(ripples_params p)
+{
+    run_end e;
+    memset(&e, 0, sizeof e);
+    sim s;
+    if (sim_init(&s, &p, NULL) != 0) {
+        e.rc = -2;
+        return e;
+    }
+    e.rc = sim_advance(&s, p.iters, p.iters);
+    e.checksum = lattice_checksum(&s.L);
+    e.t = s.t;
+    e.topples = s.topples;
+    e.deferred = s.deferred;
+    e.quiet = s.aval.quiet;
+    e.cascades = s.aval.cascades;
+    e.sum_size = s.aval.sum_size;
+    e.max_size = s.aval.max_size;
+    e.sum_sand_bits = model_bits(s.aval.sum_sand);
+    sim_free(&s);
+    return e;
+}
+
+/* The coloured scheme in SIMD lanes ends as the scalar band loop does:
+ * the same lattice bits, iterations, topples, deferred sites and cascade
+ * statistics, at every lane width this CPU has, on 1 and 2 threads (the
+ * thread count changes how a thread's bands fall into lane groups).
+ * Returns the lane runs compared. */
+static int check_lanes(test_ctx *t, ripples_params p, const char *what)
+{
+    p.scheme = SCHEME_COLOURED;
+    p.simd = SIMD_OFF;
+    p.threads = 1;
+    const run_end ref = run_to_end(p);
+    CHECK(t, ref.rc != -2);
+    static const int widths[] = {SIMD_AVX2, SIMD_AVX512};
+    char err[256];
+    int compared = 0;
+    for (int w = 0; w < 2; w++) {
+        if (lanes_resolve(widths[w], err, sizeof err) < 0)
+            continue;
+        for (int th = 1; th <= 2; th++) {
+            p.simd = widths[w];
+            p.threads = th;
+            const run_end e = run_to_end(p);
+            CHECK(t, memcmp(&e, &ref, sizeof e) == 0);
+            if (memcmp(&e, &ref, sizeof e) != 0)
+                printf("     %s: %s on %d threads ends at %016llx, scalar at %016llx\n", what,
+                       widths[w] == SIMD_AVX2 ? "avx2" : "avx512", th,
+                       (unsigned long long)e.checksum, (unsigned long long)ref.checksum);
+            compared++;
+        }
+    }
+    printf("     %-34s %016llx rc %d, %llu topples: %d lane runs compared\n", what,
+           (unsigned long long)ref.checksum, ref.rc, (unsigned long long)ref.topples, compared);
+    return compared;
+}
+
+/* check_lanes on lattices whose colours have 2, 4, 8 and 12 bands (lane
+ * groups full and partial at 4 and 8 lanes, and runs of one band on 2
+ * threads), with both tanh, a partial last phase, for one model. */
+static void check_lanes_sizes(test_ctx *t, model_kind m)
+{
+    static const int sizes[][2] = {{50, 40}, {64, 64}, {150, 150}, {40, 200}};
+    for (int i = 0; i < 4; i++) {
+        for (int fast = 0; fast <= 1; fast++) {
+            ripples_params p = base_params(m, sizes[i][0], sizes[i][1]);
+            legacy_a(&p); /* SCA topples at almost every update: cascades and deferrals */
+            p.tanh_mode = fast ? TANH_FAST : TANH_EXACT;
+            p.iters = scale(2 * (uint64_t)p.W * (uint64_t)p.H) + 13;
+            char what[64];
+            snprintf(what, sizeof what, "%s %dx%d tanh %s", m == MODEL_NO ? "no" : "sca", p.W,
+                     p.H, fast ? "fast" : "exact");
+            check_lanes(t, p, what);
+        }
+    }
+}
+
+static void test_parallel_lanes_no(test_ctx *t) { check_lanes_sizes(t, MODEL_NO); }
+static void test_parallel_lanes_sca(test_ctx *t) { check_lanes_sizes(t, MODEL_SCA); }
+
+/* check_lanes for every reading of the flux law, both models and tanh. */
+static void test_parallel_lanes_readings(test_ctx *t)
+{
+    for (int fl = FLUX_A; fl <= FLUX_E; fl++) {
+        for (int k = 0; k < 4; k++) {
+            ripples_params p = base_params(k < 2 ? MODEL_NO : MODEL_SCA, 64, 48);
+            p.flux = fl;
+            p.tanh_mode = k % 2 ? TANH_FAST : TANH_EXACT;
+            p.iters = scale(100000) + 7;
+            char what[64];
+            snprintf(what, sizeof what, "%s flux %s tanh %s", k < 2 ? "no" : "sca",
+                     model_flux_name(fl), k % 2 ? "fast" : "exact");
+            check_lanes(t, p, what);
+        }
+    }
+}
+
+/* Jumps that land on x - 1, x or x + 1 and wrap the row more than once
+ * (W = 5 and 7 at delta 12.5; delta 300 on 64 columns), where a lane reads
+ * its landing cells from its own registers and takes the scalar rule's
+ * wrap; and a cascade blow-up (max_topples 3), where the failing band
+ * stops after its update and the others run on. */
+static void test_parallel_lanes_edges(test_ctx *t)
+{
+    for (int k = 0; k < 6; k++) {
+        ripples_params p = base_params(k % 2 ? MODEL_SCA : MODEL_NO, k < 2 ? 5 : 7, 64);
+        legacy_a(&p);
+        if (k >= 4) {
+            p.W = 64;
+            p.delta = 300.0;
+        }
+        p.iters = scale(100000) + 3;
+        char what[64];
+        snprintf(what, sizeof what, "%s %dx%d delta %g", k % 2 ? "sca" : "no", p.W, p.H, p.delta);
+        check_lanes(t, p, what);
+    }
+    ripples_params p = base_params(MODEL_SCA, 64, 64);
+    legacy_a(&p);
+    p.max_topples = 3;
+    p.iters = 100000;
+    const int n = check_lanes(t, p, "sca 64x64 max_topples 3");
+    p.scheme = SCHEME_COLOURED;
+    CHECK(t, n == 0 || run_to_end(p).rc == -1); /* the blow-up did happen */
+}
+
+/* lanes_resolve: off is the scalar loop, auto the widest width granted,
+ * and a width is granted only with every narrower one. */
+static void test_parallel_lanes_resolve(test_ctx *t)
+{
+    char err[256] = "";
+    const int off = lanes_resolve(SIMD_OFF, err, sizeof err);
+    const int avx2 = lanes_resolve(SIMD_AVX2, err, sizeof err);
+    const int avx512 = lanes_resolve(SIMD_AVX512, err, sizeof err);
+    const int aut = lanes_resolve(SIMD_AUTO, err, sizeof err);
+    printf("     off %d, avx2 %d, avx512 %d, auto %d\n", off, avx2, avx512, aut);
+    CHECK(t, off == 1);
+    CHECK(t, avx2 == 4 || avx2 == -1);
+    CHECK(t, avx512 == 8 || avx512 == -1);
+    CHECK(t, aut == (avx512 == 8 ? 8 : avx2 == 4 ? 4 : 1));
+    CHECK(t, avx512 == -1 || avx2 == 4);
+    if (avx512 < 0)
+        CHECK(t, strstr(err, "simd") != NULL);
+    ripples_params p;
+    params_defaults(&p);
+    CHECK(t, p.simd == SIMD_AUTO);
+    CHECK(t, config_set(&p, "simd", "avx3", err, sizeof err) != 0 && strstr(err, "avx512"));
+}
+
 /* ---------------------------------------------------------------- config */
 
 static void test_config_parse(test_ctx *t)
@@ -846,6 +1004,11 @@ static const test_case cases[] = {
     {"parallel_threads_readings", test_parallel_threads_readings},
     {"parallel_threads_no", test_parallel_threads_no},
     {"parallel_threads_no_shift", test_parallel_threads_no_shift},
+    {"parallel_lanes_resolve", test_parallel_lanes_resolve},
+    {"parallel_lanes_no", test_parallel_lanes_no},
+    {"parallel_lanes_sca", test_parallel_lanes_sca},
+    {"parallel_lanes_readings", test_parallel_lanes_readings},
+    {"parallel_lanes_edges", test_parallel_lanes_edges},
 };
 
 int main(int argc, char **argv)
