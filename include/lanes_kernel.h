@@ -19,7 +19,9 @@
  *                0 <= v < 2^31;
  *   vi_set vi_add vi_sub vi_xor vi_load vi_store VI_SHL VI_SHR VI_ROTL
  *   vi_mulu32(a, b) the low 32 bits of a times those of b, as 64 bits;
- *   vi_eq vi_gt (signed) vi_sel; vm_and, vm_bits (bit l: lane l).
+ *   vi_eq vi_gt (signed) vi_sel; vm_and, vm_bits (bit l: lane l);
+ *   LANES_SCATTER, if the unit has a scatter: the loop that stores in
+ *                vectors (otherwise the loop that stores lane by lane).
  * Every double operation is one IEEE operation of the scalar rule in the
  * same order (the build contracts no product and sum: -std=c11 sets
  * -ffp-contract=off in gcc, and the files say so for clang), so each lane
@@ -73,88 +75,131 @@ LANES_OP vd lanes_tanh_fast(vd x)
                               vd_add(vd_mul(Q, Q), vd_mul(P, P))), 1.0);
 }
 
-/* The cell of row y's register whose column is k after an earlier write
- * to column k0 (alias masks e0x, e0l, e0r: k0 equals x, x - 1, x + 1):
- * the value a read of column k sees in the scalar rule, given the
- * registers of columns x, xl, xr and the value gathered at k. */
-LANES_OP vd lanes_row_read(vm ex, vm el, vm er, vd vx, vd vxl, vd vxr, vd gathered)
+/* The lanes' state while they run: streams, rows, budgets (inactive lanes
+ * have budget 0 and draw from a zero state, whatever it gives). */
+typedef struct {
+    lanes_rng rng;
+    vi y0, nr, budget;
+    int64_t bud[LANES_W];  /* budget, lane by lane */
+} lanes_state;
+
+LANES_OP void lanes_open(lanes_state *st, const lane_band *lb, int n)
 {
-    return vd_sel(ex, vx, vd_sel(el, vxl, vd_sel(er, vxr, gathered)));
+    int64_t y0s[LANES_W], nrs[LANES_W], r[4][LANES_W];
+    for (int l = 0; l < LANES_W; l++) {
+        const int on = l < n;
+        y0s[l] = on ? lb[l].y0 : 0;
+        nrs[l] = on ? lb[l].nr : 1;
+        st->bud[l] = on ? (int64_t)lb[l].budget : 0;
+        for (int k = 0; k < 4; k++)
+            r[k][l] = on ? (int64_t)lb[l].rng.s[k] : 0;
+    }
+    st->rng.s0 = vi_load(r[0]);
+    st->rng.s1 = vi_load(r[1]);
+    st->rng.s2 = vi_load(r[2]);
+    st->rng.s3 = vi_load(r[3]);
+    st->y0 = vi_load(y0s);
+    st->nr = vi_load(nrs);
+    st->budget = vi_load(st->bud);
 }
 
-/* The lane loop for one model (`sca`) and tanh (`fast`), constants at each
- * call.  A step is one update in every lane whose band has budget left:
- *   1. draw (x, y) from the lane's stream as scheme_draw_site does;
- *   2. gather the site's 3 x 3 block and its two landing cells, all before
- *      any store, and apply the rule in registers: the landing cells lie in
- *      row y and may be x - 1, x or x + 1 (or each other's neighbours: k1
- *      = k0 + 1), so each read of a landing cell takes the register of the
- *      column it aliases, as the scalar rule's sequence of loads and
- *      stores would see it;
- *   3. scatter the landing cells first and the block after, so that where
+/* A site in every lane, as scheme_draw_site draws it (x from the high 32
+ * bits, y from the low 32), with x's periodic neighbours and y's row
+ * offset. */
+typedef struct {
+    vi x, y, xl, xr, o;
+} lanes_site;
+
+LANES_OP lanes_site lanes_draw(lanes_state *st, const lattice *L)
+{
+    const vi zero = vi_set(0), one = vi_set(1), Wm1 = vi_set(L->W - 1);
+    const vi Hm1 = vi_set(L->H - 1);
+    lanes_site s;
+    const vi r = lanes_rng_next(&st->rng);
+    s.x = VI_SHR(vi_mulu32(VI_SHR(r, 32), vi_set(L->W)), 32);
+    const vi y = vi_add(st->y0, VI_SHR(vi_mulu32(r, st->nr), 32));
+    s.y = vi_sel(vi_gt(y, Hm1), vi_sub(y, vi_set(L->H)), y);
+    s.xl = vi_sel(vi_eq(s.x, zero), Wm1, vi_sub(s.x, one));
+    s.xr = vi_sel(vi_eq(s.x, Wm1), zero, vi_add(s.x, one));
+    s.o = vi_mulu32(s.y, vi_set((int64_t)L->stride));
+    return s;
+}
+
+/* tanh of the slopes in the lanes of `bits`, as model_tanh takes it. */
+LANES_OP vd lanes_tanh(vd slope, unsigned bits, const int fast)
+{
+    if (fast)
+        return lanes_tanh_fast(slope);
+    double sl[LANES_W], tl[LANES_W];
+    vd_store(sl, slope);
+    for (int l = 0; l < LANES_W; l++)
+        tl[l] = bits >> l & 1u ? tanh(sl[l]) : 0.0;
+    return vd_load(tl);
+}
+
+/* Lane l's SCA cascade after its update at step `step` touched tsd, as
+ * sca_updates_k runs it; a blow-up stops the band after this update. */
+LANES_OP void lanes_cascade(const lattice *L, const model_coeffs *c, lane_band *b,
+                            lanes_state *st, int l, int64_t step, const uint32_t *ti)
+{
+    worklist *w = b->w;
+    worklist_push_all(w, L->flags, ti, 11);
+    uint64_t tp = b->topples;
+    const int failed = cascade_run(w, L, c, &tp) != 0;
+    aval_record(b->aval, tp - b->topples, w->moved);
+    b->topples = tp;
+    if (failed) {
+        b->failed = 1;
+        st->bud[l] = step + 1;
+        st->budget = vi_load(st->bud);
+    }
+}
+
+#ifdef LANES_SCATTER
+/* The lane loop with vector stores, for units that scatter (AVX-512), for
+ * one model (`sca`) and tanh (`fast`), constants at each call.  A step is
+ * one update in every lane whose band has budget left:
+ *   1. draw the site, gather its 3 x 3 block and its two landing cells,
+ *      all before any store, and apply the rule in registers: the landing
+ *      cells lie in row y and may be x - 1, x or x + 1, so each read of a
+ *      landing cell takes the register of the column it aliases, as the
+ *      scalar rule's sequence of loads and stores would see it;
+ *   2. scatter the landing cells first and the block after, so that where
  *      a landing cell is also a block cell the block's final value stays;
- *   4. (SCA) queue each lane's 11 touched sites in the scalar order and run
+ *   3. (SCA) queue each lane's 11 touched sites in the scalar order and run
  *      that lane's cascade to completion.
  * Lanes of different bands touch disjoint rows, so a gather never reads
  * and a scatter never writes a cell of another lane's band this step. */
 LANES_OP void lanes_loop(const lattice *L, const model_coeffs *c, lane_band *lb, int n,
                          const int sca, const int fast)
 {
-    double *const h = L->h;
-    const int64_t W = L->W, H = L->H;
-    int64_t y0s[LANES_W], nrs[LANES_W], bud[LANES_W];
-    int64_t r0[LANES_W], r1[LANES_W], r2[LANES_W], r3[LANES_W];
-    for (int l = 0; l < LANES_W; l++) {
-        const int on = l < n;
-        y0s[l] = on ? lb[l].y0 : 0;
-        nrs[l] = on ? lb[l].nr : 1;
-        bud[l] = on ? (int64_t)lb[l].budget : 0;
-        r0[l] = on ? (int64_t)lb[l].rng.s[0] : 0;
-        r1[l] = on ? (int64_t)lb[l].rng.s[1] : 0;
-        r2[l] = on ? (int64_t)lb[l].rng.s[2] : 0;
-        r3[l] = on ? (int64_t)lb[l].rng.s[3] : 0;
-    }
-    lanes_rng rng = {vi_load(r0), vi_load(r1), vi_load(r2), vi_load(r3)};
-    const vi y0v = vi_load(y0s), nrv = vi_load(nrs);
-    vi budv = vi_load(bud);
+    height_t *const h = L->h;
+    const int64_t W = L->W;
+    lanes_state st;
+    lanes_open(&st, lb, n);
     const vi zero = vi_set(0), one = vi_set(1), Wv = vi_set(W), Wm1 = vi_set(W - 1);
-    const vi Hv = vi_set(H), Hm1 = vi_set(H - 1), stv = vi_set((int64_t)L->stride);
     const vd dzero = vd_set(0.0), done_ = vd_set(1.0), half = vd_set(0.5);
     const vd lift = vd_set(c->lift), delta = vd_set(c->delta), onee = vd_set(1.0 + c->eps);
     const vd ce = vd_set(c->c_edge), cd = vd_set(c->c_diag), two_w = vd_set(2.0 * (double)W);
+    const vi stv = vi_set((int64_t)L->stride);
+    const vi Hm1 = vi_set(L->H - 1);
     const int flux = c->flux;
 
     for (int64_t step = 0;; step++) {
-        const vm act = vi_gt(budv, vi_set(step));
+        const vm act = vi_gt(st.budget, vi_set(step));
         const unsigned bits = vm_bits(act);
         if (!bits)
             break;
-
-        /* 1. the site: x from the high 32 bits, y from the low 32 */
-        const vi r = lanes_rng_next(&rng);
-        const vi x = VI_SHR(vi_mulu32(VI_SHR(r, 32), Wv), 32);
-        vi y = vi_add(y0v, VI_SHR(vi_mulu32(r, nrv), 32));
-        y = vi_sel(vi_gt(y, Hm1), vi_sub(y, Hv), y);
-        const vi xl = vi_sel(vi_eq(x, zero), Wm1, vi_sub(x, one));
-        const vi xr = vi_sel(vi_eq(x, Wm1), zero, vi_add(x, one));
-        const vi yu = vi_sel(vi_eq(y, Hm1), zero, vi_add(y, one));
-        const vi yd = vi_sel(vi_eq(y, zero), Hm1, vi_sub(y, one));
-        const vi o = vi_mulu32(y, stv), ou = vi_mulu32(yu, stv), od = vi_mulu32(yd, stv);
+        const lanes_site s = lanes_draw(&st, L);
+        const vi x = s.x, xl = s.xl, xr = s.xr, o = s.o;
+        const vi yu = vi_sel(vi_eq(s.y, Hm1), zero, vi_add(s.y, one));
+        const vi yd = vi_sel(vi_eq(s.y, zero), Hm1, vi_sub(s.y, one));
+        const vi ou = vi_mulu32(yu, stv), od = vi_mulu32(yd, stv);
         const vi ix = vi_add(o, x), ixl = vi_add(o, xl), ixr = vi_add(o, xr);
 
-        /* 2. slope, tanh, saltation (model_saltation_t) */
+        /* slope, tanh, saltation (model_saltation_t) */
         vd vxr = vd_gather(h, ixr, act), vxl = vd_gather(h, ixl, act);
-        const vd slope = vd_mul(half, vd_sub(vxr, vxl));
-        vd T;
-        if (fast) {
-            T = lanes_tanh_fast(slope);
-        } else {
-            double sl[LANES_W], tl[LANES_W];
-            vd_store(sl, slope);
-            for (int l = 0; l < LANES_W; l++)
-                tl[l] = bits >> l & 1u ? tanh(sl[l]) : 0.0;
-            T = vd_load(tl);
-        }
+        const vd T = lanes_tanh(vd_mul(half, vd_sub(vxr, vxl)), bits, fast);
         vd q, len;
         switch (flux) {
         case FLUX_C:
@@ -209,18 +254,19 @@ LANES_OP void lanes_loop(const lattice *L, const model_coeffs *c, lane_band *lb,
          * writes before it */
         vx = vd_sub(vx, q);
         const vm e0x = vi_eq(k0, x), e0l = vi_eq(k0, xl), e0r = vi_eq(k0, xr);
-        const vd n0 = vd_add(lanes_row_read(e0x, e0l, e0r, vx, vxl, vxr, g0),
+        const vd n0 = vd_add(vd_sel(e0x, vx, vd_sel(e0l, vxl, vd_sel(e0r, vxr, g0))),
                              vd_mul(q, vd_sub(done_, f)));
         vx = vd_sel(e0x, n0, vx);
         vxl = vd_sel(e0l, n0, vxl);
         vxr = vd_sel(e0r, n0, vxr);
         const vm e1x = vi_eq(k1, x), e1l = vi_eq(k1, xl), e1r = vi_eq(k1, xr);
-        const vd n1 = vd_add(lanes_row_read(e1x, e1l, e1r, vx, vxl, vxr, g1), vd_mul(q, f));
+        const vd n1 = vd_add(vd_sel(e1x, vx, vd_sel(e1l, vxl, vd_sel(e1r, vxr, g1))),
+                             vd_mul(q, f));
         vx = vd_sel(e1x, n1, vx);
         vxl = vd_sel(e1l, n1, vxl);
         vxr = vd_sel(e1r, n1, vxr);
 
-        /* 3. creep: all 8 fluxes from the same hc, in the scalar order */
+        /* creep: all 8 fluxes from the same hc, in the scalar order */
         const vd hc = vx;
         vd F, gain = dzero;
         F = vd_mul(ce, vd_sub(vxr, hc));  vxr = vd_sub(vxr, F);   gain = vd_add(gain, F);
@@ -245,46 +291,94 @@ LANES_OP void lanes_loop(const lattice *L, const model_coeffs *c, lane_band *lb,
         vd_scatter(h, idxl, vdxl, act);
         vd_scatter(h, idxr, vdxr, act);
 
-        if (sca) {
-            /* 4. the touched sites in model_update_pre_k's order */
+        if (sca) { /* the touched sites in model_apply_k's order */
             int64_t ti[11][LANES_W];
-            vi_store(ti[0], ix);
-            vi_store(ti[1], ik0);
-            vi_store(ti[2], ik1);
-            vi_store(ti[3], ixr);
-            vi_store(ti[4], ixl);
-            vi_store(ti[5], iux);
-            vi_store(ti[6], idx);
-            vi_store(ti[7], iuxr);
-            vi_store(ti[8], iuxl);
-            vi_store(ti[9], idxr);
-            vi_store(ti[10], idxl);
-            int stopped = 0;
+            const vi order[11] = {ix, ik0, ik1, ixr, ixl, iux, idx, iuxr, iuxl, idxr, idxl};
+            for (int k = 0; k < 11; k++)
+                vi_store(ti[k], order[k]);
             for (int l = 0; l < LANES_W; l++) {
                 if (!(bits >> l & 1u))
                     continue;
                 uint32_t ts[11];
                 for (int k = 0; k < 11; k++)
                     ts[k] = (uint32_t)ti[k][l];
-                worklist *w = lb[l].w;
-                worklist_push_all(w, L->flags, ts, 11);
-                uint64_t tp = lb[l].topples;
-                const int failed = cascade_run(w, L, c, &tp) != 0;
-                aval_record(lb[l].aval, tp - lb[l].topples, w->moved);
-                lb[l].topples = tp;
-                if (failed) { /* the band stops after this update */
-                    lb[l].failed = 1;
-                    bud[l] = step + 1;
-                    stopped = 1;
-                }
+                lanes_cascade(L, c, &lb[l], &st, l, step, ts);
             }
-            if (stopped)
-                budv = vi_load(bud);
         }
     }
     for (int l = 0; l < n; l++)
-        lb[l].done = (uint64_t)bud[l];
+        lb[l].done = (uint64_t)st.bud[l];
 }
+#else
+/* Steps a batch draws and takes tanh for ahead of its updates. */
+#define LANES_BATCH 4
+
+/* The lane loop with scalar stores, for units without a scatter (AVX2), for
+ * one model (`sca`) and tanh (`fast`), constants at each call.  It goes in
+ * batches of LANES_BATCH steps; a step is one update in every lane whose
+ * band has budget left.  A batch
+ *   1. draws each step's site in every lane, gathers the two slope cells
+ *      and takes the slope and its tanh, in vectors, for all its steps;
+ *   2. applies the updates step by step, lane after lane, with the scalar
+ *      rule given the slope and tanh taken ahead (model_update_pre_k: used
+ *      only if the slope still has the same bits, else taken again), and
+ *      (SCA) runs each update's cascade to completion on its lane's
+ *      worklist before that lane's next update.
+ * So each lane applies its band's updates in order, bit for bit as the
+ * scalar band loop (no_updates_k's batches work the same way), and lanes
+ * touch disjoint rows, so their order within a step changes nothing.  The
+ * updates that follow each other in 2 are of different bands, hence
+ * independent, and the processor overlaps them.  A scatter emulated with
+ * four scalar stores, in the loop above, ran slower than these (AVX2 on
+ * the development machine: docs/performance.md). */
+LANES_OP void lanes_loop(const lattice *L, const model_coeffs *c, lane_band *lb, int n,
+                         const int sca, const int fast)
+{
+    const lattice Lc = *L;
+    const model_coeffs cc = *c;
+    lanes_state st;
+    lanes_open(&st, lb, n);
+    const vd half = vd_set(0.5);
+
+    for (int64_t step0 = 0;; step0 += LANES_BATCH) {
+        unsigned bits[LANES_BATCH];
+        int64_t xs[LANES_BATCH][LANES_W], ys[LANES_BATCH][LANES_W];
+        double ss[LANES_BATCH][LANES_W], ts[LANES_BATCH][LANES_W];
+        for (int j = 0; j < LANES_BATCH; j++) {
+            const vm act = vi_gt(st.budget, vi_set(step0 + j));
+            bits[j] = vm_bits(act);
+            const lanes_site s = lanes_draw(&st, &Lc);
+            const vd vxr = vd_gather(Lc.h, vi_add(s.o, s.xr), act);
+            const vd vxl = vd_gather(Lc.h, vi_add(s.o, s.xl), act);
+            const vd slope = vd_mul(half, vd_sub(vxr, vxl));
+            vi_store(xs[j], s.x);
+            vi_store(ys[j], s.y);
+            vd_store(ss[j], slope);
+            vd_store(ts[j], lanes_tanh(slope, bits[j], fast));
+        }
+        if (!bits[0])
+            break;
+        for (int j = 0; j < LANES_BATCH; j++) {
+            for (int l = 0; l < LANES_W; l++) {
+                /* a band that stopped on a blow-up has budget step + 1 */
+                if (!(bits[j] >> l & 1u) || st.bud[l] <= step0 + j)
+                    continue;
+                const uint64_t sb = model_bits(ss[j][l]);
+                const int x = (int)xs[j][l], y = (int)ys[j][l];
+                if (!sca) {
+                    model_update_pre_k(&Lc, &cc, x, y, 1, sb, ts[j][l], NULL, fast);
+                    continue;
+                }
+                touched_sites tsd;
+                model_update_pre_k(&Lc, &cc, x, y, 1, sb, ts[j][l], &tsd, fast);
+                lanes_cascade(L, c, &lb[l], &st, l, step0 + j, tsd.i);
+            }
+        }
+    }
+    for (int l = 0; l < n; l++)
+        lb[l].done = (uint64_t)st.bud[l];
+}
+#endif
 
 /* lanes_run for this width: the loop instantiated for each model and tanh. */
 LANES_FN void LANES_ENTRY(const lattice *L, const model_coeffs *c, lane_band *lb, int n)

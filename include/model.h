@@ -170,20 +170,16 @@ static inline double model_slope(const lattice *L, int x, int y)
     return 0.5 * ((double)row[L->xp[x]] - row[L->xm[x]]);
 }
 
-/* Applies steps 1-3 of MODEL.md (slope, saltation with split landing, creep) at
- * site (x, y), with tanh_fast when `fast` (a constant) is 1.  `s_pre` and
- * `t_pre` are a slope and its tanh computed ahead (the batched NO loop,
- * scheme.h): when the slope at (x, y) now has the same bits as s_pre, t_pre
- * is used, and otherwise tanh is taken here; tanh is a pure function, so the
- * result is bit for bit that of computing it here.  `pre` (a constant) says
- * whether s_pre and t_pre are given at all (model_update_k: no).
- * If `touched` is non-NULL it receives the sites the update changed (the
- * site, its two landing cells, its 8 neighbours), in that order, for the
- * avalanche cascade.  Mass is conserved up to round-off (of the stores: 11
- * roundings of height_t per update in a float build). */
-RIPPLES_HOT_INLINE void model_update_pre_k(const lattice *L, const model_coeffs *c, int x, int y,
-                                           const int pre, uint64_t s_pre, double t_pre,
-                                           touched_sites *touched, const int fast)
+/* Applies the stores of step 2 of MODEL.md (lift q from site (x, y), share
+ * 1 - f to cell k0 of its row, f to k0 + 1 mod W, as model_saltation_t gave
+ * them) and step 3 (creep) at site (x, y).  If `touched` is non-NULL it
+ * receives the sites the update changed (the site, its two landing cells,
+ * its 8 neighbours), in that order, for the avalanche cascade.  Mass is
+ * conserved up to round-off (of the stores: 11 roundings of height_t per
+ * update in a float build).  The second half of model_update_pre_k, shared
+ * with the SIMD lanes (lanes.h), which compute the first half in vectors. */
+RIPPLES_HOT_INLINE void model_apply_k(const lattice *L, const model_coeffs *c, int x, int y,
+                                      double q, double f, int k0, touched_sites *touched)
 {
     const ptrdiff_t st = L->stride;
     height_t *r = L->h + (ptrdiff_t)y * st;
@@ -191,14 +187,8 @@ RIPPLES_HOT_INLINE void model_update_pre_k(const lattice *L, const model_coeffs 
     height_t *rd = L->h + (ptrdiff_t)L->ym[y] * st;
     const int xl = L->xm[x], xr = L->xp[x];
 
-    /* 1-2. slope and saltation.  The difference is taken in double: with
-     * float heights a float subtraction would round before the halving (a
-     * no-op cast in the double build).  Every `r[i] -= v` below computes in
-     * double (v is double) and rounds once, on the store. */
-    double q, f;
-    const double slope = 0.5 * ((double)r[xr] - r[xl]);
-    const double T = pre && model_bits(slope) == s_pre ? t_pre : model_tanh(slope, fast);
-    const int k0 = model_saltation_t(c, L->W, x, T, &q, &f);
+    /* Every `r[i] -= v` below computes in double (v is double) and rounds
+     * once, on the store. */
     const int k1 = k0 + 1 < L->W ? k0 + 1 : 0; /* a compare, not a dependent table load */
     r[x] -= q;
     r[k0] += q * (1.0 - f);
@@ -226,6 +216,30 @@ RIPPLES_HOT_INLINE void model_update_pre_k(const lattice *L, const model_coeffs 
             touched->i[i] = ti[i];
         touched->n = 11;
     }
+}
+
+/* Applies steps 1-3 of MODEL.md (slope, saltation with split landing, creep) at
+ * site (x, y), with tanh_fast when `fast` (a constant) is 1.  `s_pre` and
+ * `t_pre` are a slope and its tanh computed ahead (the batched NO loop,
+ * scheme.h): when the slope at (x, y) now has the same bits as s_pre, t_pre
+ * is used, and otherwise tanh is taken here; tanh is a pure function, so the
+ * result is bit for bit that of computing it here.  `pre` (a constant) says
+ * whether s_pre and t_pre are given at all (model_update_k: no).
+ * `touched` as model_apply_k fills it. */
+RIPPLES_HOT_INLINE void model_update_pre_k(const lattice *L, const model_coeffs *c, int x, int y,
+                                           const int pre, uint64_t s_pre, double t_pre,
+                                           touched_sites *touched, const int fast)
+{
+    const height_t *r = L->h + (ptrdiff_t)y * L->stride;
+
+    /* 1-2. slope and saltation.  The difference is taken in double: with
+     * float heights a float subtraction would round before the halving (a
+     * no-op cast in the double build). */
+    double q, f;
+    const double slope = 0.5 * ((double)r[L->xp[x]] - r[L->xm[x]]);
+    const double T = pre && model_bits(slope) == s_pre ? t_pre : model_tanh(slope, fast);
+    const int k0 = model_saltation_t(c, L->W, x, T, &q, &f);
+    model_apply_k(L, c, x, y, q, f, k0, touched);
 }
 
 /* model_update_pre_k with nothing computed ahead: the plain update rule. */

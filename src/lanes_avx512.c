@@ -16,6 +16,7 @@
 #define LANES_OP static inline __attribute__((always_inline, target("avx512f")))
 #define LANES_FN __attribute__((target("avx512f")))
 #define LANES_ENTRY lanes_run_avx512
+#define LANES_SCATTER 1 /* the kernel stores with vscatterqpd */
 
 typedef __m512d vd;
 typedef __m512i vi;
