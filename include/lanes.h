@@ -53,13 +53,16 @@ typedef struct {
 } lane_band;
 
 /* The lane count that key `simd` asks for on this CPU and build: 1 (the
- * scalar band loop), 4 or 8.  auto gives the widest available; off gives 1;
- * avx2 or avx512 give 4 or 8, or -1 with the reason in err when this CPU or
- * build lacks it. */
-int lanes_resolve(int simd, char *err, size_t errlen);
+ * scalar band loop), 4 or 8.  auto gives the widest available with
+ * `fast_tanh` (tanh = fast) and 1 without: with libm's tanh, called lane by
+ * lane, the lanes did not pay (docs/performance.md); off gives 1; avx2 or
+ * avx512 give 4 or 8, or -1 with the reason in err when this CPU or build
+ * lacks it. */
+int lanes_resolve(int simd, int fast_tanh, char *err, size_t errlen);
 
 /* Advances the n bands lb[0..n) (2 <= n <= width) of one colour by their
- * budgets in lanes of `width` (4 or 8, as lanes_resolve gave it), bit for
+ * budgets in lanes of `width` (4 or 8, as lanes_resolve gave it; width 8
+ * runs a group of 4 or fewer in 4 lanes), bit for
  * bit as the scalar band loop (no_updates_k / sca_updates_k) would advance
  * each.  Their windows must be disjoint; for SCA their window marks must be
  * set (cascade.h). */

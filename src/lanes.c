@@ -12,21 +12,21 @@ void lanes_run_avx512(const lattice *L, const model_coeffs *c, lane_band *lb, in
 #define LANES_X86 0
 #endif
 
-/* The widest lane count this CPU and build can run: 8, 4 or 1.
+/* The widest lane count this CPU and build can run: 8 (which also needs
+ * AVX2: lanes_run gives small groups to the 4-lane kernel), 4 or 1.
  * __builtin_cpu_supports also asks whether the OS saves the registers. */
 static int lanes_widest(void)
 {
 #if LANES_X86
     __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx512f"))
-        return 8;
-    if (__builtin_cpu_supports("avx2"))
-        return 4;
+    if (!__builtin_cpu_supports("avx2"))
+        return 1;
+    return __builtin_cpu_supports("avx512f") ? 8 : 4;
 #endif
     return 1;
 }
 
-int lanes_resolve(int simd, char *err, size_t errlen)
+int lanes_resolve(int simd, int fast_tanh, char *err, size_t errlen)
 {
     const int widest = lanes_widest();
     switch (simd) {
@@ -44,15 +44,18 @@ int lanes_resolve(int simd, char *err, size_t errlen)
                            : "this build has no SIMD lanes (not an x86-64 double build)");
         return -1;
     }
-    default:
-        return widest;
+    default: /* auto: where the lanes paid (docs/performance.md) */
+        return fast_tanh ? widest : 1;
     }
 }
 
 void lanes_run(int width, const lattice *L, const model_coeffs *c, lane_band *lb, int n)
 {
 #if LANES_X86
-    if (width == 8)
+    /* a group of 4 bands or fewer costs the 8-lane kernel a full step for
+     * half its lanes (the 2-thread shares at 150 x 150 are 4 bands): it
+     * takes the 4-lane one, whose bits are the same */
+    if (width == 8 && n > 4)
         lanes_run_avx512(L, c, lb, n);
     else
         lanes_run_avx2(L, c, lb, n);

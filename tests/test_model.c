@@ -819,7 +819,7 @@ static int check_lanes(test_ctx *t, ripples_params p, const char *what)
     char err[256];
     int compared = 0;
     for (int w = 0; w < 2; w++) {
-        if (lanes_resolve(widths[w], err, sizeof err) < 0)
+        if (lanes_resolve(widths[w], 0, err, sizeof err) < 0)
             continue;
         for (int th = 1; th <= 2; th++) {
             p.simd = widths[w];
@@ -886,7 +886,8 @@ static void test_parallel_lanes_readings(test_ctx *t)
 static void test_parallel_lanes_edges(test_ctx *t)
 {
     for (int k = 0; k < 6; k++) {
-        ripples_params p = base_params(k % 2 ? MODEL_SCA : MODEL_NO, k < 2 ? 5 : 7, 64);
+        /* 128 rows: 8 bands a colour, one group of 8 lanes on 1 thread, of 4 on 2 */
+        ripples_params p = base_params(k % 2 ? MODEL_SCA : MODEL_NO, k < 2 ? 5 : 7, 128);
         legacy_a(&p);
         if (k >= 4) {
             p.W = 64;
@@ -906,17 +907,20 @@ static void test_parallel_lanes_edges(test_ctx *t)
     CHECK(t, n == 0 || run_to_end(p).rc == -1); /* the blow-up did happen */
 }
 
-/* lanes_resolve: off is the scalar loop, auto the widest width granted,
- * and a width is granted only with every narrower one. */
+/* lanes_resolve: off is the scalar loop, auto the widest width granted
+ * with tanh = fast and the scalar loop with libm's tanh, and a width is
+ * granted only with every narrower one. */
 static void test_parallel_lanes_resolve(test_ctx *t)
 {
     char err[256] = "";
-    const int off = lanes_resolve(SIMD_OFF, err, sizeof err);
-    const int avx2 = lanes_resolve(SIMD_AVX2, err, sizeof err);
-    const int avx512 = lanes_resolve(SIMD_AVX512, err, sizeof err);
-    const int aut = lanes_resolve(SIMD_AUTO, err, sizeof err);
-    printf("     off %d, avx2 %d, avx512 %d, auto %d\n", off, avx2, avx512, aut);
+    const int off = lanes_resolve(SIMD_OFF, 1, err, sizeof err);
+    const int avx2 = lanes_resolve(SIMD_AVX2, 0, err, sizeof err);
+    const int avx512 = lanes_resolve(SIMD_AVX512, 0, err, sizeof err);
+    const int aut = lanes_resolve(SIMD_AUTO, 1, err, sizeof err);
+    printf("     off %d, avx2 %d, avx512 %d, auto %d (tanh fast), %d (exact)\n", off, avx2,
+           avx512, aut, lanes_resolve(SIMD_AUTO, 0, err, sizeof err));
     CHECK(t, off == 1);
+    CHECK(t, lanes_resolve(SIMD_AUTO, 0, err, sizeof err) == 1);
     CHECK(t, avx2 == 4 || avx2 == -1);
     CHECK(t, avx512 == 8 || avx512 == -1);
     CHECK(t, aut == (avx512 == 8 ? 8 : avx2 == 4 ? 4 : 1));
