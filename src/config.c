@@ -78,9 +78,9 @@ static const config_key KEYS[] = {
      "coloured: move the band origin by a random number of rows every sweep"},
     {"simd", KT_ENUM, OFF(simd), "auto", 0, 0, 0, 0, "auto|off|avx2|avx512",
      "coloured: update several bands at once, one per SIMD lane (docs/parallel.md); auto: the "
-     "widest this CPU has with tanh = fast, one site at a time with tanh = exact (where lanes "
-     "did not pay); off: one site at a time; avx2: 4 lanes; avx512: 8 (results do not depend "
-     "on it)"},
+     "widest this CPU has for NO with tanh = fast, else one site at a time (where the lanes "
+     "paid: docs/performance.md); off: one site at a time; avx2: 4 lanes; avx512: 8 (results "
+     "do not depend on it)"},
     {"max_topples", KT_U64, OFF(max_topples), "1e9", 1, 9.2e18, 0, 0, "topples",
      "SCA: a single cascade longer than this stops the run as a blow-up"},
     {"series_every", KT_U64, OFF(series_every), "0", 0, 9.2e18, 0, 0, "iterations",

@@ -26,15 +26,15 @@ static int lanes_widest(void)
     return 1;
 }
 
-int lanes_resolve(int simd, int fast_tanh, char *err, size_t errlen)
+int lanes_resolve(const ripples_params *p, char *err, size_t errlen)
 {
     const int widest = lanes_widest();
-    switch (simd) {
+    switch (p->simd) {
     case SIMD_OFF:
         return 1;
     case SIMD_AVX2:
     case SIMD_AVX512: {
-        const int want = simd == SIMD_AVX2 ? 4 : 8;
+        const int want = p->simd == SIMD_AVX2 ? 4 : 8;
         if (widest >= want)
             return want;
         snprintf(err, errlen,
@@ -45,7 +45,7 @@ int lanes_resolve(int simd, int fast_tanh, char *err, size_t errlen)
         return -1;
     }
     default: /* auto: where the lanes paid (docs/performance.md) */
-        return fast_tanh ? widest : 1;
+        return p->model == MODEL_NO && p->tanh_mode == TANH_FAST ? widest : 1;
     }
 }
 

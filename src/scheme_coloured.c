@@ -100,7 +100,7 @@ int coloured_init(sim *s)
     s->col = C;
     C->nb = nb;
     C->margin = margin;
-    C->lanes = lanes_resolve(p->simd, p->tanh_mode == TANH_FAST, s->err, sizeof s->err);
+    C->lanes = lanes_resolve(p, s->err, sizeof s->err);
     if (C->lanes < 0)
         return -1; /* s->err says why; sim_init frees C */
 #ifdef _OPENMP

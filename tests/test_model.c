@@ -819,7 +819,8 @@ static int check_lanes(test_ctx *t, ripples_params p, const char *what)
     char err[256];
     int compared = 0;
     for (int w = 0; w < 2; w++) {
-        if (lanes_resolve(widths[w], 0, err, sizeof err) < 0)
+        p.simd = widths[w];
+        if (lanes_resolve(&p, err, sizeof err) < 0)
             continue;
         for (int th = 1; th <= 2; th++) {
             p.simd = widths[w];
@@ -907,20 +908,28 @@ static void test_parallel_lanes_edges(test_ctx *t)
     CHECK(t, n == 0 || run_to_end(p).rc == -1); /* the blow-up did happen */
 }
 
-/* lanes_resolve: off is the scalar loop, auto the widest width granted
- * with tanh = fast and the scalar loop with libm's tanh, and a width is
- * granted only with every narrower one. */
+/* The lane count of simd = k for model m and tanh `fast`. */
+static int lanes_of(int k, model_kind m, int fast, char *err, size_t n)
+{
+    ripples_params p = base_params(m, 64, 64);
+    p.simd = k;
+    p.tanh_mode = fast ? TANH_FAST : TANH_EXACT;
+    return lanes_resolve(&p, err, n);
+}
+
+/* lanes_resolve: off is the scalar loop; auto the widest width granted for
+ * NO with tanh = fast, else the scalar loop; a width is granted only with
+ * every narrower one, whatever the model and tanh. */
 static void test_parallel_lanes_resolve(test_ctx *t)
 {
     char err[256] = "";
-    const int off = lanes_resolve(SIMD_OFF, 1, err, sizeof err);
-    const int avx2 = lanes_resolve(SIMD_AVX2, 0, err, sizeof err);
-    const int avx512 = lanes_resolve(SIMD_AVX512, 0, err, sizeof err);
-    const int aut = lanes_resolve(SIMD_AUTO, 1, err, sizeof err);
-    printf("     off %d, avx2 %d, avx512 %d, auto %d (tanh fast), %d (exact)\n", off, avx2,
-           avx512, aut, lanes_resolve(SIMD_AUTO, 0, err, sizeof err));
-    CHECK(t, off == 1);
-    CHECK(t, lanes_resolve(SIMD_AUTO, 0, err, sizeof err) == 1);
+    const int avx2 = lanes_of(SIMD_AVX2, MODEL_SCA, 0, err, sizeof err);
+    const int avx512 = lanes_of(SIMD_AVX512, MODEL_SCA, 0, err, sizeof err);
+    const int aut = lanes_of(SIMD_AUTO, MODEL_NO, 1, err, sizeof err);
+    printf("     avx2 %d, avx512 %d, auto %d (NO, tanh fast)\n", avx2, avx512, aut);
+    CHECK(t, lanes_of(SIMD_OFF, MODEL_NO, 1, err, sizeof err) == 1);
+    CHECK(t, lanes_of(SIMD_AUTO, MODEL_NO, 0, err, sizeof err) == 1);
+    CHECK(t, lanes_of(SIMD_AUTO, MODEL_SCA, 1, err, sizeof err) == 1);
     CHECK(t, avx2 == 4 || avx2 == -1);
     CHECK(t, avx512 == 8 || avx512 == -1);
     CHECK(t, aut == (avx512 == 8 ? 8 : avx2 == 4 ? 4 : 1));
