@@ -11,17 +11,18 @@
  *   vd_set vd_add vd_sub vd_mul vd_div vd_load vd_store
  *   vd_max(a, b) = a > b ? a : b and vd_min(a, b) = a < b ? a : b lane by
  *                lane (the maxpd / minpd rule, which is clamp_pm's);
- *   vd_ge (ordered: false on NaN) vd_sel(m, a, b) = m ? a : b;
  *   vd_gather(base, idx, m) base[idx] in the lanes of m, 0 elsewhere;
+ *   vi_set vi_add vi_sub vi_xor vi_load vi_store VI_SHL VI_SHR VI_ROTL
+ *   vi_mulu32(a, b) the low 32 bits of a times those of b, as 64 bits;
+ *   vi_eq vi_gt (signed) vi_sel; vm_bits (bit l: lane l);
+ *   LANES_SCATTER, if the unit has a scatter, for the loop that stores in
+ *                vectors (otherwise the loop that stores lane by lane),
+ *                and the operations that loop needs besides:
+ *   vd_ge (ordered: false on NaN) vd_sel(m, a, b) = m ? a : b; vm_and;
  *   vd_scatter(base, idx, v, m) base[idx] = v in the lanes of m, in lane
  *                order (the lanes' indices never coincide here);
  *   vd_of_small(i) (double)i for 0 <= i < 2^52; vi_trunc(v) (int64_t)v for
- *                0 <= v < 2^31;
- *   vi_set vi_add vi_sub vi_xor vi_load vi_store VI_SHL VI_SHR VI_ROTL
- *   vi_mulu32(a, b) the low 32 bits of a times those of b, as 64 bits;
- *   vi_eq vi_gt (signed) vi_sel; vm_and, vm_bits (bit l: lane l);
- *   LANES_SCATTER, if the unit has a scatter: the loop that stores in
- *                vectors (otherwise the loop that stores lane by lane).
+ *                0 <= v < 2^31.
  * Every double operation is one IEEE operation of the scalar rule in the
  * same order (the build contracts no product and sum: -std=c11 sets
  * -ffp-contract=off in gcc, and the files say so for clang), so each lane

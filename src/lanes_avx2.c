@@ -2,14 +2,19 @@
  *
  * Compiled into every x86-64 double build with the target attribute, not a
  * build flag, so that the rest of the binary stays baseline x86-64; called
- * only when the CPU has AVX2 (lanes.c).  AVX2 has gathers but no scatter:
- * a scatter is four scalar stores in lane order. */
-#include "lanes.h"
-
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(RIPPLES_FLOAT)
+ * only when the CPU has AVX2 (lanes.c).  AVX2 has gathers but no scatter,
+ * so this width runs the kernel that stores lane by lane and needs only the
+ * operations below. */
+/* before any code, model.h's inline rule included: clang's avx512f target
+ * implies FMA, and clang contracts a * b + c within an expression by
+ * default, which would change the rule's bits (gcc's -std=c11 contracts
+ * nothing) */
 #ifdef __clang__
 #pragma STDC FP_CONTRACT OFF
 #endif
+#include "lanes.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(RIPPLES_FLOAT)
 #include <immintrin.h>
 
 #define LANES_W 4
@@ -30,30 +35,10 @@ LANES_OP vd vd_max(vd a, vd b) { return _mm256_max_pd(a, b); }
 LANES_OP vd vd_min(vd a, vd b) { return _mm256_min_pd(a, b); }
 LANES_OP vd vd_load(const double *p) { return _mm256_loadu_pd(p); }
 LANES_OP void vd_store(double *p, vd a) { _mm256_storeu_pd(p, a); }
-LANES_OP vm vd_ge(vd a, vd b) { return _mm256_castpd_si256(_mm256_cmp_pd(a, b, _CMP_GE_OQ)); }
-LANES_OP vd vd_sel(vm m, vd a, vd b) { return _mm256_blendv_pd(b, a, _mm256_castsi256_pd(m)); }
 LANES_OP vd vd_gather(const double *base, vi idx, vm m)
 {
     return _mm256_mask_i64gather_pd(_mm256_setzero_pd(), base, idx, _mm256_castsi256_pd(m), 8);
 }
-LANES_OP void vd_scatter(double *base, vi idx, vd v, vm m)
-{
-    int64_t i[4];
-    double d[4];
-    _mm256_storeu_si256((__m256i *)i, idx);
-    _mm256_storeu_pd(d, v);
-    const int bits = _mm256_movemask_pd(_mm256_castsi256_pd(m));
-    for (int l = 0; l < 4; l++)
-        if (bits >> l & 1)
-            base[i[l]] = d[l];
-}
-/* 2^52 + i has i in its low mantissa bits; subtracting 2^52 is exact */
-LANES_OP vd vd_of_small(vi i)
-{
-    const vd magic = _mm256_set1_pd(0x1p52);
-    return _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(i, _mm256_castpd_si256(magic))), magic);
-}
-LANES_OP vi vi_trunc(vd v) { return _mm256_cvtepi32_epi64(_mm256_cvttpd_epi32(v)); }
 
 LANES_OP vi vi_set(int64_t a) { return _mm256_set1_epi64x(a); }
 LANES_OP vi vi_add(vi a, vi b) { return _mm256_add_epi64(a, b); }
@@ -72,7 +57,6 @@ LANES_OP vi vi_sel(vm m, vi a, vi b)
     return _mm256_castpd_si256(_mm256_blendv_pd(_mm256_castsi256_pd(b), _mm256_castsi256_pd(a),
                                                  _mm256_castsi256_pd(m)));
 }
-LANES_OP vm vm_and(vm a, vm b) { return _mm256_and_si256(a, b); }
 LANES_OP unsigned vm_bits(vm m) { return (unsigned)_mm256_movemask_pd(_mm256_castsi256_pd(m)); }
 
 #include "lanes_kernel.h"

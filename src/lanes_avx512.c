@@ -4,12 +4,16 @@
  * build flag, so that the rest of the binary stays baseline x86-64; called
  * only when the CPU has AVX-512F (lanes.c).  Only AVX-512F instructions are
  * used (no DQ or VL), with mask registers for the lanes that are on. */
-#include "lanes.h"
-
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(RIPPLES_FLOAT)
+/* before any code, model.h's inline rule included: clang's avx512f target
+ * implies FMA, and clang contracts a * b + c within an expression by
+ * default, which would change the rule's bits (gcc's -std=c11 contracts
+ * nothing) */
 #ifdef __clang__
 #pragma STDC FP_CONTRACT OFF
 #endif
+#include "lanes.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(RIPPLES_FLOAT)
 #include <immintrin.h>
 
 #define LANES_W 8
