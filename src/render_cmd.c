@@ -27,7 +27,8 @@ static void usage(FILE *f)
             "  --profile-row Y        draw the profile of row Y below the map\n"
             "  --crop X,Y,W,H         render only this window (periodic)\n"
             "  --no-annotate          the bare map: no strip with the colour bar, its height\n"
-            "                         ticks and the caption (--annotate, the default, keeps it)\n"
+            "                         ticks and the caption (--annotate, the default,\n"
+            "                         keeps it)\n"
             "The PNG's text chunks hold vmin, vmax and scale (docs/frames.md).\n");
 }
 

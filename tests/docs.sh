@@ -116,7 +116,7 @@ $extra"
     dir="$T/pages/$(echo "$page" | tr / _)"
     if [ ! -d "$dir" ]; then
         mkdir -p "$dir/bench"
-        for d in data tools tests; do ln -s "$REPO/$d" "$dir/$d"; done
+        for d in data tools tests examples include python; do ln -s "$REPO/$d" "$dir/$d"; done
         ln -s "$BUILD_ABS" "$dir/build"
         ln -s "$BUILD_ABS/ripples" "$dir/ripples"
     fi

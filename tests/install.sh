@@ -44,8 +44,9 @@ if cc -std=c11 -o client_static "$ROOT/examples/client.c" $($PC --cflags ripples
         "$D$PREFIX/lib/libripples.a" $($PC --static --libs ripples | sed 's/-lripples//') 2>cc2.log
 then ok client_builds_static; else bad client_builds_static "$(cat cc2.log)"; fi
 export OMP_WAIT_POLICY=passive
-want=$("$D$PREFIX/bin/ripples" run --model sca --size 100x60 --iters 1e6 --seed 7 --frames 0 \
-       --quiet --out cli | awk '/^checksum/ {print $2}')
+"$D$PREFIX/bin/ripples" run --model sca --size 100x60 --iters 1e6 --seed 7 --frames 0 \
+    --quiet --out cli
+want=$(awk '$1 == "checksum" {print $3}' cli/summary.ini)
 got=$(LD_LIBRARY_PATH="$D$PREFIX/lib" ./client 2>/dev/null | awk '/^checksum/ {print $2}')
 gots=$(./client_static 2>/dev/null | awk '/^checksum/ {print $2}')
 [ -n "$want" ] && [ "$want" = "$got" ] && ok client_shared_same_checksum ||
@@ -70,7 +71,7 @@ print(os.path.realpath(ripples._L._name), s.checksum)' 2>&1)
         ok python_from_installed_tree || bad python_from_installed_tree "$gotp (want $want)"
 fi
 missing=""
-for k in $("$D$PREFIX/bin/ripples" run --help | awk '/^KEY/ {on = 1; next} on && NF == 0 {exit} on {print $1}'); do
+for k in $("$D$PREFIX/bin/ripples" run --help | awk '/^KEY/ {on = 1; next} on && NF == 0 {exit} on && /^[^ ]/ {print $1}'); do
     grep -q "^\\\\fB$k\\\\fR = " "$D$PREFIX/share/man/man1/ripples.1" || missing="$missing $k"
 done
 [ -z "$missing" ] && grep -q '^\.SH KEYS' "$D$PREFIX/share/man/man1/ripples.1" &&

@@ -11,19 +11,20 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 . "$HERE/lib.sh"
 in_scratch_dir
 
-checksum() { grep -E '^checksum' "$1" | awk '{print $2}'; }
+# checksum NAME.log: the checksum in run folder NAME's summary.ini (--quiet prints nothing)
+checksum() { awk '$1 == "checksum" {print $3}' "${1%.log}/summary.ini" 2>/dev/null; }
 PY=$(numpy_python)
 
 SMALL="--size 40x24 --iters 4e5 --seed 3 --frames 2 --quiet"
 for m in no sca; do
     for s in serial coloured; do
         "$R" run $SMALL --model $m --scheme $s --threads 1 --set checkpoint_every=2e5 \
-            --out a-$m-$s >a.log 2>&1
-        "$R" run --restart a-$m-$s/checkpoint.ckpt --threads 2 --quiet --out b-$m-$s >b.log 2>&1
-        if [ -n "$(checksum a.log)" ] && [ "$(checksum a.log)" = "$(checksum b.log)" ]; then
+            --out a-$m-$s >a-$m-$s.log 2>&1
+        "$R" run --restart a-$m-$s/checkpoint.ckpt --threads 2 --quiet --out b-$m-$s >b-$m-$s.log 2>&1
+        if [ -n "$(checksum a-$m-$s.log)" ] && [ "$(checksum a-$m-$s.log)" = "$(checksum b-$m-$s.log)" ]; then
             ok "restart_same_checksum_${m}_$s"
         else
-            bad "restart_same_checksum_${m}_$s" "$(checksum a.log) vs $(checksum b.log); $(cat b.log)"
+            bad "restart_same_checksum_${m}_$s" "$(checksum a-$m-$s.log) vs $(checksum b-$m-$s.log); $(cat b-$m-$s.log)"
         fi
     done
 done
