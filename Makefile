@@ -38,7 +38,7 @@ OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
 HDR  := $(wildcard include/*.h)
 TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_analysis $(BUILD)/test_fit $(BUILD)/test_render $(BUILD)/test_capture \
          $(BUILD)/test_crests $(BUILD)/test_plot \
-         $(BUILD)/test_accuracy
+         $(BUILD)/test_accuracy $(BUILD)/test_reference
 
 .PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests FORCE
 
