@@ -1,13 +1,17 @@
 /* bench.h - `ripples bench`: the benchmark harness (in the style of XSBench and
  * STREAM).
  *
- * For each model (NO, SCA) and lattice size it times sim_advance alone for three
- * cases - the serial scheme, the coloured scheme on 1 thread and on 2 threads -
- * reports iterations per second (median, min, max of R timed repeats), topples
- * per iteration, the speedups and the cost per iteration relative to 150 x 150,
- * checks that the coloured 1- and 2-thread runs end on the same lattice
- * checksum, prints a table and writes it as CSV.  docs/performance.md describes
- * the method and the numbers.
+ * For each model (NO, SCA) and lattice size it times sim_advance alone for
+ * the serial scheme, the coloured scheme on 1 thread and on 2 threads, the
+ * coloured scheme on 2 threads again while a load process spins on one core
+ * (the busy row), and the naive reference (reference.h) with ref_advance;
+ * reports iterations per second (median, min, max of R timed repeats),
+ * topples per iteration, every rate's ratio to the naive reference, the
+ * speedups and the cost per iteration relative to 150 x 150; checks that the
+ * coloured 1- and 2-thread runs end on the same lattice checksum and (tanh =
+ * exact) the naive reference and the serial scheme too; prints a table of
+ * measurements (the goals they are read against are in
+ * docs/performance.md) and writes it as CSV.
  */
 #ifndef RIPPLES_BENCH_H
 #define RIPPLES_BENCH_H
@@ -38,5 +42,14 @@ int bench_frames(int repeats, double sca_rate, char *err, size_t n);
  * writes bench/accuracy.csv and bench/accuracy.png (or --csv, --png).  Returns
  * 0, 1 when a method failed or an output could not be written, 2 on bad options. */
 int bench_accuracy_main(int argc, char **argv);
+
+/* The busy rows' load (bench_load.c): starts a child process that spins on
+ * CPU `cpu` (pinned there where the machine allows it) until
+ * bench_load_stop, as a `stress` job or another user's process would hold a
+ * core.  Returns the child's pid, or -1 when it cannot be started. */
+long bench_load_start(int cpu);
+
+/* Kills the load of bench_load_start and reaps it (nothing for pid <= 0). */
+void bench_load_stop(long pid);
 
 #endif

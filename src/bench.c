@@ -2,8 +2,11 @@
  * and STREAM.
  *
  * Method (docs/performance.md says it in prose):
- *   - a *group* is one model on one lattice size; it runs three *cases*: the
- *     serial scheme (1 thread), the coloured scheme on 1 thread and on 2;
+ *   - a *group* is one model on one lattice size; it runs its *cases*: the
+ *     naive reference (src/reference.c, 1 thread), the serial scheme (1
+ *     thread), the coloured scheme on 1 thread and on 2, and (unless
+ *     --no-busy) the coloured scheme on 2 threads again while a load process
+ *     spins on one core (the busy row);
  *   - every case of a group starts from a fresh sim with the same seed and the
  *     paper's default parameters, and makes the same sequence of sim_advance
  *     calls: one untimed warm-up advance to t = warm, then R timed advances to
@@ -16,7 +19,9 @@
  *     than a phase) over its wall time; the table gives the median, min and max
  *     over the R repeats, and topples per iteration over the timed region;
  *   - verification: the coloured 1- and 2-thread cases of a group made the same
- *     calls from the same seed, so their final lattice_checksum must be equal.
+ *     calls from the same seed, so their final lattice_checksum must be equal;
+ *     with tanh = exact the naive reference and the serial scheme must end
+ *     on the same lattice too (tests/test_reference.c).
  * All state lives in the bench_opts / bench_case values owned by bench_main:
  * no mutable globals.
  */
@@ -39,14 +44,16 @@
 #include "config.h"
 #include "fsutil.h"
 #include "lattice.h"
+#include "omp_policy.h"
 #include "params.h"
+#include "reference.h"
 #include "run.h"
 #include "scheme.h"
 #include "timer.h"
 #include "version.h"
 
 #define BENCH_MAX_SIZES 16
-#define BENCH_CASES 3          /* per group: serial 1 thread, coloured 1, coloured 2 */
+#define BENCH_MAX_CASES 5      /* per group: naive, serial, coloured 1, coloured 2, busy */
 #define BENCH_MAX_REPEATS 1000
 #define BENCH_MAX_SETS 16
 
@@ -70,6 +77,8 @@ typedef struct {
     double warmup;             /* warm-up length in repeats (N iterations each) */
     uint64_t seed;
     int quick;
+    int busy;                  /* 1: the busy row in every group (--no-busy: 0) */
+    int per_group;             /* cases per group: 5, or 4 without the busy row */
     int nsets;                 /* --set KEY=VALUE pairs, applied to every case */
     const char *sets[BENCH_MAX_SETS];
     char csv[RIPPLES_PATH_MAX];
@@ -80,7 +89,9 @@ typedef struct {
     /* what to run */
     model_kind model;
     int W, H;
-    scheme_kind scheme;
+    scheme_kind scheme;        /* SCHEME_SERIAL for the naive reference */
+    int naive;                 /* 1: the naive reference (reference.h), not the engine */
+    int busy;                  /* 1: timed while a load process spins on one core */
     int threads;               /* requested (1 or 2) */
     uint64_t n_repeat;         /* target iterations per timed repeat */
     uint64_t warm;             /* warm-up iterations (the first advance's target) */
@@ -92,8 +103,9 @@ typedef struct {
     double topples_per_it;     /* over the timed region */
     uint64_t checksum;         /* lattice_checksum at t_end */
     /* derived in the same run (NAN where not applicable) */
-    double vs_col1, vs_serial, cost_vs_150;
-    int verified;              /* coloured rows: 1 valid, 0 INVALID; -1 n/a */
+    double vs_col1, vs_serial, vs_naive, cost_vs_150;
+    int verified;              /* coloured 2-thread rows: 1 valid, 0 INVALID; -1 n/a */
+    int naive_verified;        /* serial rows: naive == serial, 1 valid, 0 INVALID, -1 n/a */
 } bench_case;
 
 /* Prints the usage of `ripples bench` to f. */
@@ -103,9 +115,13 @@ static void usage_bench(FILE *f)
             "usage: ripples bench [OPTIONS]\n"
             "\n"
             "Measures iterations (site updates) per second of sim_advance for the NO and SCA\n"
-            "models at the paper's default parameters, for the serial scheme and the coloured\n"
-            "scheme on 1 and 2 threads, and checks that the coloured 1- and 2-thread runs end\n"
-            "on the same lattice checksum.  Prints a table and writes it as CSV.\n"
+            "models at the default parameters: the naive reference (src/reference.c), the\n"
+            "serial scheme, the coloured scheme on 1 and 2 threads, and the coloured scheme\n"
+            "on 2 threads with a load process spinning on one core (busy).  Every rate is\n"
+            "also given as a ratio to the naive reference of the same model and size.\n"
+            "Checks that the coloured 1- and 2-thread runs end on the same lattice checksum,\n"
+            "and (tanh = exact) the naive reference and the serial scheme too.  Prints a\n"
+            "table and writes it as CSV.\n"
             "\n"
             "options:\n"
             "  --quick            150x150 and 512x512 only, %d repeats (under a minute)\n"
@@ -117,6 +133,7 @@ static void usage_bench(FILE *f)
             "                     rounded up to at least two whole coloured phases)\n"
             "  --warmup X         untimed warm-up of X repeats' iterations, X >= 0 (default 1)\n"
             "  --seed S           random seed of every run (default 1)\n"
+            "  --no-busy          leave out the busy rows (no load process)\n"
             "  --set KEY=VALUE    change a model or scheme key in every case, e.g. tanh=fast,\n"
             "                     phase_len=5000 (repeatable, at most %d; not the keys the\n"
             "                     bench sets itself: model W H scheme threads seed iters\n"
@@ -299,6 +316,7 @@ static int parse_options(bench_opts *o, int argc, char **argv)
     o->iters_scale = 1.0;
     o->warmup = 1.0;
     o->seed = 1;
+    o->busy = 1;
     o->nmodels = 2;
     o->models[0] = MODEL_NO;
     o->models[1] = MODEL_SCA;
@@ -315,6 +333,8 @@ static int parse_options(bench_opts *o, int argc, char **argv)
             return 1;
         } else if (strcmp(a, "--quick") == 0) {
             o->quick = 1;
+        } else if (strcmp(a, "--no-busy") == 0) {
+            o->busy = 0;
         } else if (strcmp(a, "--repeats") == 0 || strcmp(a, "--sizes") == 0 ||
                    strcmp(a, "--models") == 0 || strcmp(a, "--iters-scale") == 0 ||
                    strcmp(a, "--warmup") == 0 || strcmp(a, "--seed") == 0 ||
@@ -336,11 +356,12 @@ static int parse_options(bench_opts *o, int argc, char **argv)
         o->W[k] = o->H[k] = sz[k];
     if (o->quick)
         o->repeats = BENCH_QUICK_REPEATS;
+    o->per_group = o->busy ? BENCH_MAX_CASES : BENCH_MAX_CASES - 1;
 
     /* pass 2: the options with values, in order (a later one wins) */
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
-        if (strcmp(a, "--quick") == 0)
+        if (strcmp(a, "--quick") == 0 || strcmp(a, "--no-busy") == 0)
             continue;
         const char *v = argv[++i];
         int bad = 0;
@@ -475,11 +496,84 @@ void bench_median(double *v, int n, double *med, double *min, double *max)
         *med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/* Runs case *c: a fresh sim from the seed at the paper's defaults (with the
- * --set pairs), the untimed
- * warm-up advance to c->warm, then o->repeats timed advances to
- * c->warm + k * c->n_repeat (k = 1..repeats), all with t_end = c->t_end; only
- * sim_advance is timed.  Fills the results of *c.  rates is scratch for
+/* One case's simulation: the engine's sim, or the naive reference. */
+typedef struct {
+    int naive;
+    sim s;
+    ref_sim r;
+} bench_sim;
+
+/* Starts *b for *p (the naive reference when `naive`).  Returns 0, or -1
+ * with the reason in err. */
+static int bench_sim_init(bench_sim *b, const ripples_params *p, int naive, char *err, size_t n)
+{
+    b->naive = naive;
+    if (naive)
+        return ref_init(&b->r, p, NULL, err, n);
+    if (sim_init(&b->s, p, NULL) != 0) {
+        snprintf(err, n, "%s", b->s.err);
+        return -1;
+    }
+    return 0;
+}
+
+/* Advances *b to at least `target` (sim_advance's contract; the reference
+ * stops exactly there).  Returns 0, or -1 with the reason in err. */
+static int bench_sim_advance(bench_sim *b, uint64_t target, uint64_t t_end, char *err, size_t n)
+{
+    if (b->naive) {
+        if (ref_advance(&b->r, target - b->r.t) == 0)
+            return 0;
+        snprintf(err, n, "the naive reference's cascade at iteration %llu exceeded max_topples",
+                 (unsigned long long)b->r.t - 1);
+        return -1;
+    }
+    if (sim_advance(&b->s, target, t_end) == 0)
+        return 0;
+    snprintf(err, n, "%s", b->s.err);
+    return -1;
+}
+
+static uint64_t bench_sim_t(const bench_sim *b) { return b->naive ? b->r.t : b->s.t; }
+static uint64_t bench_sim_topples(const bench_sim *b) { return b->naive ? b->r.topples : b->s.topples; }
+
+/* lattice_checksum of *b's heights (the reference's through a lattice of
+ * the build's height type, so that equal heights give equal checksums in
+ * the double build); 0 when out of memory. */
+static uint64_t bench_sim_checksum(const bench_sim *b)
+{
+    if (!b->naive)
+        return lattice_checksum(&b->s.L);
+    lattice L;
+    if (lattice_init(&L, b->r.W, b->r.H) != 0)
+        return 0;
+    lattice_import(&L, b->r.h);
+    const uint64_t c = lattice_checksum(&L);
+    lattice_free(&L);
+    return c;
+}
+
+static void bench_sim_free(bench_sim *b)
+{
+    if (b->naive)
+        ref_free(&b->r);
+    else
+        sim_free(&b->s);
+}
+
+/* The CPU the busy rows' load spins on: the last online one. */
+static int load_cpu(void)
+{
+    const long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n > 1 ? (int)(n - 1) : 0;
+}
+
+/* Runs case *c: a fresh sim (or naive reference) from the seed at the
+ * defaults (with the --set pairs), the untimed warm-up advance to c->warm,
+ * then o->repeats timed advances to c->warm + k * c->n_repeat
+ * (k = 1..repeats), all with t_end = c->t_end; only the advance is timed.
+ * A busy case has its load process spinning from before the warm-up to
+ * after the last repeat.  Fills the results of *c.  rates is scratch for
  * o->repeats doubles.  Returns 0, or -1 with the reason in err. */
 static int run_case(const bench_opts *o, bench_case *c, double *rates, char *err, size_t n)
 {
@@ -497,44 +591,47 @@ static int run_case(const bench_opts *o, bench_case *c, double *rates, char *err
     run_resolve(&p);
     c->threads_used = c->scheme == SCHEME_COLOURED ? p.threads : 1;
 
-    sim s;
-    if (sim_init(&s, &p, NULL) != 0) {
-        snprintf(err, n, "%s", s.err);
+    bench_sim b;
+    if (bench_sim_init(&b, &p, c->naive, err, n) != 0)
         return -1;
+    const long load = c->busy ? bench_load_start(load_cpu()) : 0;
+    int rc = 0;
+    if (load < 0) {
+        snprintf(err, n, "cannot start the busy rows' load process");
+        rc = -1;
     }
-    if (sim_advance(&s, c->warm, c->t_end) != 0) {
-        snprintf(err, n, "warm-up: %s", s.err);
-        sim_free(&s);
-        return -1;
-    }
-    const uint64_t t_timed0 = s.t, topples0 = s.topples;
+    if (rc == 0 && bench_sim_advance(&b, c->warm, c->t_end, err, n) != 0)
+        rc = -1;
+    const uint64_t t_timed0 = bench_sim_t(&b), topples0 = bench_sim_topples(&b);
     c->timed_s = 0.0;
-    for (int r = 0; r < o->repeats; r++) {
-        const uint64_t t_before = s.t;
+    for (int r = 0; rc == 0 && r < o->repeats; r++) {
+        const uint64_t t_before = bench_sim_t(&b);
         const uint64_t target = c->warm + (uint64_t)(r + 1) * c->n_repeat;
         const double w0 = wall_seconds();
-        const int rc = sim_advance(&s, target, c->t_end);
+        const int arc = bench_sim_advance(&b, target, c->t_end, err, n);
         const double w1 = wall_seconds();
-        if (rc != 0) {
-            snprintf(err, n, "repeat %d: %s", r + 1, s.err);
-            sim_free(&s);
-            return -1;
-        }
-        const uint64_t did = s.t - t_before;
-        if (did == 0 || !(w1 > w0)) {
+        const uint64_t did = bench_sim_t(&b) - t_before;
+        if (arc != 0) {
+            rc = -1;
+        } else if (did == 0 || !(w1 > w0)) {
             snprintf(err, n, "repeat %d did %llu iterations in %.3g s: cannot time it "
                      "(raise --iters-scale)", r + 1, (unsigned long long)did, w1 - w0);
-            sim_free(&s);
-            return -1;
+            rc = -1;
+        } else {
+            rates[r] = (double)did / (w1 - w0);
+            c->timed_s += w1 - w0;
         }
-        rates[r] = (double)did / (w1 - w0);
-        c->timed_s += w1 - w0;
     }
-    c->topples_per_it = s.t > t_timed0 ? (double)(s.topples - topples0) / (double)(s.t - t_timed0) : 0.0;
-    c->checksum = lattice_checksum(&s.L);
-    sim_free(&s);
-    bench_median(rates, o->repeats, &c->med, &c->min, &c->max);
-    return 0;
+    bench_load_stop(load);
+    if (rc == 0) {
+        const uint64_t t = bench_sim_t(&b);
+        c->topples_per_it = t > t_timed0 ? (double)(bench_sim_topples(&b) - topples0) /
+                                               (double)(t - t_timed0) : 0.0;
+        c->checksum = bench_sim_checksum(&b);
+        bench_median(rates, o->repeats, &c->med, &c->min, &c->max);
+    }
+    bench_sim_free(&b);
+    return rc;
 }
 
 /* Writes the CPU's model name from /proc/cpuinfo into buf ("unknown" if none). */
@@ -622,7 +719,28 @@ static void print_params(FILE *f, const bench_opts *o)
 }
 
 static const char *model_name(model_kind m) { return m == MODEL_NO ? "no" : "sca"; }
-static const char *scheme_name(scheme_kind s) { return s == SCHEME_SERIAL ? "serial" : "coloured"; }
+
+/* The case's scheme column: "naive" for the reference, else the scheme. */
+static const char *case_scheme(const bench_case *c)
+{
+    return c->naive ? "naive" : c->scheme == SCHEME_SERIAL ? "serial" : "coloured";
+}
+
+static const char *case_load(const bench_case *c) { return c->busy ? "busy" : "idle"; }
+
+/* 1 if the naive reference must end on the serial scheme's lattice: tanh =
+ * exact (both libm's) and double heights (the reference stores doubles). */
+static int naive_comparable(const bench_opts *o)
+{
+    ripples_params p;
+    bench_params(o, &p);
+#ifdef RIPPLES_FLOAT
+    (void)p;
+    return 0;
+#else
+    return p.tanh_mode == TANH_EXACT;
+#endif
+}
 
 /* Phase 1: prints the banner with the resolved configuration and, per group,
  * the iteration counts and the coloured geometry. */
@@ -632,6 +750,9 @@ static void print_banner(const bench_opts *o, const bench_env *e, const bench_ca
     printf("--- resolved configuration ---\n");
     printf("machine   %s; %ld online CPUs; OpenMP default %d threads\n", e->machine, e->nproc,
            e->omp_max);
+    char wait[256];
+    omp_policy_describe(wait, sizeof wait);
+    printf("wait      %s\n", wait);
     printf("date      %s\n", e->date);
     printf("command   %s\n", o->cmdline);
     printf("options   ");
@@ -640,8 +761,13 @@ static void print_banner(const bench_opts *o, const bench_env *e, const bench_ca
     print_params(stdout, o);
     printf("\ncsv       %s\n", o->csv);
     printf("method    per case: fresh sim, 1 untimed warm-up advance, then %d timed "
-           "continuation advances of N iterations; only sim_advance is timed\n", o->repeats);
-    for (int i = 0; i < ncases; i += BENCH_CASES) {
+           "continuation advances of N iterations; only the advance is timed\n", o->repeats);
+    printf("naive     src/reference.c: %% wraps, floor, libm tanh whatever the tanh key, an "
+           "(x, y) worklist served in the order key's order\n");
+    if (o->busy)
+        printf("busy      coloured 2 threads again while a child process spins on CPU %d\n",
+               load_cpu());
+    for (int i = 0; i < ncases; i += o->per_group) {
         const bench_case *c = &cases[i];
         ripples_params p;
         bench_params(o, &p);
@@ -664,39 +790,56 @@ static void print_banner(const bench_opts *o, const bench_env *e, const bench_ca
     fflush(stdout);
 }
 
-/* Finds the case (model, W x H, scheme, threads) among cases; NULL if absent. */
+/* Finds the engine case (model, W x H, scheme, threads) timed on idle cores
+ * among cases, or with `naive` the naive reference of that model and size;
+ * NULL if absent. */
 static const bench_case *find_case(const bench_case *cases, int ncases, model_kind m, int W, int H,
-                                   scheme_kind s, int threads)
+                                   int naive, scheme_kind s, int threads)
 {
-    for (int i = 0; i < ncases; i++)
-        if (cases[i].model == m && cases[i].W == W && cases[i].H == H && cases[i].scheme == s &&
-            cases[i].threads == threads)
-            return &cases[i];
+    for (int i = 0; i < ncases; i++) {
+        const bench_case *c = &cases[i];
+        if (c->model != m || c->W != W || c->H != H || c->busy || c->naive != naive)
+            continue;
+        if (naive || (c->scheme == s && c->threads == threads))
+            return c;
+    }
     return NULL;
 }
 
-/* Fills the ratios of every case: speedup over coloured 1 thread (coloured
- * 2-thread rows), over serial (coloured rows), cost per iteration relative to
- * the same case at 150 x 150 (where that ran), and the verification flags of
- * the coloured rows. */
-static void derive(bench_case *cases, int ncases)
+/* Fills the ratios of every case: over the naive reference (every row),
+ * over coloured 1 thread (coloured 2-thread rows), over serial (coloured
+ * rows), cost per iteration relative to the same case at 150 x 150 (where
+ * that ran), and the verification flags (coloured 1 vs 2 threads on the
+ * coloured 2-thread row, naive vs serial on the serial row). */
+static void derive(const bench_opts *o, bench_case *cases, int ncases)
 {
     for (int i = 0; i < ncases; i++) {
         bench_case *c = &cases[i];
-        c->vs_col1 = c->vs_serial = c->cost_vs_150 = NAN;
-        c->verified = -1;
-        const bench_case *ser = find_case(cases, ncases, c->model, c->W, c->H, SCHEME_SERIAL, 1);
-        const bench_case *c1 = find_case(cases, ncases, c->model, c->W, c->H, SCHEME_COLOURED, 1);
-        const bench_case *c2 = find_case(cases, ncases, c->model, c->W, c->H, SCHEME_COLOURED, 2);
-        const bench_case *small = find_case(cases, ncases, c->model, 150, 150, c->scheme, c->threads);
+        c->vs_col1 = c->vs_serial = c->vs_naive = c->cost_vs_150 = NAN;
+        c->verified = c->naive_verified = -1;
+        const model_kind m = c->model;
+        const bench_case *nv = find_case(cases, ncases, m, c->W, c->H, 1, SCHEME_SERIAL, 1);
+        const bench_case *ser = find_case(cases, ncases, m, c->W, c->H, 0, SCHEME_SERIAL, 1);
+        const bench_case *c1 = find_case(cases, ncases, m, c->W, c->H, 0, SCHEME_COLOURED, 1);
+        const bench_case *c2 = find_case(cases, ncases, m, c->W, c->H, 0, SCHEME_COLOURED, 2);
+        const bench_case *small = NULL;
+        for (int j = 0; j < ncases; j++)
+            if (cases[j].model == m && cases[j].W == 150 && cases[j].H == 150 &&
+                cases[j].naive == c->naive && cases[j].busy == c->busy &&
+                cases[j].scheme == c->scheme && cases[j].threads == c->threads)
+                small = &cases[j];
+        if (nv)
+            c->vs_naive = c->med / nv->med;
         if (c->scheme == SCHEME_COLOURED) {
             if (ser)
                 c->vs_serial = c->med / ser->med;
             if (c->threads == 2 && c1)
                 c->vs_col1 = c->med / c1->med;
-            if (c1 && c2)
+            if (c == c2 && c1)
                 c->verified = c1->checksum == c2->checksum;
         }
+        if (c == ser && nv && naive_comparable(o))
+            c->naive_verified = nv->checksum == ser->checksum;
         if (small)
             c->cost_vs_150 = small->med / c->med;
     }
@@ -712,24 +855,32 @@ static void print_opt(const char *fmt, int width, double x)
 }
 
 /* Phase 3: prints the results table: one row per case. */
-static void print_table(const bench_case *cases, int ncases, int repeats)
+static void print_table(const bench_opts *o, const bench_case *cases, int ncases)
 {
     printf("=== results (Mit/s = 1e6 iterations per second; median, min, max of %d repeats) ===\n",
-           repeats);
-    printf("%-5s %-11s %-8s %3s %10s %9s %9s %9s %11s %7s %9s %9s\n", "model", "size", "scheme",
-           "thr", "it/repeat", "median", "min", "max", "topples/it", "x col1", "x serial",
-           "cost/150");
+           o->repeats);
+    if (o->nsets > 0) {
+        printf("(measured with");
+        for (int k = 0; k < o->nsets; k++)
+            printf(" --set %s", o->sets[k]);
+        printf(", not the defaults)\n");
+    }
+    printf("%-5s %-11s %-8s %3s %-4s %10s %9s %9s %9s %11s %8s %7s %9s %9s\n", "model", "size",
+           "scheme", "thr", "load", "it/repeat", "median", "min", "max", "topples/it", "x naive",
+           "x col1", "x serial", "cost/150");
     for (int i = 0; i < ncases; i++) {
         const bench_case *c = &cases[i];
         char size[32];
         snprintf(size, sizeof size, "%dx%d", c->W, c->H);
-        printf("%-5s %-11s %-8s %3d %10.3e %9.3f %9.3f %9.3f ", model_name(c->model), size,
-               scheme_name(c->scheme), c->threads_used, (double)c->n_repeat, c->med / 1e6,
+        printf("%-5s %-11s %-8s %3d %-4s %10.3e %9.3f %9.3f %9.3f ", model_name(c->model), size,
+               case_scheme(c), c->threads_used, case_load(c), (double)c->n_repeat, c->med / 1e6,
                c->min / 1e6, c->max / 1e6);
         if (c->model == MODEL_SCA)
             printf("%11.3f ", c->topples_per_it);
         else
             printf("%11s ", "-");
+        print_opt("%8.2f", 8, c->vs_naive);
+        printf(" ");
         print_opt("%7.2f", 7, c->vs_col1);
         printf(" ");
         print_opt("%9.2f", 9, c->vs_serial);
@@ -739,69 +890,42 @@ static void print_table(const bench_case *cases, int ncases, int repeats)
     }
 }
 
-/* Prints the issue's performance targets next to what this run measured
- * (information only: they do not change the exit status). */
-static void print_targets(const bench_case *cases, int ncases, const bench_opts *o)
-{
-    printf("=== targets (the performance issue's goals; information only) ===\n");
-    if (o->nsets > 0) {
-        printf("(measured with");
-        for (int k = 0; k < o->nsets; k++)
-            printf(" --set %s", o->sets[k]);
-        printf(", not the defaults)\n");
-    }
-    static const struct { model_kind m; double rate; } abs_goal[] = {{MODEL_NO, 1e8}, {MODEL_SCA, 5e6}};
-    for (size_t k = 0; k < sizeof abs_goal / sizeof abs_goal[0]; k++) {
-        const bench_case *c = find_case(cases, ncases, abs_goal[k].m, 150, 150, SCHEME_COLOURED, 2);
-        printf("%-3s 150x150 coloured 2 threads >= %.0e it/s: ", model_name(abs_goal[k].m),
-               abs_goal[k].rate);
-        if (c)
-            printf("%.3g it/s, %s\n", c->med, c->med >= abs_goal[k].rate ? "met" : "NOT met");
-        else
-            printf("not measured\n");
-    }
-    for (int mi = 0; mi < o->nmodels; mi++)
-        for (int k = 0; k < o->nsizes; k++) {
-            const bench_case *c = find_case(cases, ncases, o->models[mi], o->W[k], o->H[k],
-                                            SCHEME_COLOURED, 2);
-            if (c && !isnan(c->vs_serial))
-                printf("%-3s %dx%d coloured 2 threads >= 1.8x serial: %.2fx, %s\n",
-                       model_name(c->model), c->W, c->H, c->vs_serial,
-                       c->vs_serial >= 1.8 ? "met" : "NOT met");
-        }
-    for (int mi = 0; mi < o->nmodels; mi++) {
-        const bench_case *c = find_case(cases, ncases, o->models[mi], 2048, 2048, SCHEME_COLOURED, 2);
-        printf("%-3s cost per iteration 2048^2 <= 1.5x 150^2 (coloured 2 threads): ",
-               model_name(o->models[mi]));
-        if (c && !isnan(c->cost_vs_150))
-            printf("%.2fx, %s\n", c->cost_vs_150, c->cost_vs_150 <= 1.5 ? "met" : "NOT met");
-        else
-            printf("not measured\n");
-    }
-}
-
-/* Phase 4: prints one verification line per group (coloured 1 vs 2 threads).
- * Returns the number of INVALID groups. */
-static int print_verification(const bench_case *cases, int ncases)
+/* Phase 4: prints the verification lines: per group coloured 1 vs 2
+ * threads, and naive vs serial where they must agree.  Returns the number
+ * of INVALID ones. */
+static int print_verification(const bench_opts *o, const bench_case *cases, int ncases)
 {
     int invalid = 0;
-    printf("=== verification (coloured 1 thread vs 2 threads, same seed and advances) ===\n");
+    printf("=== verification (same seed and advances: coloured 1 vs 2 threads; naive vs serial) ===\n");
     for (int i = 0; i < ncases; i++) {
-        const bench_case *c2 = &cases[i];
-        if (c2->scheme != SCHEME_COLOURED || c2->threads != 2 || c2->verified < 0)
+        const bench_case *c = &cases[i];
+        const char *what = c->verified >= 0 ? "coloured 1 vs 2 threads"
+                           : c->naive_verified >= 0 ? "naive vs serial" : NULL;
+        if (!what)
             continue;
-        const bench_case *c1 = find_case(cases, ncases, c2->model, c2->W, c2->H, SCHEME_COLOURED, 1);
-        if (c2->verified)
-            printf("Verification: checksum %016llx (valid)    %s %dx%d, t = %llu\n",
-                   (unsigned long long)c2->checksum, model_name(c2->model), c2->W, c2->H,
-                   (unsigned long long)c2->t_end);
+        const int ok = c->verified >= 0 ? c->verified : c->naive_verified;
+        const bench_case *other = c->verified >= 0
+            ? find_case(cases, ncases, c->model, c->W, c->H, 0, SCHEME_COLOURED, 1)
+            : find_case(cases, ncases, c->model, c->W, c->H, 1, SCHEME_SERIAL, 1);
+        if (ok)
+            printf("Verification: checksum %016llx (valid)    %s %dx%d, t = %llu, %s\n",
+                   (unsigned long long)c->checksum, model_name(c->model), c->W, c->H,
+                   (unsigned long long)c->t_end, what);
         else {
-            printf("Verification: checksum %016llx (INVALID)  %s %dx%d, t = %llu: 1 thread gave "
-                   "%016llx\n", (unsigned long long)c2->checksum, model_name(c2->model), c2->W,
-                   c2->H, (unsigned long long)c2->t_end, (unsigned long long)c1->checksum);
+            printf("Verification: checksum %016llx (INVALID)  %s %dx%d, t = %llu, %s: the other "
+                   "gave %016llx\n", (unsigned long long)c->checksum, model_name(c->model), c->W,
+                   c->H, (unsigned long long)c->t_end, what, (unsigned long long)other->checksum);
             invalid++;
         }
     }
+    if (!naive_comparable(o))
+        printf("(naive vs serial not compared: %s)\n",
+#ifdef RIPPLES_FLOAT
+               "float heights"
+#else
+               "tanh = fast, the reference uses libm's tanh"
+#endif
+        );
     return invalid;
 }
 
@@ -839,51 +963,60 @@ static int write_csv(const bench_opts *o, const bench_env *e, const bench_case *
             "(t_end = warmup_iters + repeats*iters_per_repeat); only sim_advance timed\n",
             (unsigned long long)o->seed, o->repeats);
     fprintf(f, "# columns: rates in iterations/s over the repeats; topples_per_iter over the timed "
-            "region (SCA); speedup_vs_coloured1 and speedup_vs_serial = median ratios in this "
+            "region (SCA); load = idle, or busy (a process spinning on one core); "
+            "speedup_vs_naive, speedup_vs_coloured1 and speedup_vs_serial = median ratios in this "
             "run; cost_vs_150 = cost per iteration relative to the same case at 150x150; "
-            "verification = coloured 1 vs 2 threads final checksum\n");
-    fprintf(f, "model,W,H,scheme,threads,iters_per_repeat,warmup_iters,repeats,median_it_s,"
-            "min_it_s,max_it_s,topples_per_iter,speedup_vs_coloured1,speedup_vs_serial,"
-            "cost_vs_150,checksum,verification\n");
+            "verification = coloured 1 vs 2 threads final checksum (coloured 2-thread rows), "
+            "naive vs serial (serial rows, tanh = exact)\n");
+    fprintf(f, "model,W,H,scheme,threads,load,iters_per_repeat,warmup_iters,repeats,median_it_s,"
+            "min_it_s,max_it_s,topples_per_iter,speedup_vs_naive,speedup_vs_coloured1,"
+            "speedup_vs_serial,cost_vs_150,checksum,verification\n");
     for (int i = 0; i < ncases; i++) {
         const bench_case *c = &cases[i];
-        fprintf(f, "%s,%d,%d,%s,%d,%llu,%llu,%d,%.6g,%.6g,%.6g,", model_name(c->model), c->W,
-                c->H, scheme_name(c->scheme), c->threads_used, (unsigned long long)c->n_repeat,
+        fprintf(f, "%s,%d,%d,%s,%d,%s,%llu,%llu,%d,%.6g,%.6g,%.6g,", model_name(c->model), c->W,
+                c->H, case_scheme(c), c->threads_used, case_load(c), (unsigned long long)c->n_repeat,
                 (unsigned long long)c->warm, o->repeats, c->med, c->min, c->max);
         if (c->model == MODEL_SCA)
             fprintf(f, "%.6g", c->topples_per_it);
+        fputc(',', f);
+        csv_opt(f, c->vs_naive);
         fputc(',', f);
         csv_opt(f, c->vs_col1);
         fputc(',', f);
         csv_opt(f, c->vs_serial);
         fputc(',', f);
         csv_opt(f, c->cost_vs_150);
+        const int v = c->verified >= 0 ? c->verified : c->naive_verified;
         fprintf(f, ",%016llx,%s\n", (unsigned long long)c->checksum,
-                c->verified < 0 ? "" : (c->verified ? "valid" : "INVALID"));
+                v < 0 ? "" : (v ? "valid" : "INVALID"));
     }
     return afile_commit(&a, err, n);
 }
 
-/* Lays out the cases: for each model, for each size, serial 1 thread, coloured
- * 1 and 2 threads, with the group's iteration counts.  cases holds
- * nmodels * nsizes * BENCH_CASES entries.  Returns the number of cases. */
+/* Lays out the cases: for each model, for each size, the naive reference,
+ * serial 1 thread, coloured 1 and 2 threads and (with o->busy) coloured 2
+ * threads busy, with the group's iteration counts.  cases holds
+ * nmodels * nsizes * o->per_group entries.  Returns the number of cases. */
 static int plan_cases(const bench_opts *o, bench_case *cases)
 {
-    static const struct { scheme_kind s; int threads; } kinds[BENCH_CASES] = {
-        {SCHEME_SERIAL, 1}, {SCHEME_COLOURED, 1}, {SCHEME_COLOURED, 2}};
+    static const struct { int naive; scheme_kind s; int threads, busy; } kinds[BENCH_MAX_CASES] = {
+        {1, SCHEME_SERIAL, 1, 0}, {0, SCHEME_SERIAL, 1, 0}, {0, SCHEME_COLOURED, 1, 0},
+        {0, SCHEME_COLOURED, 2, 0}, {0, SCHEME_COLOURED, 2, 1}};
     int n = 0;
     for (int mi = 0; mi < o->nmodels; mi++)
         for (int k = 0; k < o->nsizes; k++) {
             const uint64_t N = repeat_iters(o, o->models[mi], o->W[k], o->H[k]);
             const uint64_t warm = (uint64_t)llround(o->warmup * (double)N);
-            for (int j = 0; j < BENCH_CASES; j++) {
+            for (int j = 0; j < o->per_group; j++) {
                 bench_case *c = &cases[n++];
                 memset(c, 0, sizeof *c);
                 c->model = o->models[mi];
                 c->W = o->W[k];
                 c->H = o->H[k];
+                c->naive = kinds[j].naive;
                 c->scheme = kinds[j].s;
                 c->threads = kinds[j].threads;
+                c->busy = kinds[j].busy;
                 c->n_repeat = N;
                 c->warm = warm;
                 c->t_end = warm + (uint64_t)o->repeats * N;
@@ -904,7 +1037,7 @@ int bench_main(int argc, char **argv)
     if (prc != 0)
         return prc;
 
-    bench_case *cases = calloc((size_t)(o.nmodels * o.nsizes * BENCH_CASES), sizeof *cases);
+    bench_case *cases = calloc((size_t)(o.nmodels * o.nsizes * o.per_group), sizeof *cases);
     double *rates = calloc((size_t)o.repeats, sizeof *rates);
     if (!cases || !rates) {
         fprintf(stderr, "ripples bench: out of memory\n");
@@ -925,14 +1058,14 @@ int bench_main(int argc, char **argv)
     int rc = EXIT_OK;
     for (int i = 0; i < ncases; i++) {
         bench_case *c = &cases[i];
-        printf("running   %-3s %5dx%-5d %-8s %d thread%s ... ", model_name(c->model), c->W, c->H,
-               scheme_name(c->scheme), c->threads, c->threads == 1 ? " " : "s");
+        printf("running   %-3s %5dx%-5d %-8s %d thread%s %s ... ", model_name(c->model), c->W,
+               c->H, case_scheme(c), c->threads, c->threads == 1 ? " " : "s", case_load(c));
         fflush(stdout);
         const double c0 = wall_seconds();
         if (run_case(&o, c, rates, err, sizeof err) != 0) {
             printf("FAILED\n");
-            fprintf(stderr, "ripples bench: %s %dx%d %s %d threads: %s\n", model_name(c->model),
-                    c->W, c->H, scheme_name(c->scheme), c->threads, err);
+            fprintf(stderr, "ripples bench: %s %dx%d %s %d threads %s: %s\n", model_name(c->model),
+                    c->W, c->H, case_scheme(c), c->threads, case_load(c), err);
             rc = EXIT_FAIL;
             break;
         }
@@ -948,15 +1081,14 @@ int bench_main(int argc, char **argv)
     const double elapsed = wall_seconds() - t0;
 
     /* ---- phase 3: results ---- */
-    derive(cases, ncases);
-    print_table(cases, ncases, o.repeats);
-    print_targets(cases, ncases, &o);
+    derive(&o, cases, ncases);
+    print_table(&o, cases, ncases);
 
     /* ---- phase 4: verification ---- */
-    const int invalid = print_verification(cases, ncases);
+    const int invalid = print_verification(&o, cases, ncases);
 
     /* ---- phase 5: what frames cost against the SCA update rate ---- */
-    const bench_case *sca = find_case(cases, ncases, MODEL_SCA, 150, 150, SCHEME_COLOURED, 2);
+    const bench_case *sca = find_case(cases, ncases, MODEL_SCA, 150, 150, 0, SCHEME_COLOURED, 2);
     if (!sca)
         printf("=== frames: not measured (needs the SCA 150x150 case) ===\n");
     else if (bench_frames(20, sca->med, err, sizeof err) != 0) {

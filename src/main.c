@@ -13,6 +13,7 @@
 #include "analyze.h"
 #include "config.h"
 #include "npy.h"
+#include "omp_policy.h"
 #include "render_cmd.h"
 #include "reproduce.h"
 #include "run.h"
@@ -200,6 +201,7 @@ static int cmd_run(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
+    omp_policy_default(argv); /* before any parallel region: may re-execute */
     if (argc < 2) {
         usage_main(stderr);
         return EXIT_USAGE;

@@ -196,11 +196,31 @@ else
     echo "skip video_written (ffmpeg not installed)"
 fi
 
-# --- the benchmark harness: a tiny run verifies 1 vs 2 threads and writes its CSV
+# --- the benchmark harness: a tiny run verifies 1 vs 2 threads and naive vs
+# serial, writes its CSV (5 rows a model: naive, serial, coloured 1 and 2,
+# busy), every rate with its ratio to the naive reference, and no targets
 "$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --csv b/bench.csv >bench.log 2>&1
 rc=$?
-[ $rc -eq 0 ] && grep -q "^=== frames" bench.log && [ "$(grep -c '(valid)' bench.log)" -eq 2 ] && ! grep -q INVALID bench.log &&
-    [ "$(grep -vc '^#' b/bench.csv)" -eq 7 ] && ok bench_verifies || bad bench_verifies "exit $rc: $(tail -5 bench.log)"
+[ $rc -eq 0 ] && grep -q "^=== frames" bench.log && [ "$(grep -c '(valid)' bench.log)" -eq 4 ] && ! grep -q INVALID bench.log &&
+    [ "$(grep -c '(valid) .*naive vs serial' bench.log)" -eq 2 ] &&
+    [ "$(grep -vc '^#' b/bench.csv)" -eq 11 ] && ok bench_verifies || bad bench_verifies "exit $rc: $(tail -5 bench.log)"
+awk -F, '/^model,/ { for (i = 1; i <= NF; i++) col[$i] = i; next }
+    /^#/ { next }
+    { n++; if ($col["scheme"] == "naive") { nv++; if ($col["speedup_vs_naive"] != 1) bad = 1 }
+      else if ($col["speedup_vs_naive"] == "") bad = 1
+      if ($col["load"] == "busy") busy++ }
+    END { exit !(n == 10 && nv == 2 && busy == 2 && !bad) }' b/bench.csv &&
+    grep -qE '^no +24x24 +coloured +2 busy ' bench.log && ! grep -qE 'NOT met|, met$|targets' bench.log &&
+    ok bench_naive_busy_rows || bad bench_naive_busy_rows "$(grep -A12 '=== results' bench.log)"
+"$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --no-busy --csv b/nb.csv >nb.log 2>&1 &&
+    [ "$(grep -vc '^#' b/nb.csv)" -eq 9 ] && ! grep -q ',busy,' b/nb.csv && ok bench_no_busy ||
+    bad bench_no_busy "$(tail -3 nb.log)"
+# the engine's own wait policy when the user set none, and the user's always wins
+B="bench --models no --sizes 16 --repeats 1 --iters-scale 0.001 --warmup 0 --no-busy --csv b/w.csv"
+env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT "$R" $B 2>&1 | grep -q "^wait .*GOMP_SPINCOUNT=300 (the engine's default)" &&
+    OMP_WAIT_POLICY=passive "$R" $B 2>&1 | grep -q '^wait .*OMP_WAIT_POLICY=passive (set by the user)' &&
+    env -u OMP_WAIT_POLICY GOMP_SPINCOUNT=7 "$R" $B 2>&1 | grep -q '^wait .*GOMP_SPINCOUNT=7 (set by the user)' &&
+    ok wait_policy_default || bad wait_policy_default
 expect_fail bench_bad_option 2 'bogus' "$R" bench --bogus
 # --set changes a key of every case and is recorded; the keys each case sets are refused
 "$R" bench --models no --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --set tanh=fast \
