@@ -72,4 +72,11 @@ int analysis_sigma(const double *h, int W, int H, double min_prominence,
  * 0 for a flat surface; -1 on bad arguments (W < 3, H < 1, h NULL) or no memory. */
 double analysis_crest_density(const double *h, int W, int H, double min_prominence);
 
+/* analysis_sigma and analysis_crest_density in one pass over the rows, for
+ * callers that want both (the sampler): the crests of each row are found
+ * once.  Sets *density (not NULL) to analysis_crest_density's value, bit for
+ * bit, also when no ripple enters sigma; returns analysis_sigma's value. */
+int analysis_sigma_density(const double *h, int W, int H, double min_prominence, double *mean,
+                           double *sd, int *nripples, double *density);
+
 #endif

@@ -163,14 +163,23 @@ static int crests_all(const double *row, int W, double min_prom, int *xs, double
         }
         if (!(s[inc(j, W)] < s[j]))
             continue; /* a step up, not a maximum */
+        /* The prominence pk - max(minl, minr) is min(pk - minl, pk - minr)
+         * exactly (rounding is monotone), and each side's pk - min only
+         * grows along its walk: so a side is settled as soon as it reaches
+         * min_prom, and the other side is walked only if the first one
+         * reached it.  The same crests as walking both sides to their ends,
+         * without the full-row walks of the tallest peaks. */
         const double pk = s[x];
         double minl = pk, minr = pk;
-        for (int i = dec(x, W), step = 0; step < W - len && !(s[i] > pk); i = dec(i, W), step++)
+        for (int i = dec(x, W), step = 0;
+             !(pk - minl >= min_prom) && step < W - len && !(s[i] > pk); i = dec(i, W), step++)
             minl = s[i] < minl ? s[i] : minl;
-        for (int i = inc(j, W), step = 0; step < W - len && !(s[i] > pk); i = inc(i, W), step++)
+        if (!(pk - minl >= min_prom))
+            continue;
+        for (int i = inc(j, W), step = 0;
+             !(pk - minr >= min_prom) && step < W - len && !(s[i] > pk); i = inc(i, W), step++)
             minr = s[i] < minr ? s[i] : minr;
-        double prom = pk - (minl > minr ? minl : minr);
-        if (!(prom >= min_prom))
+        if (!(pk - minr >= min_prom))
             continue;
         int mid = wrap(x + (len - 1) / 2, W);
         int best = mid;
@@ -263,9 +272,11 @@ static int argmin_between(const double *row, int W, int lo, int hi)
     return best;
 }
 
-int analysis_sigma(const double *h, int W, int H, double min_prominence,
-                   double *mean, double *sd, int *nripples)
+int analysis_sigma_density(const double *h, int W, int H, double min_prominence, double *mean,
+                           double *sd, int *nripples, double *density)
 {
+    if (density)
+        *density = -1.0;
     if (mean)
         *mean = 0.0;
     if (sd)
@@ -283,9 +294,11 @@ int analysis_sigma(const double *h, int W, int H, double min_prominence,
     }
     long n = 0;
     double m = 0.0, m2 = 0.0; /* Welford */
+    double total = 0.0;       /* crests, summed as analysis_crest_density sums them */
     for (int y = 0; y < H; y++) {
         const double *r = h + (size_t)y * (size_t)W;
         int nc = crests_all(r, W, min_prominence, xs, s);
+        total += nc;
         for (int i = 0; i < nc; i++) {
             int c = xs[i];
             int prev = xs[(i + nc - 1) % nc], next = xs[(i + 1) % nc];
@@ -312,6 +325,8 @@ int analysis_sigma(const double *h, int W, int H, double min_prominence,
     }
     free(xs);
     free(s);
+    if (density)
+        *density = total / ((double)H * (double)W);
     if (n == 0)
         return -1;
     if (mean)
@@ -321,6 +336,12 @@ int analysis_sigma(const double *h, int W, int H, double min_prominence,
     if (nripples)
         *nripples = n > 2147483647L ? 2147483647 : (int)n;
     return 0;
+}
+
+int analysis_sigma(const double *h, int W, int H, double min_prominence,
+                   double *mean, double *sd, int *nripples)
+{
+    return analysis_sigma_density(h, W, H, min_prominence, mean, sd, nripples, NULL);
 }
 
 double analysis_crest_density(const double *h, int W, int H, double min_prominence)

@@ -69,9 +69,9 @@ static int sample_row(sampler *sm, const sim *s, const double *h, double prom, c
     const int W = s->L.W, H = s->L.H;
     double k = 0, sig = NAN, sd = 0;
     int nrip = 0;
+    double density;
     const double lambda = analysis_wavelength(h, W, H, &k);
-    const double density = analysis_crest_density(h, W, H, prom);
-    if (analysis_sigma(h, W, H, prom, &sig, &sd, &nrip) != 0)
+    if (analysis_sigma_density(h, W, H, prom, &sig, &sd, &nrip, &density) != 0)
         sig = NAN;
     crests_result cr;
     if (crests_measure(h, W, H, prom, &cr) != 0) {

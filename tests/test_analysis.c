@@ -2,8 +2,10 @@
 #include "analysis.h"
 #include "harness.h"
 
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 static const double PI = 3.14159265358979323846;
 
@@ -172,6 +174,110 @@ static void test_crests_edge(test_ctx *t)
     CHECK_NEAR(t, m, 3.0, 1e-9);
 }
 
+/* The crest finder as it was before its prominence walks stopped early:
+ * each local maximum's walks run to the first higher cell (or round the
+ * row) and the prominence is computed whole.  The optimised finder must
+ * return the same crests (test_crests_early_exit). */
+static int crests_full_walk(const double *row, int W, double min_prom, int *xs)
+{
+    double *s = malloc((size_t)W * sizeof *s);
+    int n = 0;
+#define DEC(i) ((i) == 0 ? W - 1 : (i) - 1)
+#define INC(i) ((i) == W - 1 ? 0 : (i) + 1)
+    for (int x = 0; x < W; x++)
+        s[x] = 0.25 * (row[DEC(x)] + 2.0 * row[x] + row[INC(x)]);
+    for (int x = 0; x < W; x++) {
+        if (!(s[x] > s[DEC(x)]))
+            continue;
+        int j = x, len = 1;
+        while (len < W && s[INC(j)] == s[j]) {
+            j = INC(j);
+            len++;
+        }
+        if (!(s[INC(j)] < s[j]))
+            continue;
+        const double pk = s[x];
+        double minl = pk, minr = pk;
+        for (int i = DEC(x), step = 0; step < W - len && !(s[i] > pk); i = DEC(i), step++)
+            minl = s[i] < minl ? s[i] : minl;
+        for (int i = INC(j), step = 0; step < W - len && !(s[i] > pk); i = INC(i), step++)
+            minr = s[i] < minr ? s[i] : minr;
+        if (!(pk - (minl > minr ? minl : minr) >= min_prom))
+            continue;
+        int mid = (x + (len - 1) / 2) % W, best = mid;
+        for (int d = -1; d <= 1; d++) {
+            int c = (mid + d + W) % W;
+            if (row[c] > row[best])
+                best = c;
+        }
+        xs[n++] = best;
+    }
+#undef DEC
+#undef INC
+    for (int i = 1; i < n; i++) /* sorted, duplicates dropped */
+        for (int k = i; k > 0 && xs[k - 1] > xs[k]; k--) {
+            int v = xs[k];
+            xs[k] = xs[k - 1];
+            xs[k - 1] = v;
+        }
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (m == 0 || xs[i] != xs[m - 1])
+            xs[m++] = xs[i];
+    free(s);
+    return m;
+}
+
+/* The early-stopping prominence walks find exactly the crests of the full
+ * walks: rows of noise, of ripples under noise, of quantised heights (long
+ * plateaus) and with a NaN, widths 3 to 160, prominences from 0 to above
+ * the relief.  And the sampler's one-pass sigma and density give the bits
+ * of analysis_sigma and analysis_crest_density. */
+static void test_crests_early_exit(test_ctx *t)
+{
+    uint64_t st = 99u;
+    int mismatches = 0, crests = 0;
+    static const int widths[] = {3, 4, 5, 7, 16, 33, 150, 160};
+    static const double proms[] = {0.0, 0.01, 0.1, 0.3, 1.0, 5.0};
+    for (size_t wi = 0; wi < sizeof widths / sizeof *widths; wi++)
+        for (int kind = 0; kind < 4; kind++)
+            for (int rep = 0; rep < 20; rep++) {
+                const int W = widths[wi];
+                double row[160];
+                int a[160], b[160];
+                for (int x = 0; x < W; x++) {
+                    st = st * 6364136223846793005u + 1442695040888963407u;
+                    const double u = (double)(st >> 11) * 0x1.0p-53;
+                    row[x] = kind == 0 ? u
+                           : kind == 1 ? sin(2.0 * PI * x / 23.0) + 0.4 * u
+                           : kind == 2 ? floor(4.0 * (sin(2.0 * PI * x / 17.0) + u)) / 4.0
+                                       : u + (x == rep % W ? NAN : 0.0);
+                }
+                for (size_t pi = 0; pi < sizeof proms / sizeof *proms; pi++) {
+                    const int n = analysis_crests_row(row, W, proms[pi], a, W);
+                    const int m = crests_full_walk(row, W, proms[pi], b);
+                    crests += m;
+                    if (n != m || memcmp(a, b, (size_t)(n > 0 ? n : 0) * sizeof *a) != 0)
+                        mismatches++;
+                }
+            }
+    CHECK(t, mismatches == 0);
+    CHECK(t, crests > 1000);
+    double *h = sawtooth(150, 40, 30, 8, 2.0, 0.3);
+    double m1, sd1, m2, sd2, dens;
+    int n1, n2;
+    const int r1 = analysis_sigma(h, 150, 40, 0.2, &m1, &sd1, &n1);
+    const int r2 = analysis_sigma_density(h, 150, 40, 0.2, &m2, &sd2, &n2, &dens);
+    CHECK(t, r1 == 0 && r2 == 0 && n1 == n2 && n1 > 0);
+    CHECK(t, memcmp(&m1, &m2, sizeof m1) == 0 && memcmp(&sd1, &sd2, sizeof sd1) == 0);
+    const double d1 = analysis_crest_density(h, 150, 40, 0.2);
+    CHECK(t, memcmp(&d1, &dens, sizeof d1) == 0 && d1 > 0);
+    double *flat = calloc(150 * 4, sizeof *flat); /* no ripple: sigma fails, density is 0 */
+    CHECK(t, analysis_sigma_density(flat, 150, 4, 0.1, &m2, &sd2, &n2, &dens) == -1 && dens == 0.0);
+    free(flat);
+    free(h);
+}
+
 static const test_case cases[] = {
     {"spectrum", test_spectrum},
     {"sinusoid", test_sinusoid},
@@ -180,6 +286,7 @@ static const test_case cases[] = {
     {"sawtooth_noise", test_sawtooth_noise},
     {"flat", test_flat},
     {"crests_edge", test_crests_edge},
+    {"crests_early_exit", test_crests_early_exit},
 };
 
 int main(int argc, char **argv)
