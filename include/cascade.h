@@ -169,6 +169,40 @@ static inline void worklist_push(worklist *w, const lattice *L, int x, int y)
     worklist_push_index(w, L->flags, (uint32_t)((ptrdiff_t)y * L->stride + x));
 }
 
+/* 1 if a cascade from the sites of ts (an update's touched sites, with the
+ * worklist empty) would topple nothing: none of their 4-neighbour bonds is
+ * steeper than c->thresh and none of them lies on a coloured band's window
+ * edge (whose serve defers it).  cascade_run on them would then only queue
+ * and serve them and change nothing, so skipping it gives the same lattice,
+ * topples and statistics (a quiet cascade, aval_record(.., 0, 0)).  The
+ * test is the serve's own, |h_i - h_j| > thresh on the same doubles; a bond
+ * is symmetric, so it does not matter from which end it is tested.  At the
+ * calibrated defaults most iterations topple nothing (docs/performance.md):
+ * one pass over the 44 bond ends costs less than serving 11 sites. */
+RIPPLES_HOT_INLINE int cascade_quiet(const lattice *L, const model_coeffs *c,
+                                     const touched_sites *ts)
+{
+    const height_t *const h = L->h;
+    const uint8_t *const flags = L->flags;
+    const uint32_t st = (uint32_t)L->stride, wrap_x = (uint32_t)L->W - 1,
+                   wrap_y = (uint32_t)(L->H - 1) * (uint32_t)L->stride;
+    const double thresh = c->thresh;
+    for (int k = 0; k < ts->n; k++) {
+        const uint32_t i = ts->i[k];
+        const unsigned f = flags[i];
+        const double hi = h[i];
+        const uint32_t jxp = f & LAT_X_LAST ? i - wrap_x : i + 1;
+        const uint32_t jxm = f & LAT_X_FIRST ? i + wrap_x : i - 1;
+        const uint32_t jyp = f & LAT_Y_LAST ? i - wrap_y : i + st;
+        const uint32_t jym = f & LAT_Y_FIRST ? i + wrap_y : i - st;
+        const int steep = (fabs(hi - h[jxp]) > thresh) | (fabs(hi - h[jxm]) > thresh) |
+                          (fabs(hi - h[jyp]) > thresh) | (fabs(hi - h[jym]) > thresh);
+        if (steep | ((f & (LAT_EDGE_YP | LAT_EDGE_YM)) != 0))
+            return 0;
+    }
+    return 1;
+}
+
 /* Runs the cascade until the worklist is empty.  Adds the number of topples to
  * *topples.  Returns 0, or -1 if the cascade exceeded c->max_topples (a blow-up:
  * the lattice is then left mid-cascade and the flags are cleared). */

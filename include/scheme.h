@@ -177,6 +177,12 @@ RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rn
         sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
     while (it < n) {
         model_update_pre_k(L, c, x, y, 1, model_bits(s), T, &ts, fast);
+        if (cascade_quiet(L, c, &ts)) { /* nothing to topple: cascade_run would change nothing */
+            if (++it < n)
+                sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
+            aval_record(aval, 0, 0.0);
+            continue;
+        }
         worklist_push_all(w, L->flags, ts.i, ts.n);
         if (++it < n)
             sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
