@@ -270,6 +270,56 @@ static void test_one_topple(test_ctx *t)
     lattice_free(&L);
 }
 
+/* cascade_quiet says "nothing to topple" exactly when the cascade from an
+ * update's touched sites would topple nothing: after each of 3000 updates
+ * on a 13 x 9 lattice (sites on every edge, so every wrap
+ * of the bond lookup is used) the cascade is run anyway and must topple nothing and
+ * leave the lattice as it was if and only if the test said quiet; both
+ * answers must occur.  A touched site on a window edge is never quiet. */
+static void test_cascade_quiet(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_SCA, 13, 9);
+    p.q0 = 1.0; /* reading E at q0 = 1: quiet and toppling updates alike */
+    sim s;
+    CHECK(t, sim_init(&s, &p, NULL) == 0);
+    rng_t r;
+    rng_derive(&r, 3, 4, 5);
+    int quiet = 0, loud = 0, wrong = 0;
+    for (int it = 0; it < 3000; it++) {
+        int x, y;
+        scheme_draw_site(&r, 13, 0, 9, 9, &x, &y);
+        touched_sites ts;
+        model_update(&s.L, &s.c, x, y, &ts);
+        const int q = cascade_quiet(&s.L, &s.c, &ts);
+        const uint64_t c0 = lattice_checksum(&s.L);
+        worklist_push_all(&s.wl, s.L.flags, ts.i, ts.n);
+        uint64_t n = 0;
+        CHECK(t, cascade_run(&s.wl, &s.L, &s.c, &n) == 0);
+        const int none = n == 0 && lattice_checksum(&s.L) == c0;
+        wrong += q != none;
+        quiet += q;
+        loud += !q;
+    }
+    CHECK(t, wrong == 0 && quiet > 100 && loud > 100);
+    /* a quiet update again, then its site marked as a window edge */
+    for (int it = 0; it < 1000; it++) {
+        int x, y;
+        scheme_draw_site(&r, 13, 0, 9, 9, &x, &y);
+        touched_sites ts;
+        model_update(&s.L, &s.c, x, y, &ts);
+        if (cascade_quiet(&s.L, &s.c, &ts)) {
+            s.L.flags[ts.i[0]] |= LAT_EDGE_YP;
+            CHECK(t, !cascade_quiet(&s.L, &s.c, &ts));
+            s.L.flags[ts.i[0]] &= (uint8_t)~LAT_EDGE_YP;
+            break;
+        }
+        uint64_t n = 0;
+        worklist_push_all(&s.wl, s.L.flags, ts.i, ts.n);
+        CHECK(t, cascade_run(&s.wl, &s.L, &s.c, &n) == 0);
+    }
+    sim_free(&s);
+}
+
 /* A single peak: the first served site topples its 4 bonds in the order
  * +x, -x, +y, -y (hand-computed), then the cascade runs to a stable state. */
 static void test_cascade(test_ctx *t)
@@ -827,6 +877,7 @@ static const test_case cases[] = {
     {"rule_creep_weights", test_creep_weights},
     {"rule_one_topple", test_one_topple},
     {"rule_cascade", test_cascade},
+    {"rule_cascade_quiet", test_cascade_quiet},
     {"rule_cascade_wraps", test_cascade_wraps},
     {"rule_site_bits", test_site_bits},
     {"rule_no_batch_identical", test_no_batch_identical},
