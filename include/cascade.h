@@ -10,7 +10,7 @@
  * the heights as they are at that moment; after each topple both of its sites
  * are queued (if not queued already), the served site included, since a topple
  * on a later bond can destabilise an earlier one.  FIFO serves the oldest
- * disturbance first; HPC-NOTES measured ~4x fewer topples than LIFO for it.
+ * disturbance first, and needs fewer topples than LIFO (docs/model.md).
  * (`order = lifo` serves the newest entry first instead, on the same ring,
  * as a charted alternative: docs/speed-vs-accuracy.md.)
  *

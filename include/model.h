@@ -71,8 +71,8 @@ typedef struct {
  * -10, as fmax(NaN, -10) did, so tanh_fast(NaN) = tanh_fast(-10), within
  * 4e-9 of -1, bit for bit the value before the rewrite, and the saltation
  * index stays in range: a NaN slope comes from NaN heights, which propagate
- * through the update and stop the run on their own.  About 3x cheaper than
- * glibc's scalar tanh and vectorisable. */
+ * through the update and stop the run on their own.  Cheaper than glibc's
+ * scalar tanh (no call, no table) and vectorisable. */
 static inline double clamp_pm(double x, double b)
 {
     x = x > -b ? x : -b;
@@ -129,8 +129,7 @@ static inline int model_saltation_t(const model_coeffs *c, int W, int x, double 
     /* x >= 0 and l >= 0 (every reading's factors are >= 0 for T in
      * [-1, 1]), so xland >= 0 unless it is NaN (NaN
      * heights in the reference path, where tanh(NaN) is NaN): the select
-     * sends NaN to 0 so that the conversion below is defined (no cost
-     * measured: NO 3.05 against 3.07e7 it/s, fast 6.21 against 6.16e7) */
+     * sends NaN to 0 so that the conversion below is defined */
     const double xland_ = (double)x + l;
     const double xland = xland_ >= 0.0 ? xland_ : 0.0;
     /* so truncation is floor: one cvttsd2si

@@ -107,7 +107,7 @@ static inline void scheme_draw_site(rng_t *r, uint32_t W, int y0, uint32_t nr, i
  * The lattice, coefficients and stream are copied into locals and the state
  * is written back at the end: gcc then keeps them in registers (through the
  * pointers it reloaded the fields and spilled the stream state every
- * iteration: 232 -> 201 instructions an update; docs/performance.md). */
+ * iteration). */
 #define NO_BATCH 8
 RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
                                      uint64_t n, int y0, int nr, const int fast)

@@ -58,8 +58,9 @@
 #define BENCH_MAX_SETS 16
 
 /* Iterations per timed repeat at --iters-scale 1, before rounding to whole
- * coloured phases: about 0.3-0.5 s on one thread of the 2-core AMD EPYC
- * development machine (NO ~2e7 it/s, SCA ~1.4e6 it/s at 150 x 150). */
+ * coloured phases: a fraction of a second to a few seconds per repeat on
+ * one thread, long against the timer and the phase length, short enough for
+ * a full run in minutes. */
 #define BENCH_BASE_ITERS_NO 8000000.0
 #define BENCH_BASE_ITERS_SCA 600000.0
 
@@ -124,7 +125,7 @@ static void usage_bench(FILE *f)
             "table and writes it as CSV.\n"
             "\n"
             "options:\n"
-            "  --quick            150x150 and 512x512 only, %d repeats (under a minute)\n"
+            "  --quick            150x150 and 512x512 only, %d repeats (a minute or two)\n"
             "  --repeats N        timed repeats per case, 1..%d (default %d; --quick %d)\n"
             "  --sizes LIST       lattice sizes, comma-separated N (N x N) or WxH\n"
             "                     (default 150,512,2048; --quick 150,512)\n"

@@ -10,8 +10,7 @@
  * result is the same in every build (SSE2, AVX, any -O), and the lane loop
  * is one that gcc -O2 vectorises as it stands, where a single running sum
  * is a chain of dependent adds that no compiler may reorder without
- * -ffast-math.  150^2 to 2048^2: 1.3-1.8 -> 0.8-0.9 ns a site
- * (docs/performance.md). */
+ * -ffast-math. */
 #define OBS_LANES 8
 
 /* Sum, maximum and minimum of r[0..n-1], in the fixed order above. */
