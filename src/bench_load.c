@@ -6,19 +6,25 @@
 #include <errno.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 long bench_load_start(int cpu)
 {
+    const pid_t parent = getpid();
     const pid_t pid = fork();
     if (pid != 0)
         return pid > 0 ? (long)pid : -1;
-    /* the child: pinned to `cpu` where the machine lets it, it spins until
-     * it is killed; it touches nothing of the parent's (a copy of a
-     * multi-threaded process may only call async-signal-safe functions,
-     * and it calls none after the affinity) */
+    /* the child: killed with its parent too (an interrupted bench leaves
+     * no spinning process behind), pinned to `cpu` where the machine lets
+     * it, it spins until it is killed; it touches nothing of the parent's
+     * (a copy of a multi-threaded process may only make plain system
+     * calls, and it makes none after the affinity) */
+    (void)prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) /* the parent died before the line above */
+        _exit(0);
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(cpu, &set);
