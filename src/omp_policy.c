@@ -40,7 +40,7 @@ void omp_policy_describe(char *buf, size_t n)
         snprintf(buf, n, "%s%s%s%s%s (set by the user)", wp ? "OMP_WAIT_POLICY=" : "", wp ? wp : "",
                  wp && sc ? " " : "", sc ? "GOMP_SPINCOUNT=" : "", sc ? sc : "");
     else
-        snprintf(buf, n, "the OpenMP runtime's default (the engine's could not be set)");
+        snprintf(buf, n, "the OpenMP runtime's default (no re-exec: under valgrind, or it failed)");
 #else
     snprintf(buf, n, "none (built without OpenMP)");
 #endif
