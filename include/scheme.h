@@ -107,7 +107,7 @@ static inline void scheme_draw_site(rng_t *r, uint32_t W, int y0, uint32_t nr, i
  * The lattice, coefficients and stream are copied into locals and the state
  * is written back at the end: gcc then keeps them in registers (through the
  * pointers it reloaded the fields and spilled the stream state every
- * iteration: 232 -> 201 instructions an update; docs/performance.md). */
+ * iteration). */
 #define NO_BATCH 8
 RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
                                      uint64_t n, int y0, int nr, const int fast)
@@ -177,6 +177,12 @@ RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rn
         sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
     while (it < n) {
         model_update_pre_k(L, c, x, y, 1, model_bits(s), T, &ts, fast);
+        if (cascade_quiet(L, c, &ts)) { /* nothing to topple: cascade_run would change nothing */
+            if (++it < n)
+                sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
+            aval_record(aval, 0, 0.0);
+            continue;
+        }
         worklist_push_all(w, L->flags, ts.i, ts.n);
         if (++it < n)
             sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
