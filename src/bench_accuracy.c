@@ -61,21 +61,23 @@ typedef struct {
     int sca_only;         /* the setting means nothing for NO */
 } acc_method;
 
+/* Every method but the tanh ones pins tanh = exact, the reference's own, so
+ * that each differs from the reference in the one setting its name gives. */
 static const acc_method METHODS[] = {
-    {"serial (reference)", "scheme=serial", 0, 0, 0},
-    {"serial other seeds", "scheme=serial", 0, 0, 0},
-    {"coloured", "scheme=coloured", 0, 0, 0},
-    {"coloured phase x4", "scheme=coloured", 4, 0, 0},
-    {"coloured phase /4", "scheme=coloured", 0.25, 0, 0},
-    {"coloured bands=2", "scheme=coloured bands=2", 0, 0, 0},
-    {"coloured 2-row bands", "scheme=coloured", 0, 1, 0},
-    {"tau=1e-12", "scheme=serial tau=1e-12", 0, 0, 1},
-    {"tau=1e-6", "scheme=serial tau=1e-6", 0, 0, 1},
-    {"tau=1e-3", "scheme=serial tau=1e-3", 0, 0, 1},
-    {"order=lifo", "scheme=serial order=lifo", 0, 0, 1},
+    {"serial (reference)", "scheme=serial tanh=exact", 0, 0, 0},
+    {"serial other seeds", "scheme=serial tanh=exact", 0, 0, 0},
+    {"coloured", "scheme=coloured tanh=exact", 0, 0, 0},
+    {"coloured phase x4", "scheme=coloured tanh=exact", 4, 0, 0},
+    {"coloured phase /4", "scheme=coloured tanh=exact", 0.25, 0, 0},
+    {"coloured bands=2", "scheme=coloured bands=2 tanh=exact", 0, 0, 0},
+    {"coloured 2-row bands", "scheme=coloured tanh=exact", 0, 1, 0},
+    {"tau=1e-12", "scheme=serial tau=1e-12 tanh=exact", 0, 0, 1},
+    {"tau=1e-6", "scheme=serial tau=1e-6 tanh=exact", 0, 0, 1},
+    {"tau=1e-3", "scheme=serial tau=1e-3 tanh=exact", 0, 0, 1},
+    {"order=lifo", "scheme=serial order=lifo tanh=exact", 0, 0, 1},
     {"tanh=fast", "scheme=serial tanh=fast", 0, 0, 0},
     {"coloured tanh=fast", "scheme=coloured tanh=fast", 0, 0, 0},
-    {"sync", "scheme=sync", 0, 0, 0},
+    {"sync", "scheme=sync tanh=exact", 0, 0, 0},
     {"sync tanh=fast", "scheme=sync tanh=fast", 0, 0, 0},
 };
 #define NMETHODS ((int)(sizeof METHODS / sizeof METHODS[0]))

@@ -63,10 +63,10 @@ static const config_key KEYS[] = {
     {"order", KT_ENUM, OFF(cascade_order), "fifo", 0, 0, 0, 0, "fifo|lifo",
      "SCA: serving order of the avalanche worklist: fifo (the reference, oldest disturbance "
      "first) or lifo (a stack, newest first: docs/speed-vs-accuracy.md)"},
-    {"tanh", KT_ENUM, OFF(tanh_mode), "exact", 0, 0, 0, 0, "exact|fast",
-     "exact: libm tanh (the reference; its last bits depend on the CPU: docs/model.md); fast: a "
-     "rational form, |error| <= 1.1e-8 (docs/speed-vs-accuracy.md), whose runs match across "
-     "CPUs (docs/model.md)"},
+    {"tanh", KT_ENUM, OFF(tanh_mode), "fast", 0, 0, 0, 0, "exact|fast",
+     "fast: a rational form, |error| <= 1.1e-8 (docs/speed-vs-accuracy.md), whose runs match "
+     "across CPUs and which the SIMD lanes vectorise (docs/model.md); exact: libm tanh (the "
+     "reference; its last bits depend on the CPU)"},
     {"precision", KT_ENUM, OFF(precision), RIPPLES_PRECISION_NAME, 0, 0, 0, 0, "double|float",
      "storage of the heights, fixed when the binary is built: ripples has double, ripples-float "
      "(make float) float; a run must ask for its binary's own (docs/speed-vs-accuracy.md)"},

@@ -218,8 +218,9 @@ fi
 
 # --- the benchmark harness: a tiny run verifies 1 vs 2 threads and naive vs
 # serial, writes its CSV (5 rows a model: naive, serial, coloured 1 and 2,
-# busy), every rate with its ratio to the naive reference, and no targets
-"$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --csv b/bench.csv >bench.log 2>&1
+# busy), every rate with its ratio to the naive reference, and no targets;
+# tanh = exact, the reference's own, so that naive and serial can be compared
+"$R" bench --sizes 24 --repeats 1 --iters-scale 0.005 --warmup 0 --set tanh=exact --csv b/bench.csv >bench.log 2>&1
 rc=$?
 [ $rc -eq 0 ] && grep -q "^=== frames" bench.log && [ "$(grep -c '(valid)' bench.log)" -eq 4 ] && ! grep -q INVALID bench.log &&
     [ "$(grep -c '(valid) .*naive vs serial' bench.log)" -eq 2 ] &&

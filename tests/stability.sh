@@ -26,7 +26,7 @@ expect_fail sync_cascade_exit3 3 'relaxation after the sync step .* exceeded max
 c1=$(grep '^checksum' t1/summary.ini 2>/dev/null | awk '{print $3}')
 c2=$(grep '^checksum' t2/summary.ini 2>/dev/null | awk '{print $3}')
 [ -n "$c1" ] && [ "$c1" = "$c2" ] && ok sync_threads_cli || bad sync_threads_cli "1 thread '$c1', 2 threads '$c2'"
-grep -qE '^scheme += sync' t1/params.ini && grep -qE '^tanh += exact' t1/params.ini && ok params_record_scheme_tanh \
+grep -qE '^scheme += sync' t1/params.ini && grep -qE '^tanh += fast' t1/params.ini && ok params_record_scheme_tanh \
     || bad params_record_scheme_tanh "$(cat t1/params.ini 2>/dev/null)"
 
 # --- bad values of the new keys

@@ -78,6 +78,8 @@ static uint64_t tanh_fingerprint(void)
  * variants.  tanh = exact must reproduce the set of the libm in use bit for
  * bit; a libm that matches neither fingerprint fails here with its
  * fingerprint, since nothing recorded can say what its results should be.
+ * tanh = fast (the default since the SIMD lanes) calls no libm in the
+ * updates, so its one set, for both calibrations, holds on every CPU.
  * tests/check.sh runs this test under both variants. */
 static void test_exact_is_bit_identical(test_ctx *t)
 {
@@ -91,6 +93,10 @@ static void test_exact_is_bit_identical(test_ctx *t)
         {"glibc 2.36 __expm1_sse2", 0x23af698e7f66d9a1ULL,
          {0xe41f9a49ac088f32ULL, 0x02cd76e1dc6f7344ULL, 0x23fd949e27898053ULL, 0xccc97f1048fff98dULL},
          {0x1c4c19ed79d212f2ULL, 0x850cb55fbc8a3e0bULL, 0x5e853b61b3fe57d5ULL, 0x2775db09cdd730afULL}},
+    };
+    static const uint64_t fast[2][4] = {
+        {0xb91c56d0957dd467ULL, 0xa948ebf29f50f0cfULL, 0x57b7dad9951efdbcULL, 0xfeba9cb7c60b6906ULL},
+        {0x9c85a246d08c1e87ULL, 0x1f3e457457e14fe4ULL, 0xdefe1434c75cdc89ULL, 0xc15abf120d9ff36dULL},
     };
     static const struct { model_kind m; scheme_kind s; } cases[4] = {
         {MODEL_NO, SCHEME_SERIAL}, {MODEL_NO, SCHEME_COLOURED},
@@ -108,7 +114,7 @@ static void test_exact_is_bit_identical(test_ctx *t)
      * must record its own set (and say so in docs/reproduction.md) */
     ripples_params d;
     params_defaults(&d);
-    CHECK(t, d.flux == FLUX_E && d.q0 == 0.3);
+    CHECK(t, d.flux == FLUX_E && d.q0 == 0.3 && d.tanh_mode == TANH_FAST);
     for (int set = 0; set < 2; set++)
         for (int i = 0; i < 4; i++) {
             ripples_params p = params(cases[i].m, cases[i].s, 48, 40,
@@ -128,8 +134,15 @@ static void test_exact_is_bit_identical(test_ctx *t)
                 printf(" (recorded %016llx)", (unsigned long long)want);
             printf("\n");
             CHECK(t, g >= 0 && h == want);
-            p.tanh_mode = TANH_FAST;  /* the option is wired: fast takes another path */
-            CHECK(t, h != 0 && run_checksum(&p) != h);
+            /* tanh = fast, the default: no libm call in the updates, so one
+             * set for every CPU (recorded when it became the default) */
+            p.tanh_mode = TANH_FAST;
+            const uint64_t hf = run_checksum(&p);
+            printf("     %-8s %s %-8s fast  %016llx (recorded %016llx)\n",
+                   set == 0 ? "legacy-A" : "defaults", cases[i].m == MODEL_NO ? "no " : "sca",
+                   sim_scheme_name(cases[i].s), (unsigned long long)hf,
+                   (unsigned long long)fast[set][i]);
+            CHECK(t, hf == fast[set][i] && hf != h);
         }
 }
 
