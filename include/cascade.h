@@ -50,7 +50,29 @@ typedef struct {
     uint32_t *defer;
     size_t ndefer, defer_cap;
     double moved;          /* sand moved by the last cascade_run (summed over its topples) */
+    uint64_t poll_next;    /* the running cascade's topples at its next poll (cascade.c) */
+    double poll_t0;        /* the wall time of its first poll */
 } worklist;
+
+/* Outcomes of cascade_run other than 0 (the worklist emptied).  The first
+ * two are blow-ups (exit 3); the third is a stop asked for from outside (a
+ * signal): the lattice is then a valid state to save, but some bonds may
+ * still be unstable. */
+enum {
+    CASCADE_TOPPLES = -1, /* more than c->max_topples topples */
+    CASCADE_SECONDS = -2, /* running for longer than c->max_seconds */
+    CASCADE_STOPPED = -3  /* *c->stop was found set */
+};
+
+/* Topples of one cascade between two looks at c->stop and the clock: both
+ * are polled, and max_topples checked, on the one compare of the topple
+ * count that the loop made anyway, so the reference loop does no more work
+ * per serve.  A serve that topples nothing pops an entry that an earlier
+ * topple pushed (at most two a topple) or one the cascade began with; a
+ * cascade that begins with more than this many entries (a whole-lattice
+ * relaxation) also counts its serves.  Many cascades of fewer topples each
+ * are the scheme loops' to poll between (scheme.h, SCHEME_POLL_SCA). */
+#define CASCADE_POLL 16384
 
 /* A ring entry is a site's flat index (y * stride + x) in its low 32 bits
  * and the site's flag byte, as it was when the site was queued, in bits
@@ -170,9 +192,17 @@ static inline void worklist_push(worklist *w, const lattice *L, int x, int y)
 }
 
 /* Runs the cascade until the worklist is empty.  Adds the number of topples to
- * *topples.  Returns 0, or -1 if the cascade exceeded c->max_topples (a blow-up:
- * the lattice is then left mid-cascade and the flags are cleared). */
+ * *topples.  Returns 0, or CASCADE_TOPPLES when the cascade exceeded
+ * c->max_topples, CASCADE_SECONDS when it ran longer than c->max_seconds
+ * (measured from its first poll, at most CASCADE_POLL topples after it
+ * began), or CASCADE_STOPPED when *c->stop was set (non-NULL): the lattice is
+ * then left mid-cascade and the worklist emptied, its flags cleared.  Where
+ * the polls fall never changes the lattice; only a stop or the clock can. */
 int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *topples);
+
+/* The reason for a non-zero cascade_run outcome, as a phrase that follows
+ * "avalanche cascade ...": "exceeded max_topples = N", ... */
+const char *cascade_outcome_text(int outcome, const model_coeffs *c, char *buf, size_t n);
 
 /* Relaxes a whole lattice: queues every site in raster order and runs the
  * cascade (used on the initial state and after deferred topples are queued). */

@@ -58,8 +58,9 @@ int config_set_pair(ripples_params *p, const char *pair, char *err, size_t errle
  * applied in file order.  Returns 0, or -1 with "FILE:LINE: message". */
 int config_load_file(ripples_params *p, const char *path, char *err, size_t errlen);
 
-/* Parses a finite number written as an integer or in floating notation that
- * fills the whole of s.  Returns 0, or -1 (nothing stored). */
+/* Parses a finite number written in decimal, as an integer or in floating
+ * notation ("12", "-0.5", "1e7", ".5E-3"), that fills the whole of s; no hex,
+ * no inf or nan, no blanks.  Returns 0, or -1 (nothing stored). */
 int config_parse_number(const char *s, double *out);
 
 /* The smallest SCA tau the build can honour: 0 for double heights; for float

@@ -57,4 +57,28 @@ int fs_exists(const char *path);
 /* Removes a directory tree (files and subdirectories).  Returns 0 or -1. */
 int fs_remove_tree(const char *path);
 
+/* One writer per folder: a lock (flock) on the file "<target>.lock" beside
+ * the target (trailing slashes of target dropped), held from fs_lock_take to
+ * fs_lock_release.  The lock file holds the pid of its taker.  `shared`
+ * locks (several readers, or a sweep's --job-index runs) exclude only an
+ * exclusive one.  The descriptor is close-on-exec, so child processes do not
+ * keep it; the kernel drops the lock when the holder dies (kill -9
+ * included), and the next taker reuses the stale file. */
+typedef struct {
+    int fd;                       /* -1: not held */
+    int shared;
+    char path[RIPPLES_PATH_MAX + 8];
+} fs_lock;
+
+/* Takes the lock of `target` without waiting; creates the missing parent
+ * folders of the lock file (a shared lock whose parent folder is missing is
+ * taken as held: there is nothing to guard).  Returns 0, or -1 with a message naming the
+ * target and the holder's pid when another process holds it (or why the
+ * lock file could not be made). */
+int fs_lock_take(fs_lock *l, const char *target, int shared, char *err, size_t errlen);
+
+/* Releases the lock and removes the lock file unless another holder of a
+ * shared lock still has it.  Idempotent. */
+void fs_lock_release(fs_lock *l);
+
 #endif

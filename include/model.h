@@ -11,6 +11,7 @@
 #define RIPPLES_MODEL_H
 
 #include <math.h>
+#include <signal.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -38,6 +39,12 @@ typedef struct {
     double thresh;          /* tan(theta_r) + tau: a bond steeper than this topples */
     int sca;                /* 1: run the avalanche cascade after each update */
     uint64_t max_topples;   /* bound on one cascade (blow-up guard) */
+    double max_seconds;     /* wall-time bound on one cascade (blow-up guard); 0: none */
+    /* NULL, or a flag (set by a signal handler) that the loops poll at a
+     * bounded cost (cascade.h, scheme.h): once it is set they stop at once
+     * and the state may be saved, but not advanced further.  Not a model
+     * coefficient: the driver's, set after model_coeffs_init (sim_init_stop). */
+    const volatile sig_atomic_t *stop;
     int fast_tanh;          /* 1: tanh_fast instead of libm tanh (tanh = fast) */
     int lifo;               /* 1: the cascade serves its newest entry first (order = lifo) */
 } model_coeffs;

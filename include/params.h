@@ -36,6 +36,7 @@ typedef struct {
     uint64_t phase_len;    /* coloured: iterations per band per phase; 0: auto */
     int shift;             /* coloured: random band origin each sweep (0/1) */
     uint64_t max_topples;  /* SCA: a single cascade longer than this is a blow-up */
+    double max_iter_seconds; /* SCA: a single cascade running longer (wall time) is a blow-up */
     int cascade_order;     /* CASCADE_FIFO (the reference) or CASCADE_LIFO */
     int tanh_mode;         /* tanh_kind: libm tanh (the reference) or model.h's tanh_fast */
     int precision;         /* precision_kind of the stored heights: must be the build's

@@ -25,7 +25,17 @@ void run_resolve(ripples_params *p);
 /* Runs the simulation of *p (resolved, validated) into o->out, starting from
  * `init` (W*H heights) or from noise if NULL.  Prints the configuration, the
  * time breakdown, the rate and the checksum on stdout, errors on stderr.
- * Returns one of the exit codes above. */
+ * Refuses (EXIT_USAGE, nothing written) a run whose run_memory_estimate
+ * exceeds the memory available, and a folder that another process writes:
+ * the run holds the lock "<out>.lock" (fsutil.h fs_lock) from before it
+ * looks at <out> until after its final rename.  SIGINT and SIGTERM stop it
+ * within a poll of the engine's loops (scheme.h), keeping <out>.part with
+ * last.npy and last.ini.  Returns one of the exit codes above. */
 int run_simulation(const ripples_params *p, const double *init, const run_opts *o);
+
+/* The bytes a run of *p (resolved) allocates, estimated from the lattice
+ * size, scheme and outputs: heights and flags, worklists, the dense export,
+ * the analyses' buffers, frame images and the capture ring. */
+double run_memory_estimate(const ripples_params *p);
 
 #endif

@@ -44,8 +44,30 @@ typedef struct {
     uint64_t deferred;     /* coloured: deferred sites completed after phases */
     uint64_t phase;        /* coloured: phases done */
     aval_stats aval;       /* SCA: the cascades of the iterations (cascade.h) */
+    int unstable;          /* 1: a stop cut a cascade (or a sync step) half-way: the state
+                            * is a valid lattice, but bonds may be unstable */
     char err[256];         /* the reason of the last failure */
 } sim;
+
+/* sim_advance's return when c.stop was found set: the advance ended early
+ * (s->t counts what was begun), s->unstable says whether a cascade was cut. */
+#define SIM_STOPPED 1
+/* sim_init_stop's return when the initial relaxation blew up (reason in
+ * s->err; a run's exit 3), where -1 is any other failure. */
+#define SIM_BLOWUP (-2)
+
+/* Iterations between two looks at c->stop in the NO loop, and in the SCA
+ * loop, whose cascades poll on their own every CASCADE_POLL topples: the
+ * SCA loop's bound keeps many cascades just under that from adding up
+ * (64 x 16384 topples, about 10 ms) at one test an iteration. */
+#define SCHEME_POLL 4096
+#define SCHEME_POLL_SCA 64
+
+/* 1 if the stop flag of *c is set. */
+static inline int scheme_stopping(const model_coeffs *c)
+{
+    return c->stop && *c->stop;
+}
 
 /* Stream keys (rng_derive's `a`); coloured phases use a = phase index. */
 #define STREAM_SERIAL UINT64_MAX
@@ -57,12 +79,22 @@ typedef struct {
  * *p must outlive the sim.  Returns 0, or -1 with the reason in s->err. */
 int sim_init(sim *s, const ripples_params *p, const double *init);
 
+/* sim_init with a stop flag (NULL: none) that this sim's loops poll, the
+ * initial relaxation's included (model.h, c.stop).  A stop during the
+ * relaxation still returns 0, with s->unstable = 1; a stop before the
+ * initial heights are complete returns SIM_STOPPED, a relaxation past
+ * max_topples or max_iter_seconds SIM_BLOWUP (nothing to free after
+ * either, as after -1). */
+int sim_init_stop(sim *s, const ripples_params *p, const double *init,
+                  const volatile sig_atomic_t *stop);
+
 /* Advances the simulation to at least t_stop and at most t_end (the run's last
  * iteration).  The serial scheme stops exactly at t_stop.  The coloured scheme
  * runs whole phases until s->t >= t_stop; only a phase that would cross t_end
  * is shortened to end there.  The phase sequence therefore depends on t_end
  * alone, never on where the driver stops to sample or draw: outputs do not
- * change the simulation.  Returns 0, or -1 on a blow-up (reason in s->err). */
+ * change the simulation.  Returns 0, -1 on a blow-up (reason in s->err), or
+ * SIM_STOPPED when the stop flag was set (sim_init_stop). */
 int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end);
 
 void sim_free(sim *s);
@@ -107,10 +139,12 @@ static inline void scheme_draw_site(rng_t *r, uint32_t W, int y0, uint32_t nr, i
  * The lattice, coefficients and stream are copied into locals and the state
  * is written back at the end: gcc then keeps them in registers (through the
  * pointers it reloaded the fields and spilled the stream state every
- * iteration: 232 -> 201 instructions an update; docs/performance.md). */
+ * iteration: 232 -> 201 instructions an update; docs/performance.md).
+ * Returns n, or fewer (a multiple of NO_BATCH: the updates done) when the
+ * stop flag was found set (every SCHEME_POLL updates). */
 #define NO_BATCH 8
-RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
-                                     uint64_t n, int y0, int nr, const int fast)
+RIPPLES_HOT_INLINE uint64_t no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
+                                         uint64_t n, int y0, int nr, const int fast)
 {
     const lattice Lc = *L;
     const model_coeffs cc = *c;
@@ -119,6 +153,10 @@ RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rn
     rng_t r = *rs;
     uint64_t it = 0;
     for (; it + NO_BATCH <= n; it += NO_BATCH) {
+        if (it % SCHEME_POLL == 0 && scheme_stopping(&cc)) {
+            *rs = r;
+            return it;
+        }
         int xs[NO_BATCH], ys[NO_BATCH];
         uint64_t sb[NO_BATCH];
         double s[NO_BATCH], tb[NO_BATCH];
@@ -139,6 +177,7 @@ RIPPLES_HOT_INLINE void no_updates_k(const lattice *L, const model_coeffs *c, rn
         model_update_k(&Lc, &cc, x, y, NULL, fast);
     }
     *rs = r;
+    return n;
 }
 
 /* Draws a site as scheme_draw_site does and takes its slope and the
@@ -155,9 +194,11 @@ RIPPLES_HOT_INLINE void sca_draw_ahead(rng_t *r, const lattice *L, int y0, uint3
  * scheme_draw_site from the rows [y0, y0 + nr), each update's cascade run to
  * completion on worklist *w and recorded in *aval, its topples added to
  * *topples, and sets *done to the iterations done.  Returns 0 (*done = n),
- * or -1 when iteration k's cascade exceeded max_topples (*done = k + 1, the
- * lattice mid-cascade and, unless k was the last, the stream one draw
- * further on; nothing reads it after a failure).
+ * or iteration k's cascade_run outcome when it was not 0 (a blow-up, or a
+ * stop: *done = k + 1, the lattice mid-cascade and, unless k was the last,
+ * the stream one draw further on; nothing reads it after a failure), or
+ * SIM_STOPPED when the stop flag was found set between iterations (every
+ * SCHEME_POLL_SCA iterations; *done = the iterations done, all complete).
  * The next site is drawn, and its slope's tanh taken, before this
  * iteration's cascade runs: the draw uses no lattice state, and the tanh is
  * used only if the slope still has the same bits when its update comes
@@ -176,15 +217,19 @@ RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rn
     if (n > 0)
         sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
     while (it < n) {
+        if (it % SCHEME_POLL_SCA == 0 && scheme_stopping(c)) {
+            rc = SIM_STOPPED;
+            break;
+        }
         model_update_pre_k(L, c, x, y, 1, model_bits(s), T, &ts, fast);
         worklist_push_all(w, L->flags, ts.i, ts.n);
         if (++it < n)
             sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
         const uint64_t n0 = tp;
-        const int failed = cascade_run(w, L, c, &tp) != 0;
+        const int outcome = cascade_run(w, L, c, &tp);
         aval_record(aval, tp - n0, w->moved);
-        if (failed) {
-            rc = -1;
+        if (outcome != 0) {
+            rc = outcome;
             break;
         }
     }
@@ -193,6 +238,11 @@ RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rn
     *done = it;
     return rc;
 }
+
+/* Turns a cascade or scheme loop outcome of the iteration at t into
+ * sim_advance's return: 0; SIM_STOPPED (s->unstable set when a cascade
+ * was cut); or -1 with the blow-up's reason in s->err. */
+int sim_outcome(sim *s, int outcome, uint64_t t);
 
 /* Scheme internals, called by sim.c only. */
 int serial_advance(sim *s, uint64_t t_stop);

@@ -2,7 +2,10 @@
 #include "cascade.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
+
+#include "timer.h"
 
 int worklist_init(worklist *w, size_t sites)
 {
@@ -166,19 +169,62 @@ RIPPLES_HOT_INLINE void serve(lane *q, const cascade_env *e, const int lifo)
     q->moved = moved;
 }
 
-/* The cascade of cascade_run for one serving order (`lifo`, a constant at
- * both calls, so that the reference FIFO loop carries no test of it). */
+static uint64_t min_u64(uint64_t a, uint64_t b)
+{
+    return a < b ? a : b;
+}
+
+/* The slow path of the loop, entered when the topples n pass the loop's
+ * limit (the smaller of max_topples and w->poll_next, the count of the next
+ * poll) or a counted cascade's serves pass theirs: a blow-up past
+ * max_topples, else a look at the stop flag and the clock (w->poll_t0: the
+ * time of the cascade's first poll).  Moves w->poll_next on; returns 0 or a
+ * CASCADE_* outcome.  An uncounted cascade comes here first at n in
+ * (CASCADE_POLL, CASCADE_POLL + 4] (a serve topples at most 4 bonds), and
+ * later only past 2 CASCADE_POLL: that is how it knows its first poll, so
+ * that its loop sets up nothing for the polls (each cascade of an
+ * iteration is short, and a few instructions more on each were 0.7 % of
+ * the SCA loop, callgrind). */
+#ifdef __GNUC__
+__attribute__((noinline, cold))
+#endif
+static int poll_slow(worklist *w, const model_coeffs *c, uint64_t n, int first)
+{
+    if (n > c->max_topples)
+        return CASCADE_TOPPLES;
+    if (c->stop && *c->stop)
+        return CASCADE_STOPPED;
+    const double now = c->max_seconds > 0 ? wall_seconds() : 0.0;
+    if (first)
+        w->poll_t0 = now;
+    else if (c->max_seconds > 0 && now - w->poll_t0 > c->max_seconds)
+        return CASCADE_SECONDS;
+    if (first || n >= w->poll_next)
+        w->poll_next = n + CASCADE_POLL;
+    return 0;
+}
+
+/* The cascade of cascade_run for one serving order (`lifo`) and polling
+ * mode (`counted`: serves are counted too), both constants at every call,
+ * so that the reference FIFO loop carries no test of either. */
 RIPPLES_HOT_INLINE int cascade_loop(worklist *w, const lattice *L, const model_coeffs *c,
-                                    uint64_t *topples, const int lifo)
+                                    uint64_t *topples, const int lifo, const int counted)
 {
     const cascade_env e = cascade_env_of(L, c);
     lane q = lane_open(w);
-    int rc = 0;
+    uint64_t limit = min_u64(c->max_topples, CASCADE_POLL), serves = 0, work_limit = CASCADE_POLL;
+    int rc = 0, polled = 0;
     while (q.tail != q.head) {
         serve(&q, &e, lifo);
-        if (q.n > c->max_topples) {
-            rc = -1;
-            break;
+        if (counted)
+            serves++;
+        if (q.n > limit || (counted && serves > work_limit)) {
+            rc = poll_slow(w, c, q.n, counted ? !polled : q.n <= CASCADE_POLL + 4);
+            if (rc != 0)
+                break;
+            polled = 1;
+            limit = min_u64(c->max_topples, w->poll_next);
+            work_limit = serves + CASCADE_POLL;
         }
     }
     lane_close(&q, topples);
@@ -189,7 +235,22 @@ RIPPLES_HOT_INLINE int cascade_loop(worklist *w, const lattice *L, const model_c
 
 int cascade_run(worklist *w, const lattice *L, const model_coeffs *c, uint64_t *topples)
 {
-    return c->lifo ? cascade_loop(w, L, c, topples, 1) : cascade_loop(w, L, c, topples, 0);
+    if (w->count > CASCADE_POLL)
+        return c->lifo ? cascade_loop(w, L, c, topples, 1, 1) : cascade_loop(w, L, c, topples, 0, 1);
+    return c->lifo ? cascade_loop(w, L, c, topples, 1, 0) : cascade_loop(w, L, c, topples, 0, 0);
+}
+
+const char *cascade_outcome_text(int outcome, const model_coeffs *c, char *buf, size_t n)
+{
+    if (outcome == CASCADE_TOPPLES)
+        snprintf(buf, n, "exceeded max_topples = %llu", (unsigned long long)c->max_topples);
+    else if (outcome == CASCADE_SECONDS)
+        snprintf(buf, n, "ran longer than max_iter_seconds = %g s", c->max_seconds);
+    else if (outcome == CASCADE_STOPPED)
+        snprintf(buf, n, "was stopped half-way (interrupted)");
+    else
+        snprintf(buf, n, "ended");
+    return buf;
 }
 
 void aval_add(aval_stats *a, const aval_stats *b)

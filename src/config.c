@@ -76,8 +76,12 @@ static const config_key KEYS[] = {
      "coloured: iterations per band per phase; 0: auto (a quarter of a band's sites)"},
     {"shift", KT_INT, OFF(shift), "1", 0, 1, 0, 0, "0|1",
      "coloured: move the band origin by a random number of rows every sweep"},
-    {"max_topples", KT_U64, OFF(max_topples), "1e9", 1, 9.2e18, 0, 0, "topples",
-     "SCA: a single cascade longer than this stops the run as a blow-up"},
+    {"max_topples", KT_U64, OFF(max_topples), "1e8", 1, 9.2e18, 0, 0, "topples",
+     "SCA: a single cascade longer than this stops the run as a blow-up (exit 3); the "
+     "default is about 1 s of topples on a 150x150 lattice"},
+    {"max_iter_seconds", KT_DOUBLE, OFF(max_iter_seconds), "10", 0, 1e9, 0, 0, "seconds",
+     "SCA: a single cascade (one iteration's, or a whole-lattice relaxation) running longer "
+     "than this wall time stops the run as a blow-up (exit 3); 0: no bound"},
     {"series_every", KT_U64, OFF(series_every), "0", 0, 9.2e18, 0, 0, "iterations",
      "iterations between rows of series.csv; 0: iters/500"},
     {"frames", KT_INT, OFF(frames), "10", 0, 1000000, 0, 0, "",
@@ -199,10 +203,39 @@ static void enum_name(const char *names, int idx, char *buf, size_t n)
     snprintf(buf, n, "%.*s", (int)(bar ? (size_t)(bar - c) : strlen(c)), c);
 }
 
+/* 1 if s is a decimal number: [+-] digits [. digits] [e [+-] digits], with
+ * digits on at least one side of the point.  strtod also reads hex ("0x10"),
+ * "inf", "nan" and leading blanks, which a parameter must not be. */
+static int decimal_form(const char *s)
+{
+    int mant = 0;
+    if (*s == '+' || *s == '-')
+        s++;
+    while (isdigit((unsigned char)*s))
+        s++, mant = 1;
+    if (*s == '.')
+        for (s++; isdigit((unsigned char)*s); s++)
+            mant = 1;
+    if (!mant)
+        return 0;
+    if (*s == 'e' || *s == 'E') {
+        s++;
+        if (*s == '+' || *s == '-')
+            s++;
+        if (!isdigit((unsigned char)*s))
+            return 0;
+        while (isdigit((unsigned char)*s))
+            s++;
+    }
+    return *s == '\0';
+}
+
 /* Contract in config.h. */
 int config_parse_number(const char *s, double *out)
 {
     char *end;
+    if (!decimal_form(s))
+        return -1;
     errno = 0;
     double v = strtod(s, &end);
     if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))

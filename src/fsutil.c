@@ -11,9 +11,14 @@
 #include <ftw.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <fcntl.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <time.h>
+#include <unistd.h>
 
 void fs_set_err(char *err, size_t errlen, const char *fmt, ...)
 {
@@ -192,4 +197,101 @@ int fs_mkdir_parents(const char *path, char *err, size_t errlen)
         *s = '/';
     }
     return 0;
+}
+
+/* The pid written in an open lock file, or 0 when it has none yet (its taker
+ * is between its flock and its write: looked at again for up to 50 ms). */
+static long lock_holder(int fd)
+{
+    for (int tries = 0; tries < 10; tries++) {
+        char buf[32];
+        const ssize_t n = pread(fd, buf, sizeof buf - 1, 0);
+        if (n > 0) {
+            buf[n] = '\0';
+            const long pid = strtol(buf, NULL, 10);
+            if (pid > 0)
+                return pid;
+        }
+        struct timespec nap = {0, 5000000};
+        nanosleep(&nap, NULL);
+    }
+    return 0;
+}
+
+int fs_lock_take(fs_lock *l, const char *target, int shared, char *err, size_t errlen)
+{
+    l->fd = -1;
+    l->shared = shared;
+    size_t len = strlen(target);
+    while (len > 1 && target[len - 1] == '/')
+        len--;
+    if (len + 6 > sizeof l->path) {
+        fs_set_err(err, errlen, "path too long: %.64s...", target);
+        return -1;
+    }
+    snprintf(l->path, sizeof l->path, "%.*s.lock", (int)len, target);
+    char parent[sizeof l->path];
+    snprintf(parent, sizeof parent, "%s", l->path);
+    char *slash = strrchr(parent, '/');
+    if (slash && slash != parent) {
+        *slash = '\0';
+        if (shared && !fs_exists(parent))
+            return 0; /* a reader of a folder that cannot exist: nothing to guard, nothing made */
+    }
+    if (fs_mkdir_parents(l->path, err, errlen) != 0)
+        return -1;
+    /* a holder that releases unlinks the file while it still holds it: a
+     * taker that opened the old file then finds another inode under the
+     * name, or none, and tries again on the new one */
+    for (int tries = 0; tries < 100; tries++) {
+        const int fd = open(l->path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+        if (fd < 0) {
+            fs_set_err(err, errlen, "cannot create the lock file %s: %s", l->path, strerror(errno));
+            return -1;
+        }
+        if (flock(fd, (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0) {
+            const int e = errno;
+            const long pid = e == EWOULDBLOCK ? lock_holder(fd) : 0;
+            close(fd);
+            if (e != EWOULDBLOCK)
+                fs_set_err(err, errlen, "cannot lock %s: %s", l->path, strerror(e));
+            else if (pid > 0)
+                fs_set_err(err, errlen, "%.*s is in use by another ripples process (pid %ld, lock "
+                           "file %s): one writer per folder; wait for it to end, or stop it",
+                           (int)len, target, pid, l->path);
+            else
+                fs_set_err(err, errlen, "%.*s is in use by another ripples process (lock file "
+                           "%s): one writer per folder; wait for it to end, or stop it",
+                           (int)len, target, l->path);
+            return -1;
+        }
+        struct stat a, b;
+        if (fstat(fd, &a) != 0 || stat(l->path, &b) != 0 || a.st_ino != b.st_ino ||
+            a.st_dev != b.st_dev) {
+            close(fd); /* the file we locked was released and removed meanwhile */
+            continue;
+        }
+        char pid[32];
+        const int n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+        if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)n, 0) != n) {
+            fs_set_err(err, errlen, "cannot write the lock file %s: %s", l->path, strerror(errno));
+            close(fd);
+            return -1;
+        }
+        l->fd = fd;
+        return 0;
+    }
+    fs_set_err(err, errlen, "cannot lock %s: it keeps being replaced", l->path);
+    return -1;
+}
+
+void fs_lock_release(fs_lock *l)
+{
+    if (l->fd < 0)
+        return;
+    /* the file is removed only by a sole holder, while it holds the lock */
+    if (!l->shared || flock(l->fd, LOCK_EX | LOCK_NB) == 0)
+        unlink(l->path);
+    close(l->fd);
+    l->fd = -1;
 }

@@ -43,6 +43,8 @@ void model_coeffs_init(model_coeffs *c, const ripples_params *p)
     c->thresh = c->tan_r + p->tau;
     c->sca = p->model == MODEL_SCA;
     c->max_topples = p->max_topples;
+    c->max_seconds = p->max_iter_seconds;
+    c->stop = NULL;
     c->fast_tanh = p->tanh_mode == TANH_FAST;
     c->lifo = p->cascade_order == CASCADE_LIFO;
 }

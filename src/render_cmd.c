@@ -2,10 +2,12 @@
  * lattice with other settings than the run's frames. */
 #include "render_cmd.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "config.h"
 #include "npy.h"
 #include "render.h"
 #include "version.h"
@@ -25,15 +27,31 @@ static void usage(FILE *f)
             "  --crop X,Y,W,H         render only this window (periodic)\n");
 }
 
-/* Parses a double option value; returns 0 or -1 after printing a message. */
+/* Parses a finite decimal option value (config_parse_number: no hex, inf
+ * or nan); returns 0 or -1 after printing a message. */
 static int num(const char *opt, const char *s, double *v)
 {
-    char *end;
-    *v = strtod(s, &end);
-    if (end == s || *end != '\0') {
-        fprintf(stderr, "ripples render: %s '%s' is not a number\n", opt, s);
+    if (config_parse_number(s, v) != 0) {
+        fprintf(stderr, "ripples render: %s '%s' is not a finite number\n", opt, s);
         return -1;
     }
+    return 0;
+}
+
+/* Parses an integer option value in [lo, hi], checked before the
+ * conversion to int (a double past INT_MAX does not convert); returns 0 or
+ * -1 after printing a message. */
+static int int_opt(const char *opt, const char *s, int lo, int hi, int *out)
+{
+    double v;
+    if (num(opt, s, &v) != 0)
+        return -1;
+    if (v != floor(v) || v < lo || v > hi) {
+        fprintf(stderr, "ripples render: %s %s out of range: an integer from %d to %d\n", opt, s,
+                lo, hi);
+        return -1;
+    }
+    *out = (int)v;
     return 0;
 }
 
@@ -43,9 +61,9 @@ int render_main(int argc, char **argv)
     render_opts o;
     render_opts_default(&o);
     o.zoom = 4;
+    int scale = 0; /* bit 0: --vmin given, bit 1: --vmax */
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
-        double v;
         const int has = i + 1 < argc;
         if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
             usage(stdout);
@@ -53,25 +71,21 @@ int render_main(int argc, char **argv)
         } else if (strcmp(a, "--out") == 0 && has) {
             out = argv[++i];
         } else if (strcmp(a, "--zoom") == 0 && has) {
-            if (num(a, argv[++i], &v) != 0)
+            if (int_opt(a, argv[++i], 1, 64, &o.zoom) != 0)
                 return 2;
-            o.zoom = (int)v;
-            if (o.zoom != v) {
-                fprintf(stderr, "ripples render: --zoom must be an integer\n");
-                return 2;
-            }
         } else if (strcmp(a, "--vmin") == 0 && has) {
             if (num(a, argv[++i], &o.vmin) != 0)
                 return 2;
+            scale |= 1;
         } else if (strcmp(a, "--vmax") == 0 && has) {
             if (num(a, argv[++i], &o.vmax) != 0)
                 return 2;
+            scale |= 2;
         } else if (strcmp(a, "--no-shade") == 0) {
             o.shade = 0;
         } else if (strcmp(a, "--profile-row") == 0 && has) {
-            if (num(a, argv[++i], &v) != 0)
+            if (int_opt(a, argv[++i], 0, 65534, &o.profile_row) != 0)
                 return 2;
-            o.profile_row = (int)v;
         } else if (strcmp(a, "--crop") == 0 && has) {
             if (sscanf(argv[++i], "%d,%d,%d,%d", &o.crop_x, &o.crop_y, &o.crop_w, &o.crop_h) != 4) {
                 fprintf(stderr, "ripples render: --crop '%s': expected X,Y,W,H\n", argv[i]);
@@ -86,6 +100,15 @@ int render_main(int argc, char **argv)
             fprintf(stderr, "ripples render: one FILE.npy at a time ('%s' is extra)\n", a);
             return 2;
         }
+    }
+    if (scale == 1 || scale == 2) {
+        fprintf(stderr, "ripples render: a fixed colour scale needs both --vmin and --vmax "
+                "(leave both out for the lattice's own range)\n");
+        return 2;
+    }
+    if (scale == 3 && !(o.vmin < o.vmax)) {
+        fprintf(stderr, "ripples render: --vmin %g must be below --vmax %g\n", o.vmin, o.vmax);
+        return 2;
     }
     if (!in || !out) {
         fprintf(stderr, "ripples render: need FILE.npy and --out IMAGE.png\n\n");

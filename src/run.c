@@ -440,6 +440,8 @@ static uint64_t frame_time(const ripples_params *p, int k)
 {
     const int n = p->frames;
     const uint64_t iters = p->iters;
+    if (iters == 0) /* every frame is the start (the log spacing would divide 0 by 0) */
+        return 0;
     if (p->frame_every > 0) {
         const u128 t = (u128)p->frame_every * (unsigned)k;
         return t < iters ? (uint64_t)t : iters;
@@ -489,7 +491,32 @@ static void print_banner(const ripples_params *p, const run_opts *ro)
     fflush(stdout);
 }
 
-int run_simulation(const ripples_params *p, const double *init, const run_opts *ro)
+/* Writes last.ini beside last.npy: what the saved state is (the iteration,
+ * why the run ended, whether its bonds are all stable).  A note for a person
+ * or a script; the .npy header itself can carry no extra key (numpy's loader
+ * refuses one). */
+static int write_last_ini(outputs *o, const sim *s, int rc)
+{
+    char path[RIPPLES_PATH_MAX + 32];
+    join(path, sizeof path, o->stage, "last.ini");
+    afile a;
+    if (afile_open(&a, path, o->err, sizeof o->err) != 0)
+        return -1;
+    fprintf(a.f, "# ripples %s: the state in last.npy, saved by a run that did not finish\n",
+            RIPPLES_VERSION);
+    fprintf(a.f, "t = %llu\nreason = %s\n", (unsigned long long)s->t,
+            rc == EXIT_INTERRUPTED ? "interrupted" : rc == EXIT_BLOWUP ? "blowup" : "failed");
+    if (o->p->model == MODEL_SCA) {
+        const int stable = !s->unstable && rc != EXIT_BLOWUP;
+        fprintf(a.f, "# 0: a cascade was cut half-way (a stop or a blow-up), so some bonds may be\n"
+                "# steeper than tan(theta_r) + tau; 1: every cascade had ended\n"
+                "bonds_stable = %d\n", stable);
+    }
+    return afile_commit(&a, o->err, sizeof o->err);
+}
+
+/* The body of run_simulation, under the folder's lock. */
+static int run_locked(const ripples_params *p, const double *init, const run_opts *ro)
 {
     /* ---- phase 1: run folder ---- */
     interrupted = 0; /* a second run in the same process starts afresh */
@@ -503,12 +530,28 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     if (!ro->quiet)
         print_banner(p, ro);
 
+    /* the handler is up before the initial state is built: its loops and
+     * the initial relaxation poll the flag too (sim_init_stop) */
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
     /* ---- phase 2: initialise ---- */
     const double t_init0 = wall_seconds();
     sim s;
-    if (sim_init(&s, p, init) != 0) {
+    const int init_rc = sim_init_stop(&s, p, init, &interrupted);
+    if (init_rc == SIM_STOPPED) {
+        fs_remove_tree(o.stage);
+        fprintf(stderr, "ripples: interrupted while the initial state was built; nothing to keep "
+                "(%s removed)\n", o.stage);
+        return EXIT_INTERRUPTED;
+    }
+    if (init_rc != 0) { /* nothing is in the staging folder yet */
+        fs_remove_tree(o.stage);
         fprintf(stderr, "ripples: %s\n", s.err);
-        return EXIT_FAIL;
+        return init_rc == SIM_BLOWUP ? EXIT_BLOWUP : EXIT_FAIL;
     }
     o.dense = malloc((size_t)p->W * (size_t)p->H * sizeof(double));
     if (!o.dense || write_params(&o) != 0 || open_series(&o) != 0 ||
@@ -520,12 +563,6 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         return EXIT_FAIL;
     }
     const double t_init = wall_seconds() - t_init0;
-
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
 
     /* ---- phase 3: the timed loop; outputs between advances only ---- */
     const int show = !ro->quiet && isatty(STDERR_FILENO);
@@ -557,7 +594,8 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
                 rc = EXIT_BLOWUP;
             }
         }
-        while (rc == EXIT_OK && frames_left > 0 && s.t >= next_frame) {
+        /* after a stop only the series row: a frame of a big lattice takes seconds */
+        while (rc == EXIT_OK && !interrupted && frames_left > 0 && s.t >= next_frame) {
             if (write_frame(&o, &s) != 0) {
                 rc = EXIT_FAIL;
                 break;
@@ -565,11 +603,11 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
             frames_left--;
             next_frame = frames_left > 0 ? frame_time(p, p->frames - frames_left) : UINT64_MAX;
         }
-        if (rc == EXIT_OK && sampler_due(&o.sm, s.t) &&
+        if (rc == EXIT_OK && !interrupted && sampler_due(&o.sm, s.t) &&
             sampler_step(&o.sm, &s, dense_now(&o, &s), ob_now(&o, &s)->rough, o.err,
                          sizeof o.err) != 0)
             rc = EXIT_FAIL;
-        if (rc == EXIT_OK && s.t >= next_capture) {
+        if (rc == EXIT_OK && !interrupted && s.t >= next_capture) {
             if (capture_check(&o, &s) != 0)
                 rc = EXIT_FAIL;
             next_capture = (s.t / p->capture_every + 1) * p->capture_every;
@@ -593,12 +631,18 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
         const uint64_t next_obs = sampler_next_stop(&o.sm, s.t);
         stop = stop < next_obs ? stop : next_obs;
         const double tu0 = wall_seconds();
-        if (sim_advance(&s, stop, iters) != 0)
+        const int adv = sim_advance(&s, stop, iters);
+        if (adv == SIM_STOPPED) {
+            rc = EXIT_INTERRUPTED;
+            snprintf(s.err, sizeof s.err, "interrupted at iteration %llu%s",
+                     (unsigned long long)s.t, s.unstable ? ", inside an avalanche" : "");
+        } else if (adv != 0) {
             rc = EXIT_BLOWUP;
+        }
         o.dense_ok = o.ob_ok = 0; /* a new state */
         t_update += wall_seconds() - tu0;
         if (rc != EXIT_OK) {
-            series_row(&o, &s, ob_now(&o, &s)); /* best effort: the blow-up is the error */
+            series_row(&o, &s, ob_now(&o, &s)); /* best effort: the stop is the error */
             break;
         }
     }
@@ -607,6 +651,11 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
 
     /* ---- phase 4: results ---- */
     const double to0 = wall_seconds();
+    /* a run that did not finish saves its state first: the frames below may
+     * take a while to draw */
+    const int saved = rc != EXIT_OK && write_npy(&o, &s, "last.npy") == 0;
+    if (saved && write_last_ini(&o, &s, rc) != 0)
+        fprintf(stderr, "ripples: %s\n", o.err);
     /* stored frames are drawn whatever happened: no frame taken is lost.  A
      * failure here is reported at once and turns a finished run into a
      * failed one, but never hides an earlier error nor the last.npy that a
@@ -633,9 +682,18 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     } else {
         /* keep what there is, under names that do not look finished */
         fprintf(stderr, "ripples: %s\n", rc == EXIT_FAIL ? o.err : s.err);
-        if (write_npy(&o, &s, "last.npy") == 0) /* also after an I/O error: it may fit */
-            fprintf(stderr, "ripples: the lattice at iteration %llu is in %s/last.npy, the series "
-                    "so far in %s/series.csv.part\n", (unsigned long long)s.t, o.stage, o.stage);
+        int have = saved; /* not yet when the frames failed above */
+        if (!have && write_npy(&o, &s, "last.npy") == 0) {
+            have = 1;
+            if (write_last_ini(&o, &s, rc) != 0)
+                fprintf(stderr, "ripples: %s\n", o.err);
+        }
+        if (have) /* also after an I/O error: it may fit */
+            fprintf(stderr, "ripples: the lattice at iteration %llu is in %s/last.npy (%s), the "
+                    "series so far in %s/series.csv.part\n", (unsigned long long)s.t, o.stage,
+                    p->model == MODEL_SCA && (s.unstable || rc == EXIT_BLOWUP)
+                        ? "a cascade was cut: bonds may be unstable, last.ini"
+                        : "last.ini says how it ended", o.stage);
     }
     t_output += wall_seconds() - to0;
 
@@ -668,5 +726,102 @@ int run_simulation(const ripples_params *p, const double *init, const run_opts *
     }
     free_outputs(&o);
     sim_free(&s);
+    return rc;
+}
+
+/* The smallest power of two >= n (>= 16), as worklist_init rounds a ring. */
+static double ring_sites(double n)
+{
+    double cap = 16;
+    while (cap < n)
+        cap *= 2;
+    return cap;
+}
+
+double run_memory_estimate(const ripples_params *p)
+{
+    const double W = p->W, H = p->H, n = W * H;
+    const double stride = ceil(W / (double)LAT_ROW_ALIGN) * (double)LAT_ROW_ALIGN;
+    double b = stride * H * (sizeof(height_t) + 1.0) + 8.0 * (W + H);  /* lattice, flags */
+    b += 8.0 * ring_sites(n);                   /* the serial worklist */
+    b += 8.0 * n * 2;                           /* the dense export, the sampler's snapshot */
+    b += 16.0 * n;                              /* the analyses of a stop (crest graph, spectra) */
+    if (p->scheme == SCHEME_COLOURED) {
+        int nb, m;
+        uint64_t pl;
+        if (coloured_geometry(p, &nb, &m, &pl) == 0) {
+            const double rows = ceil(H / nb) + 2.0 * m;
+            const int threads = p->threads > 0 ? p->threads : 1;
+            b += 4.0 * W * (H + 2.0 * m * nb);  /* the bands' deferred lists */
+            b += 8.0 * ring_sites(rows * W) * threads;
+        }
+    }
+    if (p->scheme == SCHEME_SYNC)
+        b += 8.0 * stride * H;                  /* the post-saltation heights */
+    if (p->frames > 0 || p->capture > 0) {
+        const double zoom = p->zoom > 0 ? p->zoom : 1;
+        b += 2.0 * 3.0 * (W * zoom) * (H * zoom + 64.0 * zoom); /* the image, its PNG rows */
+        if (p->frame_scale == FRAME_SCALE_RUN)
+            b += 8.0 * n * 2;                   /* the run-wide scale's read-back rows */
+    }
+    if (p->capture > 0)
+        b += 8.0 * n * (p->capture_before + 1.0);  /* the snapshot ring */
+    return b;
+}
+
+/* The memory this process may still allocate, in bytes: MemAvailable of
+ * /proc/meminfo (what Linux can give without swapping), else free pages as
+ * sysconf counts them; RIPPLES_MEM_AVAILABLE_MB overrides both (the tests'
+ * stand-in for a small machine).  *src names the source; 0 if unknown. */
+static double memory_available(const char **src)
+{
+    const char *env = getenv("RIPPLES_MEM_AVAILABLE_MB");
+    if (env && *env) {
+        *src = "RIPPLES_MEM_AVAILABLE_MB";
+        return atof(env) * 1048576.0;
+    }
+    FILE *f = fopen("/proc/meminfo", "r");
+    if (f) {
+        char line[256];
+        double kb = -1;
+        while (fgets(line, sizeof line, f))
+            if (sscanf(line, "MemAvailable: %lf kB", &kb) == 1)
+                break;
+        fclose(f);
+        if (kb >= 0) {
+            *src = "MemAvailable in /proc/meminfo";
+            return kb * 1024.0;
+        }
+    }
+#ifdef _SC_AVPHYS_PAGES
+    const long pages = sysconf(_SC_AVPHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+    if (pages > 0 && size > 0) {
+        *src = "free physical pages";
+        return (double)pages * (double)size;
+    }
+#endif
+    *src = NULL;
+    return 0;
+}
+
+int run_simulation(const ripples_params *p, const double *init, const run_opts *ro)
+{
+    const char *src;
+    const double need = run_memory_estimate(p), avail = memory_available(&src);
+    if (src && need > avail) {
+        fprintf(stderr, "ripples: a %d x %d run needs about %.3g GB of memory, but %.3g GB is "
+                "available (%s); choose a smaller --size%s, or free memory\n", p->W, p->H,
+                need / 1e9, avail / 1e9, src,
+                p->capture > 0 ? " or fewer capture_before frames" : "");
+        return EXIT_USAGE;
+    }
+    fs_lock lock;
+    char err[2 * RIPPLES_PATH_MAX + 256];
+    if (fs_lock_take(&lock, ro->out, 0, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples: %s\n", err);
+        return EXIT_USAGE;
+    }
+    const int rc = run_locked(p, init, ro);
+    fs_lock_release(&lock);
     return rc;
 }

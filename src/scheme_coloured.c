@@ -50,7 +50,7 @@ struct coloured {
     size_t *ndefer;          /* [nb] */
     uint64_t *topples;       /* [nb] topples of the current phase */
     aval_stats *aval;        /* [nb] cascades of the current phase */
-    int *failed;             /* [nb] 1 if a cascade blew up */
+    int *failed;             /* [nb] the band's loop outcome if not 0 (sca_updates_k) */
     padded_worklist *twl;    /* [nthreads] per-thread worklists */
 };
 
@@ -226,7 +226,8 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     const uint64_t n = C->budget[b];
     prefetch_rows(L, y0 - 1, nr + 2);
     if (!c->sca) { /* C->topples[b] and C->ndefer[b] stay 0 */
-        no_updates_k(L, c, &r, n, y0, nr, fast);
+        if (no_updates_k(L, c, &r, n, y0, nr, fast) < n)
+            C->failed[b] = SIM_STOPPED;
         return;
     }
 
@@ -237,8 +238,7 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     w->ndefer = 0;
 
     uint64_t topples = 0, done;
-    if (sca_updates_k(L, c, &r, n, y0, nr, w, &C->aval[b], &topples, &done, fast) != 0)
-        C->failed[b] = 1;
+    C->failed[b] = sca_updates_k(L, c, &r, n, y0, nr, w, &C->aval[b], &topples, &done, fast);
     C->topples[b] = topples;
     C->ndefer[b] = w->ndefer;
     w->defer = NULL;
@@ -354,13 +354,22 @@ static void coloured_no_phases(sim *s, uint64_t t_stop, uint64_t t_end)
     s->phase += k;
 }
 
+/* The outcome that decides between two loop outcomes: a blow-up, else a
+ * cut cascade, else a stop between iterations, else 0. */
+static int worse_outcome(int a, int b)
+{
+    const int ra = a == 0 ? 0 : a == SIM_STOPPED ? 1 : a == CASCADE_STOPPED ? 2 : 3;
+    const int rb = b == 0 ? 0 : b == SIM_STOPPED ? 1 : b == CASCADE_STOPPED ? 2 : 3;
+    return rb > ra ? b : a;
+}
+
 int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
 {
     struct coloured *C = s->col;
     const lattice *L = &s->L;
     if (!s->c.sca)
         coloured_no_phases(s, t_stop, t_end);
-    while (s->t < t_stop) {
+    while (s->t < t_stop && !scheme_stopping(&s->c)) {
         const int colour = (int)(s->phase & 1);
         const uint64_t left = t_end - s->t;
         const uint64_t done = set_budgets(C, colour, left < C->plen[colour] ? left : C->plen[colour]);
@@ -378,7 +387,7 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
             s->topples += C->topples[b];
             aval_add(&s->aval, &C->aval[b]);
             memset(&C->aval[b], 0, sizeof C->aval[b]);
-            failed |= C->failed[b];
+            failed = worse_outcome(failed, C->failed[b]);
             C->failed[b] = 0;
             for (size_t i = 0; i < C->ndefer[b]; i++) {
                 const uint32_t site = C->defer[b][i];
@@ -387,17 +396,22 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
             }
             s->deferred += C->ndefer[b];
         }
-        if (!failed && cascade_run(&s->wl, L, &s->c, &s->topples) != 0)
-            failed = 1;
+        /* after a stop the completion runs too (it stops at its first poll),
+         * so that no deferred or queued bit is left in a flag byte */
+        if (failed == 0 || failed == SIM_STOPPED || failed == CASCADE_STOPPED)
+            failed = worse_outcome(failed, cascade_run(&s->wl, L, &s->c, &s->topples));
         s->t += done;
         s->phase++;
-        if (failed) {
+        if (failed == SIM_STOPPED || failed == CASCADE_STOPPED) {
+            return sim_outcome(s, failed, s->t);
+        } else if (failed) {
+            char why[96];
             snprintf(s->err, sizeof s->err,
-                     "avalanche cascade in phase %llu (near iteration %llu) exceeded "
-                     "max_topples = %llu", (unsigned long long)phase,
-                     (unsigned long long)s->t, (unsigned long long)s->c.max_topples);
+                     "avalanche cascade in phase %llu (near iteration %llu) %s",
+                     (unsigned long long)phase, (unsigned long long)s->t,
+                     cascade_outcome_text(failed, &s->c, why, sizeof why));
             return -1;
         }
     }
-    return 0;
+    return scheme_stopping(&s->c) ? SIM_STOPPED : 0;
 }

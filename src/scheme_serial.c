@@ -22,20 +22,16 @@ RIPPLES_HOT_INLINE int serial_loop(sim *s, uint64_t t_stop, const int fast)
     int rc = 0;
 
     if (!c->sca) {
-        no_updates_k(L, c, &r, t_stop - t, 0, (int)H, fast);
-        t = t_stop;
+        const uint64_t done = no_updates_k(L, c, &r, t_stop - t, 0, (int)H, fast);
+        rc = t + done < t_stop ? SIM_STOPPED : 0;
+        t += done;
     } else {
         const uint64_t n = t_stop - t;
         uint64_t done;
-        const int failed = sca_updates_k(L, c, &r, n, 0, (int)H, &s->wl, &s->aval, &s->topples,
-                                         &done, fast);
+        const int outcome = sca_updates_k(L, c, &r, n, 0, (int)H, &s->wl, &s->aval, &s->topples,
+                                          &done, fast);
         t += done;
-        if (failed) {
-            snprintf(s->err, sizeof s->err,
-                     "avalanche cascade at iteration %llu exceeded max_topples = %llu",
-                     (unsigned long long)(t - 1), (unsigned long long)c->max_topples);
-            rc = -1;
-        }
+        rc = sim_outcome(s, outcome, t - 1);
     }
     s->rng = r;
     s->t = t;

@@ -115,13 +115,17 @@ static void creep_row(const lattice *L, const model_coeffs *c, const double *g, 
     h[W - 1] = creep_site(r, u, d, W - 1, W - 2, 0, e, di, D);
 }
 
-/* Steps 1 and 2 over the whole lattice for one tanh. */
-RIPPLES_HOT_INLINE void sync_step_k(sim *s, const int fast)
+/* Steps 1 and 2 over the whole lattice for one tanh.  The saltation rows
+ * poll the stop flag; a stop seen there skips the rest of the step, creep
+ * included, so the heights stay those before the step (saltation writes g
+ * only).  Returns 0, or SIM_STOPPED. */
+RIPPLES_HOT_INLINE int sync_step_k(sim *s, const int fast)
 {
     const lattice *L = &s->L;
     const model_coeffs *c = &s->c;
     double *g = s->syn->g;
     const int H = L->H;
+    int cut = 0;
 #ifdef _OPENMP
 #pragma omp parallel num_threads(s->syn->nthreads)
 #endif
@@ -129,30 +133,49 @@ RIPPLES_HOT_INLINE void sync_step_k(sim *s, const int fast)
 #ifdef _OPENMP
 #pragma omp for schedule(static)
 #endif
-        for (int y = 0; y < H; y++)
+        for (int y = 0; y < H; y++) {
+            if (scheme_stopping(c)) {
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+                cut = 1;
+                continue;
+            }
             salt_row(L, c, g, y, fast);
-        /* the implicit barrier of the omp for: creep reads rows y +- 1 of g */
+        }
+        /* the implicit barrier of the omp for: creep reads rows y +- 1 of g,
+         * and every thread reads the same `cut` */
+        int skip;
+#ifdef _OPENMP
+#pragma omp atomic read
+#endif
+        skip = cut;
+        if (!skip) {
 #ifdef _OPENMP
 #pragma omp for schedule(static)
 #endif
-        for (int y = 0; y < H; y++)
-            creep_row(L, c, g, y);
+            for (int y = 0; y < H; y++)
+                creep_row(L, c, g, y);
+        }
     }
+    return cut ? SIM_STOPPED : 0;
 }
 
 int sync_advance(sim *s, uint64_t t_stop, uint64_t t_end)
 {
     const uint64_t mcs = (uint64_t)s->L.W * (uint64_t)s->L.H;
     while (s->t < t_stop) {
-        if (s->c.fast_tanh)
-            sync_step_k(s, 1);
-        else
-            sync_step_k(s, 0);
-        if (s->c.sca && cascade_relax_all(&s->wl, &s->L, &s->c, &s->topples) != 0) {
+        if ((s->c.fast_tanh ? sync_step_k(s, 1) : sync_step_k(s, 0)) != 0)
+            return SIM_STOPPED; /* the step undone: s->t stays */
+        const int relaxed = s->c.sca ? cascade_relax_all(&s->wl, &s->L, &s->c, &s->topples) : 0;
+        if (relaxed == CASCADE_STOPPED) {
+            s->t = t_end - s->t < mcs ? t_end : s->t + mcs;
+            return sim_outcome(s, relaxed, s->t);
+        } else if (relaxed != 0) {
+            char why[96];
             snprintf(s->err, sizeof s->err,
-                     "avalanche relaxation after the sync step at iteration %llu exceeded "
-                     "max_topples = %llu", (unsigned long long)s->t,
-                     (unsigned long long)s->c.max_topples);
+                     "avalanche relaxation after the sync step at iteration %llu %s",
+                     (unsigned long long)s->t, cascade_outcome_text(relaxed, &s->c, why, sizeof why));
             s->t = t_end - s->t < mcs ? t_end : s->t + mcs;
             return -1;
         }

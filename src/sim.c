@@ -8,9 +8,30 @@
 
 int sim_init(sim *s, const ripples_params *p, const double *init)
 {
+    return sim_init_stop(s, p, init, NULL);
+}
+
+int sim_outcome(sim *s, int outcome, uint64_t t)
+{
+    char why[96];
+    if (outcome == 0)
+        return 0;
+    if (outcome == SIM_STOPPED || outcome == CASCADE_STOPPED) {
+        s->unstable |= outcome == CASCADE_STOPPED;
+        return SIM_STOPPED;
+    }
+    snprintf(s->err, sizeof s->err, "avalanche cascade at iteration %llu %s",
+             (unsigned long long)t, cascade_outcome_text(outcome, &s->c, why, sizeof why));
+    return -1;
+}
+
+int sim_init_stop(sim *s, const ripples_params *p, const double *init,
+                  const volatile sig_atomic_t *stop)
+{
     memset(s, 0, sizeof *s);
     s->p = p;
     model_coeffs_init(&s->c, p);
+    s->c.stop = stop;
     if (lattice_init(&s->L, p->W, p->H) != 0) {
         snprintf(s->err, sizeof s->err, "cannot allocate a %d x %d lattice", p->W, p->H);
         return -1;
@@ -25,16 +46,24 @@ int sim_init(sim *s, const ripples_params *p, const double *init)
     } else {
         rng_t r;
         rng_derive(&r, p->seed, STREAM_INIT, 0);
-        for (int y = 0; y < p->H; y++)
+        for (int y = 0; y < p->H; y++) {
+            if (scheme_stopping(&s->c)) { /* a lattice of 10^8 sites takes seconds */
+                sim_free(s);
+                return SIM_STOPPED;
+            }
             for (int x = 0; x < p->W; x++)
                 *lat_at(&s->L, x, y) = (height_t)(p->h0 + p->noise * rng_uniform(&r));
+        }
     }
-    if (s->c.sca && cascade_relax_all(&s->wl, &s->L, &s->c, &s->relax_topples) != 0) {
-        snprintf(s->err, sizeof s->err,
-                 "the initial relaxation exceeded max_topples = %llu topples",
-                 (unsigned long long)p->max_topples);
+    const int relaxed = s->c.sca ? cascade_relax_all(&s->wl, &s->L, &s->c, &s->relax_topples) : 0;
+    if (relaxed == CASCADE_STOPPED) {
+        s->unstable = 1; /* the driver sees the flag and saves this state */
+    } else if (relaxed != 0) {
+        char why[96];
+        snprintf(s->err, sizeof s->err, "the initial relaxation %s",
+                 cascade_outcome_text(relaxed, &s->c, why, sizeof why));
         sim_free(s);
-        return -1;
+        return SIM_BLOWUP;
     }
     rng_derive(&s->rng, p->seed, STREAM_SERIAL, 0);
     if (p->scheme == SCHEME_COLOURED && coloured_init(s) != 0) {

@@ -890,6 +890,8 @@ static int finish(const sweep_cli *c, const sweep_def *d, const tally *t, double
     return rc;
 }
 
+static int sweep_locked(sweep_cli *cp, const char *argv0);
+
 int sweep_main(int argc, char **argv, const char *argv0)
 {
     /* ---- input ---- */
@@ -900,7 +902,26 @@ int sweep_main(int argc, char **argv, const char *argv0)
     int rc = parse_cli(&c, argc, argv);
     if (rc != 0)
         return rc == 1 ? EXIT_OK : EXIT_USAGE;
+    /* one writer per sweep folder: a sweep, or a definition for a job list,
+     * holds DIR.lock alone; --job-index runs (many at once under GNU
+     * parallel) and --collect share it.  The children's own locks are
+     * DIR/runs/NNNN.lock: no order between the two, so no deadlock. */
+    fs_lock lock;
+    char err[2 * RIPPLES_PATH_MAX + 256];
+    if (fs_lock_take(&lock, c.out, c.collect || c.job_index >= 0, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples sweep: %s\n", err);
+        return EXIT_USAGE;
+    }
+    rc = sweep_locked(&c, argv0);
+    fs_lock_release(&lock);
+    return rc;
+}
 
+/* The rest of sweep_main, from the parsed command line, under the lock. */
+static int sweep_locked(sweep_cli *cp, const char *argv0)
+{
+    sweep_cli c = *cp;
+    int rc;
     sweep_def d;
     char err[2048], path[RIPPLES_PATH_MAX + 16];
     if (c.collect || c.job_index >= 0) {
