@@ -26,7 +26,9 @@ __attribute__((format(printf, 3, 4)))
 #endif
 void fs_set_err(char *err, size_t errlen, const char *fmt, ...);
 
-/* Opens <path>.part for writing.  Returns 0, or -1 with a message in err. */
+/* Opens <path>.part for writing.  Returns 0, or -1 with a message in err;
+ * refuses a path that exists and is not a regular file (a device such as
+ * /dev/null, a pipe, a folder), which the commit's rename would replace. */
 int afile_open(afile *a, const char *path, char *err, size_t errlen);
 
 /* Writes n bytes; returns 0, or -1 with a message in err. */

@@ -50,6 +50,14 @@ int afile_open(afile *a, const char *path, char *err, size_t errlen)
         fs_set_err(err, errlen, "cannot write %s: %s", path, strerror(ENAMETOOLONG));
         return -1;
     }
+    /* the rename at the commit replaces whatever has the name: a device or a
+     * pipe (--out /dev/null, run as root) would be replaced by a file */
+    struct stat st;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+        fs_set_err(err, errlen, "cannot write %s: it exists and is not a regular file (a folder, "
+                   "device or pipe); name a file", path);
+        return -1;
+    }
     memcpy(a->path, path, len + 1);
     memcpy(a->tmp, path, len);
     memcpy(a->tmp + len, ".part", sizeof ".part"); /* fits: tmp has 8 spare bytes */

@@ -157,5 +157,12 @@ if [ -n "$avail_kb" ] && [ "$avail_kb" -lt 100000000 ]; then  # under 100 GB: 65
 fi
 [ ! -e big ] && [ ! -e big.part ] && [ ! -e big.lock ] && ok memory_writes_nothing || bad memory_writes_nothing "$(ls)"
 
+# --- an output path that is a pipe (or a device: /dev/null as root) is refused,
+# never replaced by the commit's rename
+mkfifo pipe
+expect_fail afile_not_regular 1 'pipe: it exists and is not a regular file' \
+    "$R" render fl/final.npy --out pipe
+[ -p pipe ] && ok afile_pipe_kept || bad afile_pipe_kept "$(ls -l pipe)"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
