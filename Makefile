@@ -8,6 +8,8 @@
 #   make float                ./ripples-float: heights stored as float (-DRIPPLES_FLOAT,
 #                             in build-float); arithmetic stays double
 #   make video RUN=DIR        a run's frames as a video (needs ffmpeg)
+#   make fuzz FUZZ_SECONDS=N  each libFuzzer target of tests/fuzz/ for N s (clang,
+#                             ASan+UBSan, in build-fuzz; docs/testing.md)
 # Knobs: CC, OPT (-O2), OPENMP (1), SANITIZE (address,undefined | thread), BUILD (build dir).
 
 CC       ?= gcc
@@ -40,7 +42,8 @@ TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_
          $(BUILD)/test_crests $(BUILD)/test_plot \
          $(BUILD)/test_accuracy
 
-.PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests FORCE
+.PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests FORCE \
+        fuzz fuzz-build fuzz-maybe
 
 all: ripples
 
@@ -79,8 +82,29 @@ tsan-tests:
 san-tests:
 	$(MAKE) BUILD=build-san SANITIZE=address,undefined,float-cast-overflow tests
 
-check: tests san-tests tsan-tests float-tests
+check: tests san-tests tsan-tests float-tests fuzz-maybe
 	tests/check.sh
+
+# libFuzzer targets (tests/fuzz/): clang only, the library objects built with
+# coverage (fuzzer-no-link) and ASan+UBSan, no OpenMP (the parsers use none)
+FUZZ_TARGETS := config npy sweep
+FUZZ_SECONDS ?= 20
+FUZZ_SAN     := fuzzer-no-link,address,undefined,float-cast-overflow
+
+$(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_util.h $(OBJ) $(HDR) | $(BUILD)
+	$(CC) $(ALL_CFLAGS) -fsanitize=fuzzer $(CPPFLAGS) -Itests/fuzz -o $@ $< $(OBJ) $(LDLIBS)
+
+fuzz-build:
+	$(MAKE) CC=clang BUILD=build-fuzz OPENMP=0 SANITIZE=$(FUZZ_SAN) CFLAGS=-Wno-unknown-pragmas \
+	  $(FUZZ_TARGETS:%=build-fuzz/fuzz_%)
+
+# the targets when clang can link libFuzzer; "skipped" otherwise (make check)
+fuzz-maybe:
+	@if tests/fuzz/run.sh --have-libfuzzer; then $(MAKE) fuzz-build; \
+	  else echo "fuzz: skipped (no clang with libFuzzer; tools/deps.sh installs it)"; fi
+
+fuzz: fuzz-build
+	tests/fuzz/run.sh $(FUZZ_SECONDS) build-fuzz
 
 check-tsan: tsan-tests
 	RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
@@ -104,6 +128,6 @@ video:
 	sh tools/video.sh $(RUN)
 
 clean:
-	rm -rf build build-san build-tsan build-float ripples ripples-float
+	rm -rf build build-san build-tsan build-float build-fuzz ripples ripples-float
 
 FORCE:

@@ -230,6 +230,24 @@ static int decimal_form(const char *s)
     return *s == '\0';
 }
 
+/* 1 if the text survives config_write -> config_load_file unchanged: no
+ * control character, no blank at either end, no '#' or ';' at the start or
+ * after a blank (config_load_file's comments). */
+static int ini_safe(const char *v)
+{
+    if (v[0] == '\0')
+        return 1;
+    if (v[0] == '#' || v[0] == ';' || isspace((unsigned char)v[0]))
+        return 0;
+    for (const char *c = v; *c; c++) { /* c > v at a '#' or ';' */
+        if (iscntrl((unsigned char)*c))
+            return 0;
+        if ((*c == '#' || *c == ';') && isspace((unsigned char)c[-1]))
+            return 0;
+    }
+    return !isspace((unsigned char)v[strlen(v) - 1]);
+}
+
 /* Contract in config.h. */
 int config_parse_number(const char *s, double *out)
 {
@@ -316,6 +334,12 @@ int config_set(ripples_params *p, const char *name, const char *value, char *err
     case KT_STR:
         if (strlen(value) >= RIPPLES_PATH_MAX) {
             snprintf(err, errlen, "%s: value is longer than %d characters", name, RIPPLES_PATH_MAX - 1);
+            return -1;
+        }
+        if (!ini_safe(value)) {
+            snprintf(err, errlen, "%s = '%s' cannot be written to params.ini and read back (a "
+                     "line break, a blank at either end, or a '#' or ';' at the start or after "
+                     "a blank, which start a comment); rename the file", name, value);
             return -1;
         }
         strcpy(field, value);

@@ -64,8 +64,10 @@ static void usage_run(FILE *f)
     config_print_help(f);
     fprintf(f,
             "\n"
-            "exit status: 0 done, 1 runtime error, 2 bad input, 3 blow-up (last.npy saved),\n"
-            "130 interrupted (partial outputs kept in DIR.part).\n");
+            "exit status: 0 done, 1 runtime error, 2 bad input, a folder another process\n"
+            "writes (DIR.lock), or a lattice larger than the memory; 3 blow-up (last.npy and\n"
+            "last.ini saved); 130 interrupted by Ctrl-C or SIGTERM (partial outputs kept in\n"
+            "DIR.part, last.ini says whether a cascade was cut half-way).\n");
 }
 
 /* Maps a short form to its key; NULL if `opt` is not one. */

@@ -1,7 +1,8 @@
 #!/bin/sh
 # tests/check.sh - the whole suite behind `make check`: the default build, the
-# ASan+UBSan build, the parallel tests under TSan (clang + libomp) and the
-# float build (ripples-float); ends
+# ASan+UBSan build, the parallel tests under TSan (clang + libomp), the
+# float build (ripples-float) and the fuzzers (libFuzzer targets, random
+# parameter runs); ends
 # with one total line "N passed, N failed" and a non-zero exit on any failure.
 # The builds are made by the Makefile before this runs.
 set -u
@@ -47,6 +48,13 @@ for t in "build-float/test_model invariant" "build-float/test_float" "tests/floa
     # shellcheck disable=SC2086
     run_tally env RIPPLES_SANITIZED=1 $t
 done
-echo "== make check: default build, ASan+UBSan build, TSan parallel tests, SSE2 tanh, float build"
+# fuzzing (docs/testing.md, "Fuzzing"): each libFuzzer target for 20 s where
+# clang links libFuzzer (make fuzz-maybe built them; "skipped" otherwise),
+# then 60 s of random-parameter runs of the sanitizer build
+echo "== tests/fuzz/run.sh 20 build-fuzz (libFuzzer, ASan+UBSan)"
+run_tally tests/fuzz/run.sh 20 build-fuzz
+echo "== tests/fuzz_runs.sh build-san/ripples 60 (random parameters, ASan+UBSan)"
+run_tally tests/fuzz_runs.sh build-san/ripples 60
+echo "== make check: default build, ASan+UBSan build, TSan parallel tests, SSE2 tanh, float build, fuzzers"
 echo "$tp passed, $tf failed"
 [ "$tf" -eq 0 ]

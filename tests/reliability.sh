@@ -145,6 +145,8 @@ expect_fail render_vmin_inf 2 "vmin '-inf' is not a finite number" "$R" render f
 expect_fail render_vmin_above 2 'vmin 1 must be below --vmax 0' "$R" render fl/final.npy --out z.png --vmin 1 --vmax 0
 expect_fail render_vmin_alone 2 'needs both --vmin and --vmax' "$R" render fl/final.npy --out z.png --vmin 1
 [ ! -e z.png ] && ok render_refusals_write_nothing || bad render_refusals_write_nothing
+# a path params.ini could not hold (fuzz_config found " #", a comment on reading back)
+expect_fail init_path_comment 2 "init = 'a #b' cannot be written to params.ini" "$R" run --set 'init=a #b' --out x
 # a lattice larger than the memory: refused before anything is allocated or written
 expect_fail memory_refused 2 'a 4096 x 4096 run needs about [0-9.]+ GB of memory, but 0.0524 GB is available \(RIPPLES_MEM_AVAILABLE_MB\); choose a smaller --size' \
     env RIPPLES_MEM_AVAILABLE_MB=50 "$R" run --size 4096x4096 --out big

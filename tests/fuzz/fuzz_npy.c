@@ -10,6 +10,7 @@
 
 #include "fuzz_util.h"
 #include "npy.h"
+#include "params.h"
 
 /* Writes h (H x W) and reads it back; asserts the outcome the values call for. */
 static void write_read(const double *h, int H, int W)
