@@ -11,7 +11,7 @@
 #define RIPPLES_MODEL_H
 
 #include <math.h>
-#include <signal.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -44,7 +44,7 @@ typedef struct {
      * bounded cost (cascade.h, scheme.h): once it is set they stop at once
      * and the state may be saved, but not advanced further.  Not a model
      * coefficient: the driver's, set after model_coeffs_init (sim_init_stop). */
-    const volatile sig_atomic_t *stop;
+    const atomic_int *stop;
     int fast_tanh;          /* 1: tanh_fast instead of libm tanh (tanh = fast) */
     int lifo;               /* 1: the cascade serves its newest entry first (order = lifo) */
 } model_coeffs;

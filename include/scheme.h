@@ -66,7 +66,7 @@ typedef struct {
 /* 1 if the stop flag of *c is set. */
 static inline int scheme_stopping(const model_coeffs *c)
 {
-    return c->stop && *c->stop;
+    return c->stop && atomic_load_explicit(c->stop, memory_order_relaxed);
 }
 
 /* Stream keys (rng_derive's `a`); coloured phases use a = phase index. */
@@ -86,7 +86,7 @@ int sim_init(sim *s, const ripples_params *p, const double *init);
  * max_topples or max_iter_seconds SIM_BLOWUP (nothing to free after
  * either, as after -1). */
 int sim_init_stop(sim *s, const ripples_params *p, const double *init,
-                  const volatile sig_atomic_t *stop);
+                  const atomic_int *stop);
 
 /* Advances the simulation to at least t_stop and at most t_end (the run's last
  * iteration).  The serial scheme stops exactly at t_stop.  The coloured scheme

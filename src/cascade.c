@@ -192,7 +192,7 @@ static int poll_slow(worklist *w, const model_coeffs *c, uint64_t n, int first)
 {
     if (n > c->max_topples)
         return CASCADE_TOPPLES;
-    if (c->stop && *c->stop)
+    if (c->stop && atomic_load_explicit(c->stop, memory_order_relaxed))
         return CASCADE_STOPPED;
     const double now = c->max_seconds > 0 ? wall_seconds() : 0.0;
     if (first)

@@ -55,6 +55,25 @@ static int int_opt(const char *opt, const char *s, int lo, int hi, int *out)
     return 0;
 }
 
+/* Parses --crop "X,Y,W,H" into o: four decimal integers in [0, 65535]
+ * (sscanf's %d is undefined past INT_MAX; render_rgb checks the window
+ * against the lattice).  Returns 0 or -1. */
+static int parse_crop(const char *s, render_opts *o)
+{
+    int *f[4] = {&o->crop_x, &o->crop_y, &o->crop_w, &o->crop_h};
+    for (int k = 0; k < 4; k++) {
+        long v = 0;
+        int digits = 0;
+        for (; *s >= '0' && *s <= '9' && v <= 65535; s++, digits++)
+            v = 10 * v + (*s - '0');
+        if (!digits || v > 65535 || *s != (k < 3 ? ',' : '\0'))
+            return -1;
+        *f[k] = (int)v;
+        s += k < 3;
+    }
+    return 0;
+}
+
 int render_main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
@@ -87,8 +106,9 @@ int render_main(int argc, char **argv)
             if (int_opt(a, argv[++i], 0, 65534, &o.profile_row) != 0)
                 return 2;
         } else if (strcmp(a, "--crop") == 0 && has) {
-            if (sscanf(argv[++i], "%d,%d,%d,%d", &o.crop_x, &o.crop_y, &o.crop_w, &o.crop_h) != 4) {
-                fprintf(stderr, "ripples render: --crop '%s': expected X,Y,W,H\n", argv[i]);
+            if (parse_crop(argv[++i], &o) != 0) {
+                fprintf(stderr, "ripples render: --crop '%s': expected X,Y,W,H, four integers "
+                        "from 0 to 65535\n", argv[i]);
                 return 2;
             }
         } else if (a[0] == '-') {

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,8 +29,12 @@
 __extension__ typedef unsigned __int128 u128;
 
 /* The only mutable file-scope state: set by the SIGINT/SIGTERM handler, read by
- * the driver between advances (a signal handler can reach nothing else). */
-static volatile sig_atomic_t interrupted = 0;
+ * the driver between advances and by the engine's loops on every thread (a
+ * signal handler can reach nothing else).  A lock-free atomic, which a
+ * handler may write (C11 7.14.1.1) and other threads may read without a
+ * data race, where a volatile sig_atomic_t is safe only on one thread. */
+static atomic_int interrupted = 0;
+_Static_assert(ATOMIC_INT_LOCK_FREE == 2, "the stop flag must be lock-free to be set in a handler");
 
 /* The first Ctrl-C asks for a clean stop; the handler then steps aside, so a
  * second one kills the process as usual. */

@@ -26,7 +26,7 @@ int sim_outcome(sim *s, int outcome, uint64_t t)
 }
 
 int sim_init_stop(sim *s, const ripples_params *p, const double *init,
-                  const volatile sig_atomic_t *stop)
+                  const atomic_int *stop)
 {
     memset(s, 0, sizeof *s);
     s->p = p;

@@ -52,6 +52,10 @@ void sweep_axis_free(sweep_axis *ax)
 typedef struct {
     int *slot; /* cap entries: an index into ax->vals, or -1 */
     size_t cap;
+    size_t vcap;               /* room in ax->vals (grown by doubling) */
+    ripples_params defaults;   /* copied for each value's check: parsing the
+                                * defaults anew for each one made an axis of
+                                * 20000 values take 40 s under ASan (fuzz_sweep) */
 } value_set;
 
 static uint64_t value_hash(const char *v)
@@ -105,9 +109,8 @@ static int value_set_reserve(value_set *set, const sweep_axis *ax)
 static int axis_add(sweep_axis *ax, value_set *set, const char *text, int dup_ok, char *err,
                     size_t errlen)
 {
-    ripples_params p;
+    ripples_params p = set->defaults;
     char msg[512], canon[RIPPLES_PATH_MAX + 32];
-    params_defaults(&p);
     if (config_set(&p, ax->key, text, msg, sizeof msg) != 0) {
         snprintf(err, errlen, "%s", msg);
         return -1;
@@ -128,14 +131,21 @@ static int axis_add(sweep_axis *ax, value_set *set, const char *text, int dup_ok
         snprintf(err, errlen, "more than %d values", SWEEP_MAX_VALUES);
         return -1;
     }
-    char **v = realloc(ax->vals, (size_t)(ax->n + 1) * sizeof *v);
-    if (!v || !(v[ax->n] = malloc(strlen(canon) + 1))) {
-        if (v)
-            ax->vals = v;
+    char **v = ax->vals;
+    if ((size_t)ax->n == set->vcap) {
+        const size_t cap = set->vcap ? 2 * set->vcap : 16;
+        v = realloc(ax->vals, cap * sizeof *v);
+        if (!v) {
+            snprintf(err, errlen, "out of memory");
+            return -1;
+        }
+        ax->vals = v;
+        set->vcap = cap;
+    }
+    if (!(v[ax->n] = malloc(strlen(canon) + 1))) {
         snprintf(err, errlen, "out of memory");
         return -1;
     }
-    ax->vals = v;
     strcpy(v[ax->n], canon);
     set->slot[at] = ax->n++;
     return 0;
@@ -260,7 +270,8 @@ int sweep_axis_parse(sweep_axis *ax, const char *pair, char *err, size_t errlen)
     }
     strcpy(spec, eq + 1);
     int rc = 0;
-    value_set set = {NULL, 0};
+    value_set set = {NULL, 0, 0, {0}};
+    params_defaults(&set.defaults);
     if (numeric && strchr(spec, ':')) {
         rc = axis_range(ax, &set, spec, type != KT_DOUBLE, msg, sizeof msg);
     } else {
@@ -303,7 +314,8 @@ int sweep_parse_seeds(const char *list, uint64_t **seeds, int *n, char *err, siz
     /* each seed goes through the seed key's own parser (range, integer forms) */
     char msg[768];
     int rc = 0;
-    value_set set = {NULL, 0};
+    value_set set = {NULL, 0, 0, {0}};
+    params_defaults(&set.defaults);
     const char *s = list;
     while (rc == 0) {
         const char *comma = strchr(s, ',');

@@ -135,6 +135,9 @@ for y in nan 1e20 -3; do
     expect_fail "render_profile_row_$y" 2 "profile-row '?$y" "$R" render fl/final.npy --out z.png --profile-row "$y"
 done
 
+expect_fail render_crop_huge 2 "crop '0,0,99999999999,3': expected X,Y,W,H" "$R" render fl/final.npy --out z.png --crop 0,0,99999999999,3
+"$R" render fl/final.npy --out zc.png --crop 1,2,4,3 >/dev/null 2>&1 && [ -s zc.png ] && ok render_crop_ok || bad render_crop_ok
+
 # --- refused where they were taken
 expect_fail iters_hex 2 "iters = '0x10' is not" "$R" run --iters 0x10 --out x
 expect_fail q0_hex 2 "q0 = '0x1p0' is not a finite number" "$R" run --set q0=0x1p0 --out x
