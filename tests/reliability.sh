@@ -76,6 +76,24 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "status") c = i; next } {
 # --collect shares the lock (it only reads the runs): it works on the finished sweep
 "$R" sweep --collect w1 --quiet >/dev/null 2>&1 && ok lock_collect_shared || bad lock_collect_shared
 
+# a holder that is not ripples (flock(1), no pid in the file) still excludes:
+# --collect is refused beside a sweep's exclusive lock, a run beside any lock
+if command -v flock >/dev/null 2>&1; then
+    flock w1.lock sleep 3 &
+    hp=$!
+    sleep 0.3
+    expect_fail lock_collect_refused_beside_sweep 2 'w1 is in use by another ripples process \(lock file w1.lock\)' \
+        "$R" sweep --collect w1 --quiet
+    kill $hp 2>/dev/null; wait $hp 2>/dev/null
+    rm -f w1.lock
+    flock -s f4.lock sleep 3 &
+    hp=$!
+    sleep 0.3
+    expect_fail lock_run_refused_beside_shared 2 'f4 is in use' "$R" run --model no --size 8x8 --iters 10 --out f4
+    kill $hp 2>/dev/null; wait $hp 2>/dev/null
+    [ ! -e f4 ] && [ ! -e f4.part ] && ok lock_refused_writes_nothing || bad lock_refused_writes_nothing "$(ls)"
+fi
+
 # --- stops inside avalanches that would not end for minutes (issue 16's recipes)
 # stop_within NAME SIGNAL DELAY RUN-ARGS...: starts the run into folder st,
 # sends SIGNAL after DELAY s, asserts exit 130 within STOP_LIMIT s with a
