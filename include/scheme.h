@@ -59,7 +59,7 @@ typedef struct {
 /* Iterations between two looks at c->stop in the NO loop, and in the SCA
  * loop, whose cascades poll on their own every CASCADE_POLL topples: the
  * SCA loop's bound keeps many cascades just under that from adding up
- * (64 x 16384 topples, about 10 ms) at one test an iteration. */
+ * (to at most 64 x 16384 topples between looks) at one test an iteration. */
 #define SCHEME_POLL 4096
 #define SCHEME_POLL_SCA 64
 

@@ -183,8 +183,8 @@ static uint64_t min_u64(uint64_t a, uint64_t b)
  * (CASCADE_POLL, CASCADE_POLL + 4] (a serve topples at most 4 bonds), and
  * later only past 2 CASCADE_POLL: that is how it knows its first poll, so
  * that its loop sets up nothing for the polls (each cascade of an
- * iteration is short, and a few instructions more on each were 0.7 % of
- * the SCA loop, callgrind). */
+ * iteration is short: set-up work is paid by every iteration;
+ * docs/performance.md). */
 #ifdef __GNUC__
 __attribute__((noinline, cold))
 #endif

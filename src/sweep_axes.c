@@ -54,8 +54,8 @@ typedef struct {
     size_t cap;
     size_t vcap;               /* room in ax->vals (grown by doubling) */
     ripples_params defaults;   /* copied for each value's check: parsing the
-                                * defaults anew for each one made an axis of
-                                * 20000 values take 40 s under ASan (fuzz_sweep) */
+                                * defaults anew for each value made a long
+                                * axis cost a full parse per value */
 } value_set;
 
 static uint64_t value_hash(const char *v)

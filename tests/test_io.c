@@ -179,15 +179,25 @@ static void test_afile_errors(test_ctx *t)
     CHECK(t, png_write_heights(path, h, 3, 3, NULL, err, sizeof err) == -1);
     CHECK(t, strstr(err, "nope/x.bin") != NULL);
 
-    /* Rename failure (the target is a directory): error, .part removed. */
+    /* A target that is a directory (or a device, a pipe) is refused at the
+     * open, before anything is written: the rename would replace it. */
     join(path, dir, "target");
     CHECK(t, fs_mkdir(path, err, sizeof err) == 0);
+    CHECK(t, afile_open(&a, path, err, sizeof err) == -1);
+    CHECK(t, strstr(err, "not a regular file") != NULL);
+    join(path, dir, "target.part");
+    CHECK(t, !fs_exists(path));
+
+    /* Rename failure (the target became a directory after the open): error,
+     * .part removed. */
+    join(path, dir, "target2");
     CHECK(t, afile_open(&a, path, err, sizeof err) == 0);
     CHECK(t, afile_write(&a, "x", 1, err, sizeof err) == 0);
+    CHECK(t, fs_mkdir(path, err, sizeof err) == 0);
     err[0] = '\0';
     CHECK(t, afile_commit(&a, err, sizeof err) == -1);
     CHECK(t, strstr(err, "cannot rename") != NULL);
-    join(path, dir, "target.part");
+    join(path, dir, "target2.part");
     CHECK(t, !fs_exists(path));
 
     /* A path too long for RIPPLES_PATH_MAX is refused, not truncated. */
