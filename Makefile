@@ -13,6 +13,8 @@
 #   make install              the binary, the libraries, ripples.h, ripples.pc, the man
 #                             page ripples.1 and the Python module under $(DESTDIR)$(PREFIX)
 #                             (PREFIX /usr/local)
+#   make fuzz FUZZ_SECONDS=N  each libFuzzer target of tests/fuzz/ for N s (clang,
+#                             ASan+UBSan, in build-fuzz; docs/testing.md)
 # Knobs: CC, OPT (-O2), OPENMP (1), SANITIZE (address,undefined | thread), BUILD (build dir),
 #        PREFIX, DESTDIR.
 
@@ -60,7 +62,7 @@ DESTDIR  ?=
 PYDIR    := $(PREFIX)/lib/python3/dist-packages
 
 .PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests \
-        lib install FORCE
+        lib install fuzz fuzz-build fuzz-maybe FORCE
 
 # the library is built with the binary: both carry this build's commit, and a
 # checkpoint is read only by the build that wrote it
@@ -150,8 +152,29 @@ tsan-tests:
 san-tests:
 	$(MAKE) BUILD=build-san SANITIZE=address,undefined,float-cast-overflow tests
 
-check: tests san-tests tsan-tests float-tests
+check: tests san-tests tsan-tests float-tests fuzz-maybe
 	tests/check.sh
+
+# libFuzzer targets (tests/fuzz/): clang only, the library objects built with
+# coverage (fuzzer-no-link) and ASan+UBSan, no OpenMP (the parsers use none)
+FUZZ_TARGETS := config npy sweep
+FUZZ_SECONDS ?= 20
+FUZZ_SAN     := fuzzer-no-link,address,undefined,float-cast-overflow
+
+$(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_util.h $(OBJ) $(HDR) | $(BUILD)
+	$(CC) $(ALL_CFLAGS) -fsanitize=fuzzer $(CPPFLAGS) -Itests/fuzz -o $@ $< $(OBJ) $(LDLIBS)
+
+fuzz-build:
+	$(MAKE) CC=clang BUILD=build-fuzz OPENMP=0 SANITIZE=$(FUZZ_SAN) CFLAGS=-Wno-unknown-pragmas \
+	  $(FUZZ_TARGETS:%=build-fuzz/fuzz_%)
+
+# the targets when clang can link libFuzzer; "skipped" otherwise (make check)
+fuzz-maybe:
+	@if tests/fuzz/run.sh --have-libfuzzer; then $(MAKE) fuzz-build; \
+	  else echo "fuzz: skipped (no clang with libFuzzer; tools/deps.sh installs it)"; fi
+
+fuzz: fuzz-build
+	tests/fuzz/run.sh $(FUZZ_SECONDS) build-fuzz
 
 check-tsan: tsan-tests
 	RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
@@ -175,6 +198,6 @@ video:
 	sh tools/video.sh $(RUN)
 
 clean:
-	rm -rf build build-san build-tsan build-float ripples ripples-float
+	rm -rf build build-san build-tsan build-float build-fuzz ripples ripples-float
 
 FORCE:

@@ -75,9 +75,10 @@ int ckpt_key_free(const char *name);
 int ckpt_check(const ckpt_data *d, const ripples_params *p, const char *path, int to_run,
                char *err, size_t errlen);
 
-/* Builds *s as sim_init does, but in the state of *d, under the parameters
- * *p (ckpt_check'ed; *p must outlive s).  Returns 0, or -1 with s->err. */
-int ckpt_restore(sim *s, const ripples_params *p, const ckpt_data *d);
+/* Builds *s as sim_init_stop does (stop: the flag its loops poll, or NULL),
+ * but in the state of *d, under the parameters *p (ckpt_check'ed; *p must
+ * outlive s).  Returns 0, or sim_init_stop's failure with s->err. */
+int ckpt_restore(sim *s, const ripples_params *p, const ckpt_data *d, const atomic_int *stop);
 
 /* FNV-1a 64 of n bytes, continuing from hash h (start: CKPT_FNV_INIT). */
 #define CKPT_FNV_INIT UINT64_C(0xcbf29ce484222325)

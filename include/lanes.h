@@ -39,9 +39,10 @@
  *        [y0, y0 + nr) mod H), budget (updates to run); for SCA w (a
  *        worklist with an empty ring and the band's deferred list attached)
  *        and aval (the band's cascade statistics, added to);
- *   out: for SCA topples (added to), done (updates done) and failed (1 if
- *        a cascade exceeded max_topples: the band stopped after that
- *        update, done counting it, as sca_updates_k stops). */
+ *   out: for SCA topples (added to), done (updates done) and failed
+ *        (cascade_run's outcome when a cascade failed: a bound passed or
+ *        the stop flag found set; the band stopped after that update, done
+ *        counting it, as sca_updates_k stops). */
 typedef struct {
     rng_t rng;
     int y0, nr;

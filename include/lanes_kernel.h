@@ -139,18 +139,19 @@ LANES_OP vd lanes_tanh(vd slope, unsigned bits, const int fast)
 }
 
 /* Lane l's SCA cascade after its update at step `step` touched tsd, as
- * sca_updates_k runs it; a blow-up stops the band after this update. */
+ * sca_updates_k runs it; a cascade that fails (a blow-up, or the stop flag
+ * found set) stops the band after this update. */
 LANES_OP void lanes_cascade(const lattice *L, const model_coeffs *c, lane_band *b,
                             lanes_state *st, int l, int64_t step, const uint32_t *ti)
 {
     worklist *w = b->w;
     worklist_push_all(w, L->flags, ti, 11);
     uint64_t tp = b->topples;
-    const int failed = cascade_run(w, L, c, &tp) != 0;
+    const int failed = cascade_run(w, L, c, &tp);
     aval_record(b->aval, tp - b->topples, w->moved);
     b->topples = tp;
     if (failed) {
-        b->failed = 1;
+        b->failed = failed;
         st->bud[l] = step + 1;
         st->budget = vi_load(st->bud);
     }

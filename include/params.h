@@ -40,6 +40,7 @@ typedef struct {
     int shift;             /* coloured: random band origin each sweep (0/1) */
     int simd;              /* coloured: simd_kind, the lane width (results do not depend on it) */
     uint64_t max_topples;  /* SCA: a single cascade longer than this is a blow-up */
+    double max_iter_seconds; /* SCA: a single cascade running longer (wall time) is a blow-up */
     int cascade_order;     /* CASCADE_FIFO (the reference) or CASCADE_LIFO */
     int tanh_mode;         /* tanh_kind: libm tanh (the reference) or model.h's tanh_fast */
     int precision;         /* precision_kind of the stored heights: must be the build's

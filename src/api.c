@@ -387,7 +387,7 @@ ripples_sim *ripples_load(const char *path, const char *overrides, int *code, ch
         rc = ckpt_check(&d, &h->p, path, 0, h->err, sizeof h->err);
     }
     if (rc == 0) {
-        rc = ckpt_restore(&h->s, &h->p, &d);
+        rc = ckpt_restore(&h->s, &h->p, &d, NULL);
         if (rc != 0) {
             *code = RIPPLES_ENOMEM;
             snprintf(h->err, sizeof h->err, "%s", h->s.err);

@@ -404,12 +404,13 @@ int ckpt_check(const ckpt_data *d, const ripples_params *p, const char *path, in
     return 0;
 }
 
-int ckpt_restore(sim *s, const ripples_params *p, const ckpt_data *d)
+int ckpt_restore(sim *s, const ripples_params *p, const ckpt_data *d, const atomic_int *stop)
 {
     /* the SCA relaxation in sim_init finds a checkpoint's lattice stable (every
      * bond is after each iteration and phase) and leaves it as it is */
-    if (sim_init(s, p, d->h) != 0)
-        return -1;
+    const int rc = sim_init_stop(s, p, d->h, stop);
+    if (rc != 0)
+        return rc;
     s->t = d->t;
     s->phase = d->phase;
     s->topples = d->topples;

@@ -83,8 +83,12 @@ static const config_key KEYS[] = {
      "widest this CPU has for NO with tanh = fast, else one site at a time (where the lanes "
      "paid: docs/performance.md); off: one site at a time; avx2: 4 lanes; avx512: 8 (results "
      "do not depend on it)"},
-    {"max_topples", KT_U64, OFF(max_topples), "1e9", 1, 9.2e18, 0, 0, "topples",
-     "SCA: a single cascade longer than this stops the run as a blow-up"},
+    {"max_topples", KT_U64, OFF(max_topples), "1e8", 1, 9.2e18, 0, 0, "topples",
+     "SCA: a single cascade longer than this stops the run as a blow-up (exit 3); the "
+     "default is about 1 s of topples on a 150x150 lattice"},
+    {"max_iter_seconds", KT_DOUBLE, OFF(max_iter_seconds), "10", 0, 1e9, 0, 0, "seconds",
+     "SCA: a single cascade (one iteration's, or a whole-lattice relaxation) running longer "
+     "than this wall time stops the run as a blow-up (exit 3); 0: no bound"},
     {"series_every", KT_U64, OFF(series_every), "0", 0, 9.2e18, 0, 0, "iterations",
      "iterations between rows of series.csv; 0: iters/500"},
     {"frames", KT_INT, OFF(frames), "10", 0, 1000000, 0, 0, "",
@@ -217,10 +221,57 @@ static void enum_name(const char *names, int idx, char *buf, size_t n)
     snprintf(buf, n, "%.*s", (int)(bar ? (size_t)(bar - c) : strlen(c)), c);
 }
 
+/* 1 if s is a decimal number: [+-] digits [. digits] [e [+-] digits], with
+ * digits on at least one side of the point.  strtod also reads hex ("0x10"),
+ * "inf", "nan" and leading blanks, which a parameter must not be. */
+static int decimal_form(const char *s)
+{
+    int mant = 0;
+    if (*s == '+' || *s == '-')
+        s++;
+    while (isdigit((unsigned char)*s))
+        s++, mant = 1;
+    if (*s == '.')
+        for (s++; isdigit((unsigned char)*s); s++)
+            mant = 1;
+    if (!mant)
+        return 0;
+    if (*s == 'e' || *s == 'E') {
+        s++;
+        if (*s == '+' || *s == '-')
+            s++;
+        if (!isdigit((unsigned char)*s))
+            return 0;
+        while (isdigit((unsigned char)*s))
+            s++;
+    }
+    return *s == '\0';
+}
+
+/* 1 if the text survives config_write -> config_load_file unchanged: no
+ * control character, no blank at either end, no '#' or ';' at the start or
+ * after a blank (config_load_file's comments). */
+static int ini_safe(const char *v)
+{
+    if (v[0] == '\0')
+        return 1;
+    if (v[0] == '#' || v[0] == ';' || isspace((unsigned char)v[0]))
+        return 0;
+    for (const char *c = v; *c; c++) { /* c > v at a '#' or ';' */
+        if (iscntrl((unsigned char)*c))
+            return 0;
+        if ((*c == '#' || *c == ';') && isspace((unsigned char)c[-1]))
+            return 0;
+    }
+    return !isspace((unsigned char)v[strlen(v) - 1]);
+}
+
 /* Contract in config.h. */
 int config_parse_number(const char *s, double *out)
 {
     char *end;
+    if (!decimal_form(s))
+        return -1;
     errno = 0;
     double v = strtod(s, &end);
     if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
@@ -313,6 +364,12 @@ int config_set(ripples_params *p, const char *name, const char *value, char *err
     case KT_STR:
         if (strlen(value) >= RIPPLES_PATH_MAX) {
             snprintf(err, errlen, "%s: value is longer than %d characters", name, RIPPLES_PATH_MAX - 1);
+            return -1;
+        }
+        if (!ini_safe(value)) {
+            snprintf(err, errlen, "%s = '%s' cannot be written to params.ini and read back (a "
+                     "line break, a blank at either end, or a '#' or ';' at the start or after "
+                     "a blank, which start a comment); rename the file", name, value);
             return -1;
         }
         strcpy(field, value);

@@ -79,8 +79,10 @@ static void usage_run(FILE *f)
     fprintf(f,
             "\n"
             "exit status: 0 done, 1 runtime error, 2 bad input (every bad value is named),\n"
-            "3 blow-up (last.npy saved), "
-            "130 interrupted (partial outputs kept in DIR.part).\n");
+            "a folder another process writes (DIR.lock), or a lattice larger than the\n"
+            "memory; 3 blow-up (last.npy, last.ckpt and last.ini saved); 130 interrupted by\n"
+            "Ctrl-C or SIGTERM (partial outputs kept in DIR.part, last.ini says whether a\n"
+            "cascade was cut half-way).\n");
 }
 
 /* Maps a short form to its key; NULL if `opt` is not one. */
