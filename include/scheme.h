@@ -140,11 +140,16 @@ static inline void scheme_draw_site(rng_t *r, uint32_t W, int y0, uint32_t nr, i
  * is written back at the end: gcc then keeps them in registers (through the
  * pointers it reloaded the fields and spilled the stream state every
  * iteration).
- * Returns n, or fewer (a multiple of NO_BATCH: the updates done) when the
- * stop flag was found set (every SCHEME_POLL updates). */
+ * With `poll` (a constant at each call) it looks at the stop flag every
+ * SCHEME_POLL updates, before their draws, and returns fewer than n (a
+ * multiple of NO_BATCH: the updates done, the stream just past them) when it
+ * was set; else it returns n.  The coloured scheme does not poll here: a
+ * band cut short would leave its phase half done, a state no checkpoint can
+ * continue, and a phase is short enough to finish. */
 #define NO_BATCH 8
 RIPPLES_HOT_INLINE uint64_t no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
-                                         uint64_t n, int y0, int nr, const int fast)
+                                         uint64_t n, int y0, int nr, const int fast,
+                                         const int poll)
 {
     const lattice Lc = *L;
     const model_coeffs cc = *c;
@@ -153,7 +158,7 @@ RIPPLES_HOT_INLINE uint64_t no_updates_k(const lattice *L, const model_coeffs *c
     rng_t r = *rs;
     uint64_t it = 0;
     for (; it + NO_BATCH <= n; it += NO_BATCH) {
-        if (it % SCHEME_POLL == 0 && scheme_stopping(&cc)) {
+        if (poll && it % SCHEME_POLL == 0 && scheme_stopping(&cc)) {
             *rs = r;
             return it;
         }
@@ -196,9 +201,12 @@ RIPPLES_HOT_INLINE void sca_draw_ahead(rng_t *r, const lattice *L, int y0, uint3
  * *topples, and sets *done to the iterations done.  Returns 0 (*done = n),
  * or iteration k's cascade_run outcome when it was not 0 (a blow-up, or a
  * stop: *done = k + 1, the lattice mid-cascade and, unless k was the last,
- * the stream one draw further on; nothing reads it after a failure), or
- * SIM_STOPPED when the stop flag was found set between iterations (every
- * SCHEME_POLL_SCA iterations; *done = the iterations done, all complete).
+ * the stream one draw further on; nothing reads it after a failure), or,
+ * with `poll` (a constant at each call), SIM_STOPPED when the stop flag was
+ * found set between iterations (every SCHEME_POLL_SCA iterations, before
+ * the next draw: *done = the iterations done, all complete, and the stream
+ * just past their draws, so that the state is a valid one to continue;
+ * the coloured scheme does not poll here, as no_updates_k says).
  * The next site is drawn, and its slope's tanh taken, before this
  * iteration's cascade runs: the draw uses no lattice state, and the tanh is
  * used only if the slope still has the same bits when its update comes
@@ -207,7 +215,8 @@ RIPPLES_HOT_INLINE void sca_draw_ahead(rng_t *r, const lattice *L, int y0, uint3
  * schemes' SCA loops are this one function. */
 RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
                                      uint64_t n, int y0, int nr, worklist *w, aval_stats *aval,
-                                     uint64_t *topples, uint64_t *done, const int fast)
+                                     uint64_t *topples, uint64_t *done, const int fast,
+                                     const int poll)
 {
     rng_t r = *rs;
     uint64_t it = 0, tp = *topples;
@@ -217,25 +226,32 @@ RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rn
     if (n > 0)
         sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
     while (it < n) {
-        if (it % SCHEME_POLL_SCA == 0 && scheme_stopping(c)) {
-            rc = SIM_STOPPED;
-            break;
-        }
         model_update_pre_k(L, c, x, y, 1, model_bits(s), T, &ts, fast);
+        /* the stop is looked for before the next draw, so a stop leaves the
+         * stream just past the draws of the iterations done */
+        const int stop = poll && (it + 1) % SCHEME_POLL_SCA == 0 && scheme_stopping(c);
         if (cascade_quiet(L, c, &ts)) { /* nothing to topple: cascade_run would change nothing */
-            if (++it < n)
-                sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
             aval_record(aval, 0, 0.0);
+            if (++it < n && !stop)
+                sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
+            if (stop && it < n) {
+                rc = SIM_STOPPED;
+                break;
+            }
             continue;
         }
         worklist_push_all(w, L->flags, ts.i, ts.n);
-        if (++it < n)
+        if (++it < n && !stop)
             sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
         const uint64_t n0 = tp;
         const int outcome = cascade_run(w, L, c, &tp);
         aval_record(aval, tp - n0, w->moved);
         if (outcome != 0) {
             rc = outcome;
+            break;
+        }
+        if (stop && it < n) {
+            rc = SIM_STOPPED;
             break;
         }
     }

@@ -773,9 +773,15 @@ static int run_locked(const ripples_params *p, const double *init, const run_opt
                     p->model == MODEL_SCA && (s.unstable || rc == EXIT_BLOWUP)
                         ? "a cascade was cut: bonds may be unstable, last.ini"
                         : "last.ini says how it ended", o.stage);
-        if (have && rc != EXIT_FAIL &&
-            write_checkpoint(&o, &s, rc == EXIT_BLOWUP ? CKPT_BLOWUP : CKPT_INTERRUPTED,
-                             "last.ckpt") == 0 && rc == EXIT_INTERRUPTED)
+        /* a stop inside a cascade leaves a state no run passes through: a
+         * checkpoint of it could not continue the run bit for bit */
+        if (have && rc == EXIT_INTERRUPTED && s.unstable)
+            fprintf(stderr, "ripples: the stop came inside an avalanche, so there is no "
+                    "last.ckpt to continue from (rerun, or --init %s/last.npy for a new run)\n",
+                    o.stage);
+        else if (have && rc != EXIT_FAIL &&
+                 write_checkpoint(&o, &s, rc == EXIT_BLOWUP ? CKPT_BLOWUP : CKPT_INTERRUPTED,
+                                  "last.ckpt") == 0 && rc == EXIT_INTERRUPTED)
             fprintf(stderr, "ripples: continue it with: ripples run --restart %s/last.ckpt "
                     "--out DIR\n", o.stage);
     }

@@ -269,13 +269,13 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     const uint64_t n = C->budget[b];
     prefetch_rows(L, bp.y0 - 1, nr + 2);
     if (!c->sca) { /* C->topples[b] and C->ndefer[b] stay 0 */
-        if (no_updates_k(L, c, &r, n, bp.y0, nr, fast) < n)
+        if (no_updates_k(L, c, &r, n, bp.y0, nr, fast, 0) < n)
             C->failed[b] = SIM_STOPPED;
         return;
     }
     band_sca_open(L, C, b, &bp, w);
     uint64_t topples = 0, done;
-    const int failed = sca_updates_k(L, c, &r, n, bp.y0, nr, w, &C->aval[b], &topples, &done, fast);
+    const int failed = sca_updates_k(L, c, &r, n, bp.y0, nr, w, &C->aval[b], &topples, &done, fast, 0);
     band_sca_close(L, C, b, &bp, w, topples, failed);
 }
 

@@ -287,8 +287,7 @@ rc=$?
     bad sync_d_no_warning_at_limit || ok sync_d_no_warning_at_limit
 
 # --- every --help fits 80 columns
-# bench --help lives in src/bench.c, which the issue17-bench branch rewrites: it wraps it there
-for sub in "" run "bench --accuracy" sweep reproduce analyze render; do
+for sub in "" run bench "bench --accuracy" sweep reproduce analyze render; do
     # shellcheck disable=SC2086
     long=$("$R" $sub --help 2>&1 | awk 'length > 80')
     [ -z "$long" ] && ok "help_80_columns_${sub:-main}" || bad "help_80_columns_${sub:-main}" "$long"

@@ -38,27 +38,32 @@ grep -q '^topples = ' b-sca-serial/summary.ini &&
     [ "$(sed -n 's/^topples = //p' a-sca-serial/summary.ini)" = "$(sed -n 's/^topples = //p' b-sca-serial/summary.ini)" ] &&
     ok restart_counters_continue || bad restart_counters_continue
 
-# Ctrl-C: last.ckpt beside last.npy, and it continues to the same end; the
-# signal is sent once the first series row shows the handler is in place
+# Ctrl-C: last.ckpt beside last.npy, and it continues to the same end, for
+# both schemes (the serial one stops between iterations, before the next
+# draw; the coloured one at the end of a phase); the signal is sent once the
+# first series row shows the handler is in place
 ITERS=3e6
 [ -n "${RIPPLES_SANITIZED:-}" ] && ITERS=1e6   # sanitizers run 10-20x slower
-LONG="--size 64x48 --iters $ITERS --model sca --seed 4 --frames 0 --quiet --set snapshots=300"
-"$R" run $LONG --out int >int.log 2>&1 &
-pid=$!
-for _ in $(seq 200); do
-    [ "$(cat int.part/series.csv.part 2>/dev/null | wc -l)" -ge 2 ] && break
-    sleep 0.05
+for sch in coloured serial; do
+    LONG="--size 64x48 --iters $ITERS --model sca --seed 4 --frames 0 --quiet --set snapshots=300 --scheme $sch"
+    "$R" run $LONG --out int-$sch >int-$sch.log 2>&1 &
+    pid=$!
+    for _ in $(seq 200); do
+        [ "$(cat int-$sch.part/series.csv.part 2>/dev/null | wc -l)" -ge 2 ] && break
+        sleep 0.05
+    done
+    kill -INT $pid
+    wait $pid
+    rc=$?
+    [ $rc -eq 130 ] && [ -s int-$sch.part/last.ckpt ] && [ -s int-$sch.part/last.npy ] &&
+        grep -q 'ripples run --restart' int-$sch.log && ok interrupt_writes_checkpoint_$sch ||
+        bad interrupt_writes_checkpoint_$sch "exit $rc; $(cat int-$sch.log)"
+    "$R" run --restart int-$sch.part/last.ckpt --quiet --out int2-$sch >int2-$sch.log 2>&1
+    "$R" run $LONG --out full-$sch >full-$sch.log 2>&1
+    [ -n "$(checksum full-$sch.log)" ] && [ "$(checksum full-$sch.log)" = "$(checksum int2-$sch.log)" ] &&
+        ok interrupt_restart_same_checksum_$sch ||
+        bad interrupt_restart_same_checksum_$sch "$(checksum full-$sch.log) vs $(checksum int2-$sch.log); $(tail -n 3 int2-$sch.log)"
 done
-kill -INT $pid
-wait $pid
-rc=$?
-[ $rc -eq 130 ] && [ -s int.part/last.ckpt ] && [ -s int.part/last.npy ] &&
-    grep -q 'ripples run --restart' int.log && ok interrupt_writes_checkpoint ||
-    bad interrupt_writes_checkpoint "exit $rc; $(cat int.log)"
-"$R" run --restart int.part/last.ckpt --quiet --out int2 >int2.log 2>&1
-"$R" run $LONG --out full >full.log 2>&1
-[ -n "$(checksum full.log)" ] && [ "$(checksum full.log)" = "$(checksum int2.log)" ] &&
-    ok interrupt_restart_same_checksum || bad interrupt_restart_same_checksum "$(checksum full.log) vs $(checksum int2.log); $(tail -n 3 int2.log)"
 
 # refused: a key that changes the simulation, a finished checkpoint, damage, another build
 CK=a-sca-serial/checkpoint.ckpt
@@ -92,10 +97,10 @@ expect_fail restart_missing_file 2 'cannot open checkpoint nope.ckpt' "$R" run -
     head -c 128 sn/snapshots.npy | grep -q "'shape': (5, 24, 40)" && ok snapshots_npy_header ||
     bad snapshots_npy_header "$(head -c 128 sn/snapshots.npy)"
 # the interrupted run left snapshots.npy.part counting what it wrote
-k=$(($(wc -l <int.part/snapshots.csv.part) - 1))
+k=$(($(wc -l <int-coloured.part/snapshots.csv.part) - 1))
 [ "$k" -ge 1 ] && [ "$k" -lt 300 ] &&
-    head -c 128 int.part/snapshots.npy.part | grep -q "'shape': ($k, 48, 64)" &&
-    ok snapshots_valid_after_stop || bad snapshots_valid_after_stop "k=$k; $(head -c 128 int.part/snapshots.npy.part)"
+    head -c 128 int-coloured.part/snapshots.npy.part | grep -q "'shape': ($k, 48, 64)" &&
+    ok snapshots_valid_after_stop || bad snapshots_valid_after_stop "k=$k; $(head -c 128 int-coloured.part/snapshots.npy.part)"
 if [ -n "$PY" ]; then
     if "$PY" - <<'EOF'
 import numpy as np
@@ -103,7 +108,7 @@ a = np.load("sn/snapshots.npy", mmap_mode="r")
 f = np.load("sn/final.npy")
 assert a.shape == (5, 24, 40) and isinstance(a, np.memmap), a.shape
 assert (a[-1] == f).all()
-b = np.load("int.part/snapshots.npy.part", mmap_mode="r")
+b = np.load("int-coloured.part/snapshots.npy.part", mmap_mode="r")
 assert b.shape[1:] == (48, 64) and b.shape[0] >= 1
 EOF
     then ok snapshots_numpy_mmap; else bad snapshots_numpy_mmap; fi

@@ -447,7 +447,7 @@ static void test_no_batch_identical(test_ctx *t)
             rng_t ra, rb;
             twin_sims(t, &p, &a, &b, &ra, &rb);
             const uint64_t n = 100003;
-            no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, fast);
+            no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, fast, 1);
             for (uint64_t i = 0; i < n; i++) {
                 int x, y;
                 scheme_draw_site(&rb, (uint32_t)p.W, 0, (uint32_t)p.H, p.H, &x, &y);
@@ -553,7 +553,7 @@ static void test_sca_lookahead_identical(test_ctx *t)
                 const uint64_t n = 20011;
                 aval_stats va = {0}, vb = {0};
                 uint64_t ta = 0, tb = 0, da = 0, db = 0;
-                const int rca = sca_updates_k(&a.L, &a.c, &ra, n, 0, p.H, &a.wl, &va, &ta, &da, fast);
+                const int rca = sca_updates_k(&a.L, &a.c, &ra, n, 0, p.H, &a.wl, &va, &ta, &da, fast, 1);
                 const int rcb = sca_plain(&b, &rb, n, &vb, &tb, &db, fast);
                 CHECK(t, rca == rcb && rca == (fail ? -1 : 0));
                 CHECK(t, da == db && (fail ? da < n : da == n));
