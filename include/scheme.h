@@ -56,8 +56,9 @@ typedef struct {
  * s->err; a run's exit 3), where -1 is any other failure. */
 #define SIM_BLOWUP (-2)
 
-/* Iterations between two looks at c->stop in the NO loop, and in the SCA
- * loop, whose cascades poll on their own every CASCADE_POLL topples: the
+/* Iterations between two looks at c->stop in the serial scheme's NO loop,
+ * and in its SCA loop, whose cascades poll on their own every CASCADE_POLL
+ * topples (the coloured scheme looks between phases only): the
  * SCA loop's bound keeps many cascades just under that from adding up
  * (to at most 64 x 16384 topples between looks) at one test an iteration. */
 #define SCHEME_POLL 4096
