@@ -63,6 +63,11 @@ int config_load_file(ripples_params *p, const char *path, char *err, size_t errl
  * ripples_set_ini); `path` names it in messages.  Leaves f open. */
 int config_load_stream(ripples_params *p, FILE *f, const char *path, char *err, size_t errlen);
 
+/* Edit distance between a and b (insertions, deletions, substitutions and
+ * swaps of neighbours), capped at 9: enough to spot a typo in a key or a
+ * column name and suggest the nearest. */
+int config_typo_distance(const char *a, const char *b);
+
 /* Parses a finite number written in decimal, as an integer or in floating
  * notation ("12", "-0.5", "1e7", ".5E-3"), that fills the whole of s; no hex,
  * no inf or nan, no blanks.  Returns 0, or -1 (nothing stored). */

@@ -324,11 +324,45 @@ static int out_of_range(const config_key *k, double v)
     return 0;
 }
 
+int config_typo_distance(const char *a, const char *b)
+{
+    const int na = (int)strlen(a), nb = (int)strlen(b);
+    if (na > 40 || nb > 40 || abs(na - nb) > 8)
+        return 9;
+    int d[41][41];
+    for (int i = 0; i <= na; i++)
+        for (int j = 0; j <= nb; j++) {
+            if (i == 0 || j == 0) {
+                d[i][j] = i + j;
+                continue;
+            }
+            int v = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+            v = d[i - 1][j] + 1 < v ? d[i - 1][j] + 1 : v;
+            v = d[i][j - 1] + 1 < v ? d[i][j - 1] + 1 : v;
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < v)
+                v = d[i - 2][j - 2] + 1;
+            d[i][j] = v;
+        }
+    return d[na][nb] < 9 ? d[na][nb] : 9;
+}
+
 int config_set(ripples_params *p, const char *name, const char *value, char *err, size_t errlen)
 {
     int i = config_key_index(name);
     if (i < 0) {
-        snprintf(err, errlen, "unknown key '%s' (ripples run --help lists the keys)", name);
+        int best = 9, bi = -1;
+        for (int j = 0; j < (int)NKEYS; j++) {
+            const int d = config_typo_distance(name, KEYS[j].name);
+            if (d < best) {
+                best = d;
+                bi = j;
+            }
+        }
+        if (bi >= 0 && best <= 2)
+            snprintf(err, errlen, "unknown key '%s': did you mean '%s'? (ripples run --help lists "
+                     "the keys)", name, KEYS[bi].name);
+        else
+            snprintf(err, errlen, "unknown key '%s' (ripples run --help lists the keys)", name);
         return -1;
     }
     const config_key *k = &KEYS[i];

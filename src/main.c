@@ -41,7 +41,7 @@ static void usage_main(FILE *f)
             "  render     re-render a saved lattice as a PNG (ripples render --help)\n"
             "  version    print the version and build\n"
             "  man        print the manual page ripples.1 (roff; make install installs it)\n"
-            "  help       this text\n");
+            "  help [CMD] this text, or the help of CMD (ripples help run)\n");
 }
 
 static void usage_run(FILE *f)
@@ -259,14 +259,19 @@ static int cmd_run(int argc, char **argv)
     return rc;
 }
 
-int main(int argc, char **argv)
+/* Runs the command argv[1] with the arguments after it; `ripples help CMD`
+ * is `ripples CMD --help`. */
+static int dispatch(int argc, char **argv)
 {
-    omp_policy_default(argv); /* before any parallel region: may re-execute */
     if (argc < 2) {
         usage_main(stderr);
         return EXIT_USAGE;
     }
     const char *cmd = argv[1];
+    if (strcmp(cmd, "help") == 0 && argc >= 3 && strcmp(argv[2], "help") != 0) {
+        char *sub[] = {argv[0], argv[2], "--help", NULL};
+        return dispatch(3, sub);
+    }
     if (strcmp(cmd, "run") == 0)
         return cmd_run(argc - 2, argv + 2);
     if (strcmp(cmd, "bench") == 0)
@@ -294,4 +299,37 @@ int main(int argc, char **argv)
     fprintf(stderr, "ripples: unknown command '%s'\n\n", cmd);
     usage_main(stderr);
     return EXIT_USAGE;
+}
+
+/* Splits every "--name=value" of argv[1..argc) into "--name" and "value"
+ * (getopt_long's two spellings), writing the arguments to out (room for
+ * 2 argc + 1 pointers, NULL-terminated); the strings are argv's own, cut at
+ * the '='.  Arguments without a leading "--" (values, KEY=VALUE pairs) stay
+ * as they are.  Returns the new count. */
+static int split_long_options(int argc, char **argv, char **out)
+{
+    int n = 0;
+    for (int i = 0; i < argc; i++) {
+        char *eq = i > 0 && strncmp(argv[i], "--", 2) == 0 ? strchr(argv[i], '=') : NULL;
+        out[n++] = argv[i];
+        if (eq && eq > argv[i] + 2) {
+            *eq = '\0';
+            out[n++] = eq + 1;
+        }
+    }
+    out[n] = NULL;
+    return n;
+}
+
+int main(int argc, char **argv)
+{
+    omp_policy_default(argv); /* before any parallel region: may re-execute */
+    char **args = malloc((2 * (size_t)argc + 1) * sizeof *args);
+    if (!args) {
+        fprintf(stderr, "ripples: out of memory\n");
+        return EXIT_FAIL;
+    }
+    const int rc = dispatch(split_long_options(argc, argv, args), args);
+    free(args);
+    return rc;
 }

@@ -844,29 +844,6 @@ static int emit_jobs(const sweep_cli *c, const launcher *L, const long *todo, lo
     return EXIT_OK;
 }
 
-/* Edit distance between a and b (insertions, deletions, substitutions and
- * swaps of neighbours), capped at 9: enough to spot a typo. */
-static int typo_distance(const char *a, const char *b)
-{
-    const int na = (int)strlen(a), nb = (int)strlen(b);
-    if (na > 40 || nb > 40 || abs(na - nb) > 8)
-        return 9;
-    int d[41][41];
-    for (int i = 0; i <= na; i++)
-        for (int j = 0; j <= nb; j++) {
-            if (i == 0 || j == 0) {
-                d[i][j] = i + j;
-                continue;
-            }
-            int v = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
-            v = d[i - 1][j] + 1 < v ? d[i - 1][j] + 1 : v;
-            v = d[i][j - 1] + 1 < v ? d[i][j - 1] + 1 : v;
-            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < v)
-                v = d[i - 2][j - 2] + 1;
-            d[i][j] = v;
-        }
-    return d[na][nb] < 9 ? d[na][nb] : 9;
-}
 
 /* Checks that every column the --plot specs name is one of the sweep's
  * results.csv, before any run starts (a typo found after the runs would turn
@@ -884,7 +861,7 @@ static int check_plots(const sweep_cli *c, const sweep_def *d)
             int found = 0, best = 9, bi = -1;
             for (int j = 0; j < n && !found; j++) {
                 found = strcmp(w, names[j]) == 0;
-                const int dist = typo_distance(w, names[j]);
+                const int dist = config_typo_distance(w, names[j]);
                 if (dist < best) {
                     best = dist;
                     bi = j;

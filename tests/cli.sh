@@ -77,6 +77,13 @@ expect_fail existing_folder 2 'exists.*--force' "$R" run $SMALL --out r1
 
 # --- bad input: clear message, non-zero exit, nothing written
 expect_fail unknown_key 2 "unknown key 'bogus'" "$R" run --set bogus=1 --out x
+expect_fail unknown_key_nearest 2 "unknown key 'deltaa': did you mean 'delta'\\?" "$R" run --set deltaa=3 --out x
+# --opt=value is the same as --opt value, for every command's options
+"$R" run --size=24x20 --iters=2e4 --frames=0 --set=delta=9 --quiet --out=eq1 >/dev/null 2>&1
+"$R" run --size 24x20 --iters 2e4 --frames 0 --set delta=9 --quiet --out eq2 >/dev/null 2>&1
+[ -n "$(checksum eq1.log)" ] && [ "$(checksum eq1.log)" = "$(checksum eq2.log)" ] &&
+    grep -qE '^delta += 9$' eq1/params.ini && ok opt_equals_value || bad opt_equals_value "$(cat eq1/params.ini 2>&1 | head -3)"
+"$R" help render | head -n 1 | grep -q '^usage: ripples render' && ok help_cmd || bad help_cmd "$("$R" help render 2>&1 | head -n 2)"
 expect_fail out_of_range 2 'D = 3 is out of range; valid range \[0, 2\)' "$R" run --set D=3 --out x
 expect_fail theta_range 2 'theta_r.*out of range' "$R" run --set theta_r=90 --out x
 expect_fail malformed_number 2 "iters = '1e7x' is not" "$R" run --iters 1e7x --out x
