@@ -157,7 +157,8 @@ check: tests san-tests tsan-tests float-tests fuzz-maybe
 
 # libFuzzer targets (tests/fuzz/): clang only, the library objects built with
 # coverage (fuzzer-no-link) and ASan+UBSan, no OpenMP (the parsers use none)
-FUZZ_TARGETS := config npy sweep
+# every tests/fuzz/fuzz_NAME.c is a target (tests/fuzz/run.sh runs the same list)
+FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
 FUZZ_SECONDS ?= 20
 FUZZ_SAN     := fuzzer-no-link,address,undefined,float-cast-overflow
 

@@ -55,7 +55,8 @@ int ckpt_save(const sim *s, int state, const char *path, char *err, size_t errle
 
 /* Reads and checks a checkpoint: the magic line, the format, version and
  * build (each must be this binary's), the header's and the data's hashes and
- * sizes, every key.  On success returns 0 with *d filled (free with
+ * sizes, every key, and (unless written at a blow-up) that the heights,
+ * relief0 and aval_sum_sand are finite.  On success returns 0 with *d filled (free with
  * ckpt_data_free); on any problem returns -1 with a message naming the file
  * and what is wrong, *d holding nothing to free.  Never reads past the end. */
 int ckpt_read(const char *path, ckpt_data *d, char *err, size_t errlen);

@@ -3,6 +3,7 @@
 #include "checkpoint.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -243,6 +244,25 @@ static int parse_lines(reader *r, char *s, ripples_params *p)
     return 0;
 }
 
+/* Refuses (returns -1 with the reader's error) a non-finite height,
+ * relief0 or sand sum: ripples writes them only at a blow-up, so elsewhere
+ * they come from a file edited with its hashes recomputed, and a run
+ * continued from it would compute on NaN. */
+static int unfinite(reader *r, const ckpt_data *d)
+{
+    if (!isfinite(d->relief0) || !isfinite(d->aval.sum_sand))
+        return fail(r, "'%s' is not finite, which only a checkpoint written at a blow-up may "
+                    "hold (state = blowup); this one says it is not (an edited file?)",
+                    isfinite(d->relief0) ? "aval_sum_sand" : "relief0");
+    const size_t n = (size_t)d->p.W * (size_t)d->p.H;
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(d->h[i]))
+            return fail(r, "its height at (x, y) = (%zu, %zu) is not finite, which only a "
+                        "checkpoint written at a blow-up may hold (state = blowup); this one "
+                        "says it is not (an edited file?)", i % (size_t)d->p.W, i / (size_t)d->p.W);
+    return 0;
+}
+
 int ckpt_read(const char *path, ckpt_data *d, char *err, size_t errlen)
 {
     memset(d, 0, sizeof *d);
@@ -354,6 +374,8 @@ int ckpt_read(const char *path, ckpt_data *d, char *err, size_t errlen)
         fail(&r, "its heights are damaged (their hash does not match data_fnv)");
         goto done;
     }
+    if (d->state != CKPT_BLOWUP && unfinite(&r, d))
+        goto done;
     rc = 0;
 done:
     if (rc != 0)

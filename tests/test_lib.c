@@ -3,6 +3,7 @@
  * go, for both models, every scheme and thread counts; every damaged file is
  * refused with a message; the API's contracts (errors returned with the key's
  * name, stages, the heights view, the observables). */
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -192,6 +193,17 @@ static void rewrite_line(const unsigned char *b, size_t n, const char *line, con
     free(o);
 }
 
+/* Copies the header line of b that begins with `name` (its newline left
+ * out) into out (n bytes); "" when there is none. */
+static void header_line(const unsigned char *b, const char *name, char *out, size_t n)
+{
+    const char *p = strstr((const char *)b, name);
+    size_t k = p ? strcspn(p, "\n") : 0;
+    k = k < n ? k : n - 1;
+    memcpy(out, p ? p : "", k);
+    out[k] = '\0';
+}
+
 static void malformed_refused(test_ctx *ctx)
 {
     const char *kv[] = {"W", "30", "H", "20", "iters", "50000", "model", "sca", NULL};
@@ -234,6 +246,23 @@ static void malformed_refused(test_ctx *ctx)
     expect_refused(ctx, bad, NULL, "heights are damaged");
     spit(bad, "hello world\n", 12);
     expect_refused(ctx, bad, NULL, "not a ripples checkpoint");
+    /* non-finite values with their hashes recomputed (an edited file) */
+    char old[128], with[128];
+    header_line(b, "relief0 = ", old, sizeof old);
+    rewrite_line(b, n, old, "relief0 = nan", bad);
+    expect_refused(ctx, bad, NULL, "'relief0' is not finite");
+    header_line(b, "aval_sum_sand = ", old, sizeof old);
+    rewrite_line(b, n, old, "aval_sum_sand = inf", bad);
+    expect_refused(ctx, bad, NULL, "'aval_sum_sand' is not finite");
+    memcpy(c, b, n);
+    c[n] = '\0';
+    const double nan_height = NAN;
+    memcpy(c + hlen + (30 + 3) * sizeof nan_height, &nan_height, sizeof nan_height);
+    header_line(c, "data_fnv = ", old, sizeof old);
+    snprintf(with, sizeof with, "data_fnv = %016llx",
+             (unsigned long long)ckpt_fnv(CKPT_FNV_INIT, c + hlen, n - hlen));
+    rewrite_line(c, n, old, with, bad);
+    expect_refused(ctx, bad, NULL, "height at (x, y) = (3, 1) is not finite");
     free(c);
     /* another build, a blow-up, a key that would change the simulation */
     char line[2048];

@@ -13,33 +13,6 @@
 #include "config.h"
 #include "fuzz_util.h"
 
-/* The bytes of key k's field in *p: a string's up to its NUL. */
-static size_t field_size(const config_key *k, const ripples_params *p)
-{
-    switch (k->type) {
-    case KT_U64:
-        return sizeof(uint64_t);
-    case KT_DOUBLE:
-        return sizeof(double);
-    case KT_STR:
-        return strlen((const char *)p + k->offset) + 1;
-    default:
-        return sizeof(int);
-    }
-}
-
-/* Asserts that *p and *q hold the same value of every key. */
-static void same_params(const ripples_params *p, const ripples_params *q)
-{
-    int nk;
-    const config_key *keys = config_keys(&nk);
-    for (int i = 0; i < nk; i++) {
-        const size_t n = field_size(&keys[i], p);
-        FUZZ_ASSERT(memcmp((const char *)p + keys[i].offset, (const char *)q + keys[i].offset, n) == 0,
-                    keys[i].name);
-    }
-}
-
 /* The format -> parse round trip of *p, key by key and through a file. */
 static void round_trip(const ripples_params *p)
 {

@@ -1,6 +1,7 @@
 #!/bin/sh
 # tests/fuzz/run.sh SECONDS [BUILD] - runs each libFuzzer target of BUILD
-# (default build-fuzz, made by `make fuzz-build`) for SECONDS of wall time
+# (default build-fuzz, made by `make fuzz-build`; one per tests/fuzz/fuzz_NAME.c,
+# as the Makefile's FUZZ_TARGETS) for SECONDS of wall time
 # over its seed corpus tests/fuzz/corpus/NAME with its dictionary
 # tests/fuzz/NAME.dict, niced; new inputs go to a scratch folder (the
 # corpus in the tree stays the small seed set plus the regression inputs),
@@ -33,7 +34,9 @@ fi
 pass=0
 fail=0
 mkdir -p "$build/artifacts"
-for t in config npy sweep; do
+for src in "$here"/fuzz_*.c; do
+    t=${src##*/fuzz_}
+    t=${t%.c}
     bin=$build/fuzz_$t
     if [ ! -x "$bin" ]; then
         echo "FAIL fuzz_$t: $bin not built (make fuzz-build)"
