@@ -6,15 +6,17 @@
  *      its hashes left as they were: an edited file that ckpt_read accepts
  *      must give exactly the original's state (a change the hashes miss is
  *      garbage accepted silently);
- *   2  the same edits of its header lines or heights, then data_fnv and
- *      header_fnv recomputed, so that the parser behind the hashes is
- *      reached;
+ *   2  the same edits of its header lines, xors or special values (NaN,
+ *      infinities, ...) of its heights, then data_fnv and header_fnv
+ *      recomputed, so that the parser behind the hashes is reached;
  *   3  a tiny simulation (seed, model, scheme and length from the bytes)
  *      written by ckpt_save and read back: every field bit for bit.
  * Besides: no crash, no leak, no sanitizer report; a refusal has a message
  * and leaves nothing to free; an accepted file (0, 2) has the file's heights,
- * they, relief0 and the sand sum finite unless written at a blow-up, and a state that continues (params
- * valid, not a blow-up) saves and reads back to itself. */
+ * they, relief0 and the sand sum finite unless written at a blow-up, and a
+ * state that continues (valid keys, not a blow-up) restores, saves and reads
+ * back to itself. */
+#include <float.h>
 #include <math.h>
 
 #include "checkpoint.h"
@@ -190,8 +192,9 @@ static void continue_accepted(const ckpt_data *d)
     sim_free(&s);
 }
 
-/* Mode 2: edits of the reference's header lines (kinds 0-3) or heights
- * (xor, op kind >= 4), then both hashes recomputed. */
+/* Mode 2: edits of the reference's header lines (op kinds 0-3) or heights
+ * (kinds 4-6: xor a byte; 7: set a height to NaN, an infinity, -0, the
+ * largest or the smallest double), then both hashes recomputed. */
 static void edit_rehashed(const uint8_t *ops, size_t nops)
 {
     const reference *r = ref_get();
@@ -203,9 +206,15 @@ static void edit_rehashed(const uint8_t *ops, size_t nops)
     memcpy(data, r->file + r->len - dlen, dlen);
     size_t n = r->hash_at;
     int data_edited = 0;
+    static const double special[] = {NAN, INFINITY, -INFINITY, -0.0, DBL_MAX, DBL_TRUE_MIN};
     for (size_t i = 0; i + 4 <= nops; i += 4) {
-        if (ops[i] % 8 >= 4) {
-            data[((size_t)ops[i + 1] << 8 | ops[i + 2]) % dlen] ^= ops[i + 3] ? ops[i + 3] : 1;
+        const size_t at = ((size_t)ops[i + 1] << 8 | ops[i + 2]) % dlen;
+        if (ops[i] % 8 == 7) {
+            const double v = special[ops[i + 3] % (sizeof special / sizeof special[0])];
+            memcpy(data + at / sizeof v * sizeof v, &v, sizeof v);
+            data_edited = 1;
+        } else if (ops[i] % 8 >= 4) {
+            data[at] ^= ops[i + 3] ? ops[i + 3] : 1;
             data_edited = 1;
         } else {
             n = apply_edits(b, r->body, n, cap - dlen - 64, ops + i, 4);
