@@ -4,6 +4,8 @@
 #                             ASan+UBSan, and the parallel tests under TSan
 #   make check-fast           the tests once, without the sanitizer pass
 #   make check-tsan           the parallel tests under ThreadSanitizer
+#   make check-layers         no source includes a header of a higher layer
+#                             (tools/check-layers.sh; README.md, "Layout")
 #   make bench                the benchmark harness (ripples bench)
 #   make float                ./ripples-float: heights stored as float (-DRIPPLES_FLOAT,
 #                             in build-float); arithmetic stays double
@@ -26,8 +28,11 @@ BUILD    ?= build
 
 STD      := -std=c11 -D_POSIX_C_SOURCE=200809L
 WARN     := -Wall -Wextra -pedantic
-CPPFLAGS += -Iinclude
-# every object and test lists the headers it includes (build/*.d), so that a
+# the layers of src/, lowest first: each uses only the ones before it
+# (tools/check-layers.sh); internal headers sit beside their sources
+LAYERS   := base engine analysis io lib cli
+CPPFLAGS += -Iinclude $(LAYERS:%=-Isrc/%)
+# every object and test lists the headers it includes (build/*/*.d), so that a
 # header change rebuilds what uses it and nothing else
 DEPFLAGS := -MMD -MP
 LDLIBS   := -lpng -lz -lgsl -lgslcblas -lm
@@ -44,7 +49,8 @@ endif
 ALL_CFLAGS := $(STD) $(OPT) $(WARN) $(OMPFLAGS) $(SANFLAGS) $(CFLAGS)
 COMMIT     := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
 
-SRC  := $(filter-out src/main.c,$(wildcard src/*.c))
+# objects keep their layer's folder: build/engine/lattice.o, build/pic/engine/lattice.o
+SRC  := $(filter-out src/cli/main.c,$(foreach l,$(LAYERS),$(wildcard src/$(l)/*.c)))
 OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
 PIC_OBJ := $(SRC:src/%.c=$(BUILD)/pic/%.o)
 TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_analysis $(BUILD)/test_fit $(BUILD)/test_render $(BUILD)/test_capture \
@@ -52,7 +58,7 @@ TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_
          $(BUILD)/test_accuracy $(BUILD)/test_lib $(BUILD)/test_reference
 
 # the library: soname libripples.so.MAJOR, MAJOR.MINOR.PATCH from version.h
-VERSION  := $(shell sed -n 's/^\#define RIPPLES_VERSION "\(.*\)"/\1/p' include/version.h)
+VERSION  := $(shell sed -n 's/^\#define RIPPLES_VERSION "\(.*\)"/\1/p' src/base/version.h)
 SOMAJOR  := $(firstword $(subst ., ,$(VERSION)))
 SONAME   := libripples.so.$(SOMAJOR)
 LIBS     := $(BUILD)/libripples.a $(BUILD)/libripples.so
@@ -62,7 +68,7 @@ DESTDIR  ?=
 PYDIR    := $(PREFIX)/lib/python3/dist-packages
 
 .PHONY: all check check-fast check-tsan san-tests tsan-tests float float-tests bench video clean tests \
-        lib install fuzz fuzz-build fuzz-maybe FORCE
+        lib install fuzz fuzz-build fuzz-maybe check-layers FORCE
 
 # the library is built with the binary: both carry this build's commit, and a
 # checkpoint is read only by the build that wrote it
@@ -72,14 +78,16 @@ all: ripples lib
 ripples: $(BUILD)/ripples
 	cp $< $@.tmp && mv -f $@.tmp $@
 
-$(BUILD)/ripples: $(BUILD)/main.o $(OBJ)
+$(BUILD)/ripples: $(BUILD)/cli/main.o $(OBJ)
 	$(CC) $(ALL_CFLAGS) -o $@ $^ $(LDLIBS)
 
-$(BUILD)/%.o: src/%.c | $(BUILD)
+$(BUILD)/%.o: src/%.c
+	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) $(DEPFLAGS) -c -o $@ $<
 
 # version.o records the flags and commit of this very build
-$(BUILD)/version.o: src/version.c FORCE | $(BUILD)
+$(BUILD)/base/version.o: src/base/version.c FORCE
+	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $(CPPFLAGS) $(DEPFLAGS) -DRIPPLES_CFLAGS='"$(ALL_CFLAGS)"' \
 	  -DRIPPLES_COMMIT='"$(COMMIT)"' -c -o $@ $<
 
@@ -87,10 +95,12 @@ $(BUILD)/version.o: src/version.c FORCE | $(BUILD)
 # API's (RIPPLES_API in ripples.h).  Its version.o reports the flags of the
 # objects of ./ripples, so that a checkpoint one writes the other reads (PIC
 # changes no result).
-$(BUILD)/pic/%.o: src/%.c | $(BUILD)/pic
+$(BUILD)/pic/%.o: src/%.c
+	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -fPIC -fvisibility=hidden $(CPPFLAGS) $(DEPFLAGS) -c -o $@ $<
 
-$(BUILD)/pic/version.o: src/version.c FORCE | $(BUILD)/pic
+$(BUILD)/pic/base/version.o: src/base/version.c FORCE
+	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -fPIC -fvisibility=hidden $(CPPFLAGS) $(DEPFLAGS) \
 	  -DRIPPLES_CFLAGS='"$(ALL_CFLAGS)"' -DRIPPLES_COMMIT='"$(COMMIT)"' -c -o $@ $<
 
@@ -105,7 +115,7 @@ $(BUILD)/libripples.so: $(PIC_OBJ)
 # that a static client's own names never clash with the engine's
 $(BUILD)/libripples.a: $(PIC_OBJ)
 	ld -r -o $(BUILD)/pic/libripples-all.o $^
-	nm -g --defined-only $(BUILD)/pic/api.o | awk '{print $$3}' >$(BUILD)/pic/api.syms
+	nm -g --defined-only $(BUILD)/pic/lib/api.o | awk '{print $$3}' >$(BUILD)/pic/api.syms
 	objcopy --keep-global-symbols=$(BUILD)/pic/api.syms $(BUILD)/pic/libripples-all.o
 	rm -f $@ && ar rcs $@ $(BUILD)/pic/libripples-all.o
 
@@ -135,13 +145,17 @@ $(BUILD)/test_%: tests/test_%.c tests/harness.h $(OBJ) | $(BUILD)
 $(BUILD) $(BUILD)/pic:
 	mkdir -p $@
 
--include $(wildcard $(BUILD)/*.d $(BUILD)/pic/*.d)
+-include $(wildcard $(BUILD)/*.d $(BUILD)/*/*.d $(BUILD)/pic/*/*.d)
 
 # the default build also makes the libraries: the Python and install tests use them
 tests: $(BUILD)/ripples $(TESTS) $(if $(SANITIZE),,$(LIBS))
 
 check-fast: tests
 	tests/run.sh $(BUILD)
+
+# fails on an include of a header from a higher layer (tests/run.sh runs it too)
+check-layers:
+	tools/check-layers.sh src
 
 # ThreadSanitizer needs an instrumented OpenMP runtime: clang's libomp carries
 # TSan annotations, Debian's libgomp does not (its futex barriers are invisible

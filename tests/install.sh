@@ -19,7 +19,7 @@ BUILD_ABS=$(cd "$ROOT" && realpath "$build")
 in_scratch_dir
 D="$T/root"
 PREFIX=/opt/ripples
-VERSION=$(sed -n 's/^#define RIPPLES_VERSION "\(.*\)"/\1/p' "$ROOT/include/version.h")
+VERSION=$(sed -n 's/^#define RIPPLES_VERSION "\(.*\)"/\1/p' "$ROOT/src/base/version.h")
 if make -s -C "$ROOT" BUILD="$build" PREFIX=$PREFIX DESTDIR="$D" install >install.log 2>&1; then
     ok make_install
 else

@@ -1,4 +1,4 @@
-/* test_reference.c - the naive reference (src/reference.c) against the
+/* test_reference.c - the naive reference (src/engine/reference.c) against the
  * optimised serial scheme: the same lattice bit for bit, the same topples,
  * for both models, every reading of the flux law and both serving orders,
  * with tanh = exact (both call libm's tanh; docs/performance.md, "The naive

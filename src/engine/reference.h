@@ -7,7 +7,7 @@
  * `floor`, libm's `tanh`, a branch for every case, and an avalanche worklist
  * of (x, y) pairs served FIFO (or LIFO with `order = lifo`).  It runs the
  * serial random-site scheme only, and draws from the same stream in the same
- * way as src/scheme_serial.c (one 64-bit draw per iteration from the stream
+ * way as src/engine/scheme_serial.c (one 64-bit draw per iteration from the stream
  * keyed (seed, STREAM_SERIAL), x from its high 32 bits, y from its low 32),
  * so that with `tanh = exact` it ends on the serial scheme's lattice bit for
  * bit (tests/test_reference.c).  Where the contract leaves the rounding open

@@ -1,7 +1,7 @@
 /* lanes_kernel.h - the lane kernel of lanes.h, written once over the
  * operations of a width.
  *
- * Included only by src/lanes_avx2.c and src/lanes_avx512.c, each of which
+ * Included only by src/engine/lanes_avx2.c and src/engine/lanes_avx512.c, each of which
  * first defines
  *   LANES_W      the lanes (4, 8);
  *   LANES_OP     the qualifiers of an operation (static, always inline, the

@@ -1,7 +1,7 @@
 /* reference.c - the naive serial implementation of MODEL.md (contract in
  * reference.h).  Every rule is written as the contract states it, for
- * reading, not for speed: the engine's versions are include/model.h and
- * src/cascade.c. */
+ * reading, not for speed: the engine's versions are src/engine/model.h and
+ * src/engine/cascade.c. */
 #include "reference.h"
 
 #include <math.h>

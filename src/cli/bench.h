@@ -36,7 +36,7 @@ void bench_median(double *v, int n, double *med, double *min, double *max);
  * 0, or -1 with a message in err. */
 int bench_frames(int repeats, double sca_rate, char *err, size_t n);
 
-/* `ripples bench --accuracy` (src/bench_accuracy.c): every scheme and setting
+/* `ripples bench --accuracy` (src/cli/bench_accuracy.c): every scheme and setting
  * as an ensemble against the serial reference; bench_main hands over when
  * --accuracy is among the options (argv as for bench_main).  Prints the table,
  * writes bench/accuracy.csv and bench/accuracy.png (or --csv, --png).  Returns

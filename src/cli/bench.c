@@ -3,7 +3,7 @@
  *
  * Method (docs/performance.md says it in prose):
  *   - a *group* is one model on one lattice size; it runs its *cases*: the
- *     naive reference (src/reference.c, 1 thread), the serial scheme (1
+ *     naive reference (src/engine/reference.c, 1 thread), the serial scheme (1
  *     thread), the coloured scheme on 1 thread and on 2, and (unless
  *     --no-busy) the coloured scheme on 2 threads again while a load process
  *     spins on one core (the busy row);
@@ -116,10 +116,11 @@ static void usage_bench(FILE *f)
             "usage: ripples bench [OPTIONS]\n"
             "\n"
             "Measures iterations (site updates) per second of sim_advance for the NO and SCA\n"
-            "models at the default parameters: the naive reference (src/reference.c), the\n"
-            "serial scheme, the coloured scheme on 1 and 2 threads, and the coloured scheme\n"
-            "on 2 threads with a load process spinning on one core (busy).  Every rate is\n"
-            "also given as a ratio to the naive reference of the same model and size.\n"
+            "models at the default parameters: the naive reference\n"
+            "(src/engine/reference.c), the serial scheme, the coloured scheme on 1 and 2\n"
+            "threads, and the coloured scheme on 2 threads with a load process spinning on\n"
+            "one core (busy).  Every rate is also given as a ratio to the naive reference\n"
+            "of the same model and size.\n"
             "Checks that the coloured 1- and 2-thread runs end on the same lattice checksum,\n"
             "and (tanh = exact) the naive reference and the serial scheme too.  Prints a\n"
             "table and writes it as CSV.\n"
@@ -765,7 +766,7 @@ static void print_banner(const bench_opts *o, const bench_env *e, const bench_ca
     printf("\ncsv       %s\n", o->csv);
     printf("method    per case: fresh sim, 1 untimed warm-up advance, then %d timed "
            "continuation advances of N iterations; only the advance is timed\n", o->repeats);
-    printf("naive     src/reference.c: %% wraps, floor, libm tanh whatever the tanh key, an "
+    printf("naive     src/engine/reference.c: %% wraps, floor, libm tanh whatever the tanh key, an "
            "(x, y) worklist served in the order key's order\n");
     if (o->busy)
         printf("busy      coloured 2 threads again while a child process spins on CPU %d\n",
