@@ -26,6 +26,7 @@
  * no mutable globals.
  */
 #include "bench.h"
+#include "bench_common.h"
 #include "model.h"
 
 #include <errno.h>
@@ -479,25 +480,6 @@ static uint64_t repeat_iters(const bench_opts *o, model_kind m, int W, int H)
     if (k < 2)
         k = 2;
     return k * ph;
-}
-
-/* Orders doubles ascending, for qsort. */
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* Contract in bench.h. */
-void bench_median(double *v, int n, double *med, double *min, double *max)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    if (min)
-        *min = v[0];
-    if (max)
-        *max = v[n - 1];
-    if (med)
-        *med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* One case's simulation: the engine's sim, or the naive reference. */

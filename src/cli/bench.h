@@ -25,11 +25,6 @@
  * bad options. */
 int bench_main(int argc, char **argv);
 
-/* Sorts v[0..n) ascending (n >= 1) and sets its median (the mean of the two
- * middle values for even n), min and max; any out-pointer may be NULL.  The
- * one summary of repeated timings that every part of the harness uses. */
-void bench_median(double *v, int n, double *med, double *min, double *max);
-
 /* The output costs (bench_frames.c): a 150 x 150 frame drawn at once and with
  * the run-wide scale, a merge-capture check, and their share of the default
  * run at sca_rate iterations per second.  Prints a block on stdout.  Returns
@@ -48,14 +43,5 @@ int bench_accuracy_main(int argc, char **argv);
  * it), or NULL with a message in err. */
 struct plot;
 struct plot *bench_accuracy_chart(const char *csv, char *err, size_t n);
-
-/* The busy rows' load (bench_load.c): starts a child process that spins on
- * CPU `cpu` (pinned there where the machine allows it) until
- * bench_load_stop, as a `stress` job or another user's process would hold a
- * core.  Returns the child's pid, or -1 when it cannot be started. */
-long bench_load_start(int cpu);
-
-/* Kills the load of bench_load_start and reaps it (nothing for pid <= 0). */
-void bench_load_stop(long pid);
 
 #endif

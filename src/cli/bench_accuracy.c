@@ -30,6 +30,7 @@
  * columns and spectrum_l1 stay empty: the CSV keeps neither series nor spectra).
  */
 #include "bench.h"
+#include "bench_common.h"
 
 #include <errno.h>
 #include <math.h>

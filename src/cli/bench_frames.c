@@ -8,6 +8,7 @@
  * mkdtemp folder under /tmp that is removed afterwards.
  */
 #include "bench.h"
+#include "bench_common.h"
 
 #include <stdio.h>
 #include <stdlib.h>

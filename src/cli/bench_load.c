@@ -1,7 +1,7 @@
 /* bench_load.c - the busy rows of `ripples bench`: a process that keeps one
- * core busy while a case is timed (contract in bench.h). */
+ * core busy while a case is timed (contract in bench_common.h). */
 #define _GNU_SOURCE /* sched_setaffinity, CPU_SET */
-#include "bench.h"
+#include "bench_common.h"
 
 #include <errno.h>
 #include <sched.h>
