@@ -98,7 +98,7 @@ int crests_measure(const double *h, int W, int H, double prominence, crests_resu
 /* Frees r->defects and zeroes *r; r may be NULL, a zeroed result is fine. */
 void crests_result_free(crests_result *r);
 
-/* ---- defect tracking ---------------------------------------------------- */
+/* ---- defect tracking (tracker.c) ---------------------------------------- */
 
 /* One tracked defect.  t_birth: time of the first snapshot it was seen in;
  * t_death: time of the first snapshot it was missing from (NaN while alive);
@@ -187,7 +187,7 @@ int tracker_life_histogram(const defect_tracker *t, double bin, int *counts, int
 /* Frees the tracker's arrays and zeroes *t (NULL is fine). */
 void tracker_free(defect_tracker *t);
 
-/* ---- ripple speed -------------------------------------------------------- */
+/* ---- ripple speed (drift.c) ---------------------------------------------- */
 
 /* Drift along x of h2 relative to h1 (> 0: downwind, h2(x) ~ h1(x - shift)).
  * The row-wise circular cross-correlations c(s) = sum_x a(x) b(x + s) of the
