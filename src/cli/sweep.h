@@ -4,8 +4,9 @@
  *
  * The module is split by role: sweep_axes.c parses axes and formats values,
  * sweep_def.c owns the definition (sweep.ini, base.ini, manifest.csv) and the
- * results table, sweep.c the command line, the scheduler and the children,
- * sweep_plot.c the charts.
+ * results table, sweep.c the command line, the sweep folder and the closing
+ * report, sweep_sched.c the scheduler and the children, sweep_jobs.c the job
+ * lists (the two declared in sweep_sched.h), sweep_plot.c the charts.
  *
  * Layout of a sweep folder DIR:
  *   sweep.ini      the definition: resolved base parameters, axes, seeds
