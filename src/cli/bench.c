@@ -3,7 +3,7 @@
  *
  * Method (docs/performance.md says it in prose):
  *   - a *group* is one model on one lattice size; it runs its *cases*: the
- *     naive reference (src/reference.c, 1 thread), the serial scheme (1
+ *     naive reference (src/engine/reference.c, 1 thread), the serial scheme (1
  *     thread), the coloured scheme on 1 thread and on 2, and (unless
  *     --no-busy) the coloured scheme on 2 threads again while a load process
  *     spins on one core (the busy row);
@@ -26,6 +26,7 @@
  * no mutable globals.
  */
 #include "bench.h"
+#include "bench_common.h"
 #include "model.h"
 
 #include <errno.h>
@@ -116,10 +117,11 @@ static void usage_bench(FILE *f)
             "usage: ripples bench [OPTIONS]\n"
             "\n"
             "Measures iterations (site updates) per second of sim_advance for the NO and SCA\n"
-            "models at the default parameters: the naive reference (src/reference.c), the\n"
-            "serial scheme, the coloured scheme on 1 and 2 threads, and the coloured scheme\n"
-            "on 2 threads with a load process spinning on one core (busy).  Every rate is\n"
-            "also given as a ratio to the naive reference of the same model and size.\n"
+            "models at the default parameters: the naive reference\n"
+            "(src/engine/reference.c), the serial scheme, the coloured scheme on 1 and 2\n"
+            "threads, and the coloured scheme on 2 threads with a load process spinning on\n"
+            "one core (busy).  Every rate is also given as a ratio to the naive reference\n"
+            "of the same model and size.\n"
             "Checks that the coloured 1- and 2-thread runs end on the same lattice checksum,\n"
             "and (tanh = exact) the naive reference and the serial scheme too.  Prints a\n"
             "table and writes it as CSV.\n"
@@ -480,25 +482,6 @@ static uint64_t repeat_iters(const bench_opts *o, model_kind m, int W, int H)
     return k * ph;
 }
 
-/* Orders doubles ascending, for qsort. */
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* Contract in bench.h. */
-void bench_median(double *v, int n, double *med, double *min, double *max)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    if (min)
-        *min = v[0];
-    if (max)
-        *max = v[n - 1];
-    if (med)
-        *med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 /* One case's simulation: the engine's sim, or the naive reference. */
 typedef struct {
     int naive;
@@ -765,7 +748,7 @@ static void print_banner(const bench_opts *o, const bench_env *e, const bench_ca
     printf("\ncsv       %s\n", o->csv);
     printf("method    per case: fresh sim, 1 untimed warm-up advance, then %d timed "
            "continuation advances of N iterations; only the advance is timed\n", o->repeats);
-    printf("naive     src/reference.c: %% wraps, floor, libm tanh whatever the tanh key, an "
+    printf("naive     src/engine/reference.c: %% wraps, floor, libm tanh whatever the tanh key, an "
            "(x, y) worklist served in the order key's order\n");
     if (o->busy)
         printf("busy      coloured 2 threads again while a child process spins on CPU %d\n",
