@@ -235,6 +235,8 @@ static const char *restart_arg(int argc, char **argv)
     return path;
 }
 
+/* ripples run: the defaults (or, with --restart, the checkpoint's keys) as
+ * the base, then cmd_run_keys; returns the run's exit status. */
 static int cmd_run(int argc, char **argv)
 {
     ripples_params p;
