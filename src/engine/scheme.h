@@ -231,25 +231,22 @@ RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rn
         /* the stop is looked for before the next draw, so a stop leaves the
          * stream just past the draws of the iterations done */
         const int stop = poll && (it + 1) % SCHEME_POLL_SCA == 0 && scheme_stopping(c);
-        if (cascade_quiet(L, c, &ts)) { /* nothing to topple: cascade_run would change nothing */
-            aval_record(aval, 0, 0.0);
-            if (++it < n && !stop)
-                sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
-            if (stop && it < n) {
-                rc = SIM_STOPPED;
-                break;
-            }
-            continue;
-        }
-        worklist_push_all(w, L->flags, ts.i, ts.n);
+        /* quiet: nothing to topple, cascade_run would change nothing */
+        const int quiet = cascade_quiet(L, c, &ts);
+        if (!quiet)
+            worklist_push_all(w, L->flags, ts.i, ts.n);
         if (++it < n && !stop)
             sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
-        const uint64_t n0 = tp;
-        const int outcome = cascade_run(w, L, c, &tp);
-        aval_record(aval, tp - n0, w->moved);
-        if (outcome != 0) {
-            rc = outcome;
-            break;
+        if (quiet) {
+            aval_record(aval, 0, 0.0);
+        } else {
+            const uint64_t n0 = tp;
+            const int outcome = cascade_run(w, L, c, &tp);
+            aval_record(aval, tp - n0, w->moved);
+            if (outcome != 0) {
+                rc = outcome;
+                break;
+            }
         }
         if (stop && it < n) {
             rc = SIM_STOPPED;

@@ -268,9 +268,8 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     rng_derive(&r, s->p->seed, phase, (uint64_t)b);
     const uint64_t n = C->budget[b];
     prefetch_rows(L, bp.y0 - 1, nr + 2);
-    if (!c->sca) { /* C->topples[b] and C->ndefer[b] stay 0 */
-        if (no_updates_k(L, c, &r, n, bp.y0, nr, fast, 0) < n)
-            C->failed[b] = SIM_STOPPED;
+    if (!c->sca) { /* C->topples[b] and C->ndefer[b] stay 0; no poll: all n run */
+        no_updates_k(L, c, &r, n, bp.y0, nr, fast, 0);
         return;
     }
     band_sca_open(L, C, b, &bp, w);
