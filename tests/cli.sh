@@ -139,7 +139,7 @@ mkdir -p rr
 # (120 columns of map and the 40 of the profile's height axis; --no-annotate: the bare map)
 "$R" render r1/final.npy --out rr/bare.png --zoom 3 --no-annotate >rr.log 2>&1 &&
     grep -q '(120 x 72 pixels)' rr.log && ok render_no_annotate || bad render_no_annotate "$(cat rr.log)"
-expect_fail render_bad_zoom 2 'zoom 0 out of range' "$R" render r1/final.npy --out rr/x.png --zoom 0
+expect_fail render_bad_zoom 2 'zoom 0 is out of range' "$R" render r1/final.npy --out rr/x.png --zoom 0
 expect_fail render_bad_row 2 'profile' "$R" render r1/final.npy --out rr/x.png --profile-row 99
 expect_fail render_no_out 2 'need FILE.npy and --out' "$R" render r1/final.npy
 # same seed, same checksum with and without frames (c1 wrote 3 shaded frames)
@@ -292,6 +292,77 @@ rc=$?
     ok sync_d_warning || bad sync_d_warning "exit $rc: $(cat syncw.err)"
 "$R" run --quiet --set scheme=sync --set D=0.75 --size 16x16 --iters 1000 --frames 0 --out syncq 2>&1 | grep -q warning &&
     bad sync_d_no_warning_at_limit || ok sync_d_no_warning_at_limit
+
+# --- the command-line layer (src/cli/cliopt.c), the same for every command:
+# --opt=value and --opt value alike, an unknown option names the nearest
+# known one, a bad number (hex, nan, trailing junk, out of range) exits 2
+# naming the option, and `ripples help CMD` is `ripples CMD --help`
+for sub in run bench "bench --accuracy" sweep reproduce analyze render; do
+    # shellcheck disable=SC2086
+    if [ "$("$R" help $sub 2>&1)" = "$("$R" $sub --help 2>&1)" ] && "$R" help $sub >/dev/null; then
+        ok "help_cmd_same_${sub// /_}"; else bad "help_cmd_same_${sub// /_}"; fi
+done
+expect_fail help_unknown_cmd 2 "unknown command 'fly'" "$R" help fly
+"$R" bench --models=no --sizes=16 --repeats=1 --iters-scale=0.001 --warmup=0 --no-busy --csv=b/eq1.csv >beq1.log 2>&1 &&
+    "$R" bench --models no --sizes 16 --repeats 1 --iters-scale 0.001 --warmup 0 --no-busy --csv b/eq2.csv >beq2.log 2>&1 &&
+    [ "$(grep -c '(valid)' beq1.log)" -eq 1 ] &&
+    [ "$(awk -F, '!/^#/ {print $1, $2, $3}' b/eq1.csv)" = "$(awk -F, '!/^#/ {print $1, $2, $3}' b/eq2.csv)" ] &&
+    ok bench_opt_equals_value || bad bench_opt_equals_value "$(tail -3 beq1.log)"
+"$R" bench --accuracy --quick --size=8 --seeds=2 --iters-scale=0.01 --models=no --csv=acc1.csv --png=acc1.png >acc1.log 2>&1 &&
+    "$R" bench --accuracy --quick --size 8 --seeds 2 --iters-scale 0.01 --models no --csv acc2.csv --png acc2.png >acc2.log 2>&1 &&
+    [ -s acc1.png ] && [ "$(grep -vc '^#' acc1.csv)" -eq "$(grep -vc '^#' acc2.csv)" ] &&
+    ok accuracy_opt_equals_value || bad accuracy_opt_equals_value "$(tail -3 acc1.log)"
+"$R" sweep --out=sq1 --set=iters=1000 --grid=delta=5,6 --seeds=2 --emit-jobs=j1.txt >/dev/null 2>&1 &&
+    "$R" sweep --out sq2 --set iters=1000 --grid delta=5,6 --seeds 2 --emit-jobs j2.txt >/dev/null 2>&1 &&
+    [ "$(wc -l <j1.txt)" -eq 4 ] && cmp -s sq1/sweep.ini sq2/sweep.ini &&
+    ok sweep_opt_equals_value || bad sweep_opt_equals_value "$(cat j1.txt 2>&1 | head -3)"
+"$R" analyze r1 --fit-from=1e4 --prominence=0.05 >an1.txt 2>&1 &&
+    "$R" analyze r1 --fit-from 1e4 --prominence 0.05 >an2.txt 2>&1 &&
+    grep -q '^fit_window = 10000 ' an1.txt && cmp -s an1.txt an2.txt &&
+    ok analyze_opt_equals_value || bad analyze_opt_equals_value "$(head -3 an1.txt)"
+"$R" render r1/final.npy --out=rr/e1.png --zoom=2 --crop=0,0,8,6 >/dev/null 2>&1 &&
+    "$R" render r1/final.npy --out rr/e2.png --zoom 2 --crop 0,0,8,6 >/dev/null 2>&1 &&
+    [ -s rr/e1.png ] && cmp -s rr/e1.png rr/e2.png && ok render_opt_equals_value || bad render_opt_equals_value
+[ "$("$R" reproduce --only=99 2>&1)" = "$("$R" reproduce --only 99 2>&1)" ] &&
+    expect_fail reproduce_only_equals 2 "'99' is not a claim id" "$R" reproduce --only=99 ||
+    bad reproduce_only_equals
+# the nearest option, for a typo and for a beginning (options are written whole)
+expect_fail run_nearest_option 2 "unknown option '--iter': did you mean '--iters'\\?" "$R" run --iter 5
+expect_fail run_abbrev_refused 2 "unknown option '--forc': did you mean '--force'\\?" "$R" run --forc
+expect_fail bench_nearest_option 2 "unknown option '--repeat': did you mean '--repeats'\\?" "$R" bench --repeat=2
+expect_fail accuracy_nearest_option 2 "unknown option '--seed': did you mean '--seeds'\\?" "$R" bench --accuracy --seed 3
+expect_fail sweep_nearest_option 2 "unknown option '--grdi': did you mean '--grid'\\?" "$R" sweep --out x --grdi delta=1
+expect_fail reproduce_nearest_option 2 "unknown option '--seed': did you mean '--seeds'\\?" "$R" reproduce --seed 2
+expect_fail analyze_nearest_option 2 "unknown option '--defect': did you mean '--defects'\\?" "$R" analyze r1 --defect
+expect_fail render_nearest_option 2 "unknown option '--zom': did you mean '--zoom'\\?" "$R" render r1/final.npy --zom 2
+expect_fail flag_takes_no_value 2 "--force takes no value" "$R" run --force=1
+expect_fail missing_value_equals 2 "--out needs a value" "$R" sweep --out
+expect_fail extra_argument 2 "unexpected argument 'foo'" "$R" run foo
+# bad numbers: hex, nan, inf, trailing junk, fractions, out of range; all at once
+expect_fail bench_hex 2 "--repeats '0x10' is not a whole number; valid range \[1, 1000\]" "$R" bench --repeats=0x10
+expect_fail bench_nan 2 "--iters-scale 'nan' is not a finite number; valid range \(0, 1000000\]" "$R" bench --iters-scale nan
+expect_fail bench_junk 2 "--warmup '1x' is not a finite number" "$R" bench --warmup=1x
+expect_fail bench_range 2 "--repeats 5000 is out of range" "$R" bench --repeats 5000
+expect_fail bench_seed_negative 2 "--seed '-1' is not a whole number; valid range \[0, 2\^64\)" "$R" bench --seed -1
+err=$("$R" bench --repeats=0x10 --warmup nan --iters-scale 1x --seed 5e30 2>&1)
+rc=$?
+[ $rc -eq 2 ] && [ "$(echo "$err" | grep -c '^ripples bench: --')" -eq 4 ] && ok bench_all_errors_at_once ||
+    bad bench_all_errors_at_once "exit $rc: $err"
+expect_fail accuracy_range 2 "--seeds 1 is out of range; valid range \[2, 1000\]" "$R" bench --accuracy --seeds=1
+expect_fail accuracy_hex 2 "--iters-scale '0x1' is not a finite number" "$R" bench --accuracy --iters-scale 0x1
+expect_fail accuracy_size_hex 2 "--size '0x20': expected N or WxH" "$R" bench --accuracy --size 0x20
+expect_fail sweep_jobs_hex 2 "--jobs '0x4' is not a whole number" "$R" sweep --out x -j 0x4
+expect_fail sweep_jobs_junk 2 "--threads-per-run '2k' is not a whole number" "$R" sweep --out x --threads-per-run=2k
+expect_fail reproduce_jobs_range 2 "--jobs 0 is out of range; valid range \[1, 4096\]" "$R" reproduce --jobs=0
+expect_fail reproduce_seeds_frac 2 "--seeds '1.5' is not a whole number" "$R" reproduce --seeds 1.5
+expect_fail analyze_prominence_nan 2 "--prominence 'nan' is not a finite number" "$R" analyze r1 --prominence=nan
+expect_fail analyze_fit_hex 2 "--fit-to '0x10' is not a finite number" "$R" analyze r1 --fit-to 0x10
+expect_fail analyze_prominence_range 2 "--prominence -1 is out of range; valid range >= 0" "$R" analyze r1 --prominence -1
+expect_fail render_zoom_hex 2 "--zoom '0x2' is not a whole number" "$R" render r1/final.npy --out rr/x.png --zoom=0x2
+expect_fail render_vmax_junk 2 "--vmax '1e' is not a finite number" "$R" render r1/final.npy --out rr/x.png --vmin 0 --vmax 1e
+expect_fail render_crop_hex 2 "--crop '0x1,0,4,4': expected X,Y,W,H" "$R" render r1/final.npy --out rr/x.png --crop 0x1,0,4,4
+expect_fail run_seed_hex 2 "seed = '0x10' is not a non-negative integer" "$R" run --seed=0x10 --out x
+[ ! -e x ] && [ ! -e rr/x.png ] && ok cli_refusals_write_nothing || bad cli_refusals_write_nothing
 
 # --- every --help fits 80 columns
 for sub in "" run bench "bench --accuracy" sweep reproduce analyze render; do

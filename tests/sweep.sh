@@ -87,7 +87,7 @@ expect_fail grid_duplicate_axis 2 'delta is already an axis' "$R" sweep --out x 
 expect_fail grid_no_spec 2 'expected KEY=SPEC' "$R" sweep --out x --grid delta
 expect_fail grid_empty_value 2 'empty value' "$R" sweep --out x --grid eps=0,,1
 expect_fail set_bad 2 "unknown key 'nope'" "$R" sweep --out x --set nope=1
-expect_fail seeds_zero 2 "seeds '0'" "$R" sweep --out x --seeds 0
+expect_fail seeds_zero 2 "seeds 0 is out of range" "$R" sweep --out x --seeds 0
 expect_fail seed_list_bad 2 "seed = 'x' is not" "$R" sweep --out x --seed-list 1,x
 expect_fail no_out 2 '--out DIR is required' "$R" sweep --grid delta=1
 expect_fail combination_checked_first 2 'run 1 \(H=3 seed=1\): the coloured scheme needs H >= 4' \

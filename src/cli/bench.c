@@ -29,7 +29,6 @@
 #include "bench_common.h"
 #include "model.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -42,6 +41,7 @@
 #include <omp.h>
 #endif
 
+#include "cliopt.h"
 #include "config.h"
 #include "fsutil.h"
 #include "lattice.h"
@@ -110,6 +110,39 @@ typedef struct {
     int naive_verified;        /* serial rows: naive == serial, 1 valid, 0 INVALID, -1 n/a */
 } bench_case;
 
+/* The options of `ripples bench` (bench_accuracy.c has --accuracy's). */
+static const cli_opt BENCH_OPTS[] = {
+    {"quick", 0, CLI_FLAG, NULL, 0, 0, 0,
+     "150x150 and 512x512 only, " CLI_NUM(BENCH_QUICK_REPEATS) " repeats (a minute or two)"},
+    {"repeats", 0, CLI_INT, "N", 1, BENCH_MAX_REPEATS, 0,
+     "timed repeats per case, 1.." CLI_NUM(BENCH_MAX_REPEATS) " (default "
+     CLI_NUM(BENCH_FULL_REPEATS) "; --quick " CLI_NUM(BENCH_QUICK_REPEATS) ")"},
+    {"sizes", 0, CLI_STR, "LIST", 0, 0, 0,
+     "lattice sizes, comma-separated N (N x N) or WxH\n"
+     "(default 150,512,2048; --quick 150,512)"},
+    {"models", 0, CLI_STR, "LIST", 0, 0, 0, "no, sca or no,sca (default no,sca)"},
+    {"iters-scale", 0, CLI_DOUBLE, "X", 0, 1e6, 1,
+     "multiply the iterations per repeat by X > 0 (default 1;\n"
+     "rounded up to at least two whole coloured phases)"},
+    {"warmup", 0, CLI_DOUBLE, "X", 0, 1000, 0,
+     "untimed warm-up of X repeats' iterations, X >= 0\n"
+     "(default 1)"},
+    {"seed", 0, CLI_U64, "S", 0, 1.8446744073709552e19, 0,
+     "random seed of every run (default 1)"},
+    {"no-busy", 0, CLI_FLAG, NULL, 0, 0, 0, "leave out the busy rows (no load process)"},
+    {"set", 0, CLI_STR, "KEY=VALUE", 0, 0, 0,
+     "change a model or scheme key in every case, e.g. tanh=fast,\n"
+     "phase_len=5000 (repeatable, at most " CLI_NUM(BENCH_MAX_SETS) "; not the keys the\n"
+     "bench sets itself: model W H scheme threads seed iters\n"
+     "init)"},
+    {"csv", 0, CLI_STR, "FILE", 0, 0, 0, "where to write the CSV (default bench/results.csv)"},
+    {"accuracy", 0, CLI_FLAG, NULL, 0, 0, 0,
+     "speed against accuracy instead\n"
+     "(ripples bench --accuracy --help)"},
+    {"help", 'h', CLI_FLAG, NULL, 0, 0, 0, "this text"},
+    {NULL, 0, 0, NULL, 0, 0, 0, NULL},
+};
+
 /* Prints the usage of `ripples bench` to f. */
 static void usage_bench(FILE *f)
 {
@@ -126,32 +159,15 @@ static void usage_bench(FILE *f)
             "and (tanh = exact) the naive reference and the serial scheme too.  Prints a\n"
             "table and writes it as CSV.\n"
             "\n"
-            "options:\n"
-            "  --quick            150x150 and 512x512 only, %d repeats (a minute or two)\n"
-            "  --repeats N        timed repeats per case, 1..%d (default %d; --quick %d)\n"
-            "  --sizes LIST       lattice sizes, comma-separated N (N x N) or WxH\n"
-            "                     (default 150,512,2048; --quick 150,512)\n"
-            "  --models LIST      no, sca or no,sca (default no,sca)\n"
-            "  --iters-scale X    multiply the iterations per repeat by X > 0 (default 1;\n"
-            "                     rounded up to at least two whole coloured phases)\n"
-            "  --warmup X         untimed warm-up of X repeats' iterations, X >= 0\n"
-            "                     (default 1)\n"
-            "  --seed S           random seed of every run (default 1)\n"
-            "  --no-busy          leave out the busy rows (no load process)\n"
-            "  --set KEY=VALUE    change a model or scheme key in every case, e.g. tanh=fast,\n"
-            "                     phase_len=5000 (repeatable, at most %d; not the keys the\n"
-            "                     bench sets itself: model W H scheme threads seed iters\n"
-            "                     init)\n"
-            "  --csv FILE         where to write the CSV (default bench/results.csv)\n"
-            "  --accuracy         speed against accuracy instead\n"
-            "                     (ripples bench --accuracy --help)\n"
-            "  -h, --help         this text\n"
+            "options:\n");
+    cli_print_options(f, BENCH_OPTS, 21);
+    fprintf(f,
             "\n"
             "exit status: 0 all verifications valid, 1 a run failed or a verification is\n"
-            "INVALID, 2 bad options.\n",
-            BENCH_QUICK_REPEATS, BENCH_MAX_REPEATS, BENCH_FULL_REPEATS, BENCH_QUICK_REPEATS,
-            BENCH_MAX_SETS);
+            "INVALID, 2 bad options.\n");
 }
+
+static const cli_spec BENCH_SPEC = {"ripples bench", BENCH_OPTS, 0, NULL, usage_bench};
 
 /* The parameters every case starts from: the paper's defaults (params_defaults)
  * with the --set pairs applied in order.  The pairs were checked when the
@@ -190,30 +206,6 @@ static int check_set(const char *pair, char *err, size_t n)
     return 0;
 }
 
-/* Parses a whole decimal integer in [lo, hi] into *v.  Returns 0 or -1. */
-static int parse_int(const char *s, long lo, long hi, long *v)
-{
-    char *end;
-    errno = 0;
-    long x = strtol(s, &end, 10);
-    if (errno || end == s || *end || x < lo || x > hi)
-        return -1;
-    *v = x;
-    return 0;
-}
-
-/* Parses a finite number in [lo, hi] into *v.  Returns 0 or -1. */
-static int parse_double(const char *s, double lo, double hi, double *v)
-{
-    char *end;
-    errno = 0;
-    double x = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(x) || x < lo || x > hi)
-        return -1;
-    *v = x;
-    return 0;
-}
-
 /* Parses "N" (N x N) or "WxH" into *W, *H, each in [3, 65535], and checks that
  * the coloured scheme's automatic geometry fits.  Returns 0, or -1 with a
  * message in err. */
@@ -225,25 +217,22 @@ static int parse_size(const char *tok, int *W, int *H, char *err, size_t n)
         return -1;
     }
     strcpy(buf, tok);
-    char *x = strpbrk(buf, "xX");
-    long w, h;
-    if (x)
-        *x = '\0';
-    if (parse_int(buf, 3, 65535, &w) != 0 || parse_int(x ? x + 1 : buf, 3, 65535, &h) != 0) {
+    int w, h;
+    if (cli_parse_size(buf, 3, 65535, &w, &h) != 0) {
         snprintf(err, n, "--sizes: '%s' is not a size (N or WxH, each 3..65535)", tok);
         return -1;
     }
     ripples_params p;
     params_defaults(&p);
-    p.W = (int)w;
-    p.H = (int)h;
+    p.W = w;
+    p.H = h;
     char why[512];
     if (params_validate(&p, why, sizeof why) != 0) {
         snprintf(err, n, "--sizes: %s does not suit the coloured scheme: %s", tok, why);
         return -1;
     }
-    *W = (int)w;
-    *H = (int)h;
+    *W = w;
+    *H = h;
     return 0;
 }
 
@@ -310,10 +299,45 @@ static int parse_models(bench_opts *o, const char *list, char *err, size_t n)
 
 static uint64_t phase_iters(const bench_opts *o, int W, int H);
 
-/* Fills *o from the command line: the full-mode defaults, then --quick's, then
- * the explicit options (which win over --quick whatever their order).  Returns
- * 0 to run, 1 if --help was printed, or 2 (EXIT_USAGE) after printing an error. */
-static int parse_options(bench_opts *o, int argc, char **argv)
+/* Applies one option with a value (a, as read) to o.  Returns 0, or -1 with
+ * a message in err. */
+static int apply_option(bench_opts *o, const cli_item *a, char *err, size_t n)
+{
+    if (cli_is(a, "repeats"))
+        o->repeats = a->i;
+    else if (cli_is(a, "sizes"))
+        return parse_sizes(o, a->arg, err, n);
+    else if (cli_is(a, "models"))
+        return parse_models(o, a->arg, err, n);
+    else if (cli_is(a, "iters-scale"))
+        o->iters_scale = a->d;
+    else if (cli_is(a, "warmup"))
+        o->warmup = a->d;
+    else if (cli_is(a, "seed"))
+        o->seed = a->u;
+    else if (cli_is(a, "set")) {
+        if (o->nsets >= BENCH_MAX_SETS) {
+            snprintf(err, n, "--set: at most %d pairs", BENCH_MAX_SETS);
+            return -1;
+        }
+        if (check_set(a->arg, err, n) != 0)
+            return -1;
+        o->sets[o->nsets++] = a->arg;
+    } else if (cli_is(a, "csv")) {
+        if (!a->arg[0] || strlen(a->arg) >= sizeof o->csv - 16) {
+            snprintf(err, n, "--csv: empty or too long a path");
+            return -1;
+        }
+        strcpy(o->csv, a->arg);
+    }
+    return 0;
+}
+
+/* Fills *o from the command line (args, as read; argv for the record): the
+ * full-mode defaults, then --quick's, then the explicit options (which win
+ * over --quick whatever their order).  Returns 0 to run, or 2 (EXIT_USAGE)
+ * after printing every bad value. */
+static int parse_options(bench_opts *o, const cli_args *args, int argc, char **argv)
 {
     char err[1024];
     memset(o, 0, sizeof *o);
@@ -330,30 +354,9 @@ static int parse_options(bench_opts *o, int argc, char **argv)
     for (int i = 0; i < argc && len < sizeof o->cmdline; i++)
         len += (size_t)snprintf(o->cmdline + len, sizeof o->cmdline - len, " %s", argv[i]);
 
-    /* pass 1: flags, and that every option is known and has its value */
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            usage_bench(stdout);
-            return 1;
-        } else if (strcmp(a, "--quick") == 0) {
-            o->quick = 1;
-        } else if (strcmp(a, "--no-busy") == 0) {
-            o->busy = 0;
-        } else if (strcmp(a, "--repeats") == 0 || strcmp(a, "--sizes") == 0 ||
-                   strcmp(a, "--models") == 0 || strcmp(a, "--iters-scale") == 0 ||
-                   strcmp(a, "--warmup") == 0 || strcmp(a, "--seed") == 0 ||
-                   strcmp(a, "--csv") == 0 || strcmp(a, "--set") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "ripples bench: %s needs a value (ripples bench --help)\n", a);
-                return EXIT_USAGE;
-            }
-            i++;
-        } else {
-            fprintf(stderr, "ripples bench: unknown option '%s' (ripples bench --help lists them)\n", a);
-            return EXIT_USAGE;
-        }
-    }
+    /* pass 1: the flags */
+    o->quick = cli_last(args, "quick") != NULL;
+    o->busy = cli_last(args, "no-busy") == NULL;
     static const int full_sizes[] = {150, 512, 2048}, quick_sizes[] = {150, 512};
     const int *sz = o->quick ? quick_sizes : full_sizes;
     o->nsizes = o->quick ? 2 : 3;
@@ -363,64 +366,16 @@ static int parse_options(bench_opts *o, int argc, char **argv)
         o->repeats = BENCH_QUICK_REPEATS;
     o->per_group = o->busy ? BENCH_MAX_CASES : BENCH_MAX_CASES - 1;
 
-    /* pass 2: the options with values, in order (a later one wins) */
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "--quick") == 0 || strcmp(a, "--no-busy") == 0)
-            continue;
-        const char *v = argv[++i];
-        int bad = 0;
-        long l;
-        if (strcmp(a, "--repeats") == 0) {
-            bad = parse_int(v, 1, BENCH_MAX_REPEATS, &l);
-            if (!bad)
-                o->repeats = (int)l;
-            else
-                snprintf(err, sizeof err, "--repeats '%s': expected an integer 1..%d", v,
-                         BENCH_MAX_REPEATS);
-        } else if (strcmp(a, "--sizes") == 0) {
-            bad = parse_sizes(o, v, err, sizeof err);
-        } else if (strcmp(a, "--models") == 0) {
-            bad = parse_models(o, v, err, sizeof err);
-        } else if (strcmp(a, "--iters-scale") == 0) {
-            bad = parse_double(v, 1e-9, 1e6, &o->iters_scale);
-            if (bad || o->iters_scale <= 0) {
-                bad = -1;
-                snprintf(err, sizeof err, "--iters-scale '%s': expected a number > 0 (at most 1e6)", v);
-            }
-        } else if (strcmp(a, "--warmup") == 0) {
-            bad = parse_double(v, 0, 1000, &o->warmup);
-            if (bad)
-                snprintf(err, sizeof err, "--warmup '%s': expected a number of repeats, 0..1000", v);
-        } else if (strcmp(a, "--seed") == 0) {
-            char *end;
-            errno = 0;
-            unsigned long long s = strtoull(v, &end, 10);
-            bad = (errno || end == v || *end || v[0] == '-') ? -1 : 0;
-            if (!bad)
-                o->seed = (uint64_t)s;
-            else
-                snprintf(err, sizeof err, "--seed '%s': expected an integer 0..2^64-1", v);
-        } else if (strcmp(a, "--set") == 0) {
-            if (o->nsets >= BENCH_MAX_SETS) {
-                bad = -1;
-                snprintf(err, sizeof err, "--set: at most %d pairs", BENCH_MAX_SETS);
-            } else if ((bad = check_set(v, err, sizeof err)) == 0) {
-                o->sets[o->nsets++] = v;
-            }
-        } else if (strcmp(a, "--csv") == 0) {
-            if (!v[0] || strlen(v) >= sizeof o->csv - 16) {
-                bad = -1;
-                snprintf(err, sizeof err, "--csv: empty or too long a path");
-            } else {
-                strcpy(o->csv, v);
-            }
-        }
-        if (bad) {
+    /* pass 2: the options with values, in order (a later one wins), every
+     * bad one reported */
+    int bad = 0;
+    for (int i = 0; i < args->n; i++)
+        if (apply_option(o, &args->item[i], err, sizeof err) != 0) {
             fprintf(stderr, "ripples bench: %s\n", err);
-            return EXIT_USAGE;
+            bad = 1;
         }
-    }
+    if (bad)
+        return EXIT_USAGE;
     /* the pairs together, at every size (e.g. bands=N must suit each H), and a
      * repeat (at least two whole phases) no longer than 100 base repeats */
     for (int k = 0; k < o->nsizes; k++) {
@@ -1016,9 +971,13 @@ int bench_main(int argc, char **argv)
     for (int i = 0; i < argc; i++)
         if (strcmp(argv[i], "--accuracy") == 0)
             return bench_accuracy_main(argc, argv);
+    cli_args args;
+    int prc = cli_parse(&BENCH_SPEC, argc, argv, &args);
     bench_opts o;
-    const int prc = parse_options(&o, argc, argv);
-    if (prc == 1)
+    if (prc == CLI_GO)
+        prc = parse_options(&o, &args, argc, argv);
+    cli_free(&args); /* o keeps pointers into argv, not into args */
+    if (prc == CLI_HELP)
         return EXIT_OK;
     if (prc != 0)
         return prc;

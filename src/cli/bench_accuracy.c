@@ -38,6 +38,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cliopt.h"
 #include "config.h"
 #include "crests.h"
 #include "ensemble.h"
@@ -112,6 +113,33 @@ typedef struct {
     double *spec;            /* [W/2 + 1] mean normalised spectrum */
 } acc_row;
 
+static const cli_opt ACC_OPTS[] = {
+    {"accuracy", 0, CLI_FLAG, NULL, 0, 0, 0, NULL},
+    {"quick", 0, CLI_FLAG, NULL, 0, 0, 0,
+     "32x32, 4 seeds, 60 MCS (SCA) / 600 MCS (NO): a smoke test\n"
+     "of the whole pipeline, under a minute on 2 cores"},
+    {"seeds", 0, CLI_INT, "N", 2, ACC_MAX_SEEDS, 0,
+     "members per ensemble, 2.." CLI_NUM(ACC_MAX_SEEDS) " (default 8; --quick 4)"},
+    {"size", 0, CLI_STR, "N|WxH", 0, 0, 0, "lattice (default 48; --quick 32)"},
+    {"models", 0, CLI_STR, "LIST", 0, 0, 0, "no, sca or no,sca (default no,sca)"},
+    {"iters-scale", 0, CLI_DOUBLE, "X", 0, 1e4, 1,
+     "multiply the run length by X > 0 (default 1: SCA 200 MCS,\n"
+     "NO 2000 MCS)"},
+    {"csv", 0, CLI_STR, "FILE", 0, 0, 0, "default bench/accuracy.csv"},
+    {"png", 0, CLI_STR, "FILE", 0, 0, 0, "default bench/accuracy.png"},
+    {"replot", 0, CLI_STR, "CSV", 0, 0, 0,
+     "run nothing: redraw the chart (--png) from a CSV this\n"
+     "command wrote"},
+    {"compare", 0, CLI_STR2, "REF.csv METHOD.csv", 0, 0, 0,
+     "run nothing: z of every row of METHOD.csv against the\n"
+     "serial (reference) row of REF.csv, from their means and\n"
+     "standard errors (e.g. ripples-float's CSV against the\n"
+     "double build's, same options); writes the table, --csv\n"
+     "and --png"},
+    {"help", 'h', CLI_FLAG, NULL, 0, 0, 0, "this text"},
+    {NULL, 0, 0, NULL, 0, 0, 0, NULL},
+};
+
 static void usage_accuracy(FILE *f)
 {
     fprintf(f,
@@ -123,32 +151,75 @@ static void usage_accuracy(FILE *f)
             "errors, the distance of the final spectra and the throughput; writes a CSV and\n"
             "a PNG chart of throughput against deviation.\n"
             "\n"
-            "options:\n"
-            "  --quick            32x32, 4 seeds, 60 MCS (SCA) / 600 MCS (NO): a smoke test\n"
-            "                     of the whole pipeline, under a minute on 2 cores\n"
-            "  --seeds N          members per ensemble, 2..%d (default 8; --quick 4)\n"
-            "  --size N|WxH       lattice (default 48; --quick 32)\n"
-            "  --models LIST      no, sca or no,sca (default no,sca)\n"
-            "  --iters-scale X    multiply the run length by X > 0 (default 1: SCA 200 MCS,\n"
-            "                     NO 2000 MCS)\n"
-            "  --csv FILE         default bench/accuracy.csv\n"
-            "  --png FILE         default bench/accuracy.png\n"
-            "  --replot CSV       run nothing: redraw the chart (--png) from a CSV this\n"
-            "                     command wrote\n"
-            "  --compare REF.csv METHOD.csv\n"
-            "                     run nothing: z of every row of METHOD.csv against the\n"
-            "                     serial (reference) row of REF.csv, from their means and\n"
-            "                     standard errors (e.g. ripples-float's CSV against the\n"
-            "                     double build's, same options); writes the table, --csv\n"
-            "                     and --png\n"
+            "options:\n");
+    cli_print_options(f, ACC_OPTS, 21);
+    fprintf(f,
             "\n"
             "exit status: 0 every method ran, 1 a method failed (its row says why), 2 bad\n"
-            "options.\n",
-            ACC_MAX_SEEDS);
+            "options.\n");
+}
+
+static const cli_spec ACC_SPEC = {"ripples bench --accuracy", ACC_OPTS, 0, NULL, usage_accuracy};
+
+/* Copies path v of option `opt` into dst (RIPPLES_PATH_MAX).  Returns 0, or
+ * -1 after printing a message (empty, or too long). */
+static int acc_path(char *dst, const char *opt, const char *v)
+{
+    if (!v[0] || strlen(v) >= RIPPLES_PATH_MAX - 16) {
+        fprintf(stderr, "ripples bench --accuracy: --%s: empty or too long a path\n", opt);
+        return -1;
+    }
+    strcpy(dst, v);
+    return 0;
+}
+
+/* Applies one option (a, as read) to o.  Returns 0, or -1 after printing a
+ * message. */
+static int acc_option(acc_opts *o, const cli_item *a)
+{
+    const char *v = a->arg;
+    if (cli_is(a, "compare")) {
+        if (!v[0] || !a->arg2 || !a->arg2[0] || strlen(v) >= RIPPLES_PATH_MAX - 16 ||
+            strlen(a->arg2) >= RIPPLES_PATH_MAX - 16) {
+            fprintf(stderr, "ripples bench --accuracy: --compare needs two CSV paths, "
+                    "REF.csv METHOD.csv\n");
+            return -1;
+        }
+        strcpy(o->cmp_ref, v);
+        strcpy(o->cmp_m, a->arg2);
+    } else if (cli_is(a, "seeds")) {
+        o->seeds = a->i;
+    } else if (cli_is(a, "size")) {
+        if (cli_parse_size(v, 8, 4096, &o->W, &o->H) != 0) {
+            fprintf(stderr, "ripples bench --accuracy: --size '%s': expected N or WxH, "
+                    "each 8..4096\n", v);
+            return -1;
+        }
+    } else if (cli_is(a, "models")) {
+        if (strcmp(v, "no") == 0 || strcmp(v, "sca") == 0) {
+            o->nmodels = 1;
+            o->models[0] = strcmp(v, "no") == 0 ? MODEL_NO : MODEL_SCA;
+        } else if (strcmp(v, "no,sca") == 0 || strcmp(v, "sca,no") == 0) {
+            o->nmodels = 2;
+            o->models[0] = MODEL_NO;
+            o->models[1] = MODEL_SCA;
+        } else {
+            fprintf(stderr, "ripples bench --accuracy: --models '%s': expected no, sca or "
+                    "no,sca\n", v);
+            return -1;
+        }
+    } else if (cli_is(a, "iters-scale")) {
+        o->iters_scale = a->d;
+    } else if (cli_is(a, "csv") || cli_is(a, "png") || cli_is(a, "replot")) {
+        char *dst = cli_is(a, "csv") ? o->csv : cli_is(a, "png") ? o->png : o->replot;
+        return acc_path(dst, a->opt->name, v);
+    }
+    return 0;
 }
 
 /* Parses the options after "bench" (the --accuracy flag among them).  Returns 0
- * to run, 1 after --help, EXIT_USAGE after an error message. */
+ * to run, CLI_HELP after --help, EXIT_USAGE after the error messages (every
+ * bad value). */
 static int parse_acc_options(acc_opts *o, int argc, char **argv)
 {
     memset(o, 0, sizeof *o);
@@ -161,94 +232,18 @@ static int parse_acc_options(acc_opts *o, int argc, char **argv)
     size_t len = (size_t)snprintf(o->cmdline, sizeof o->cmdline, "ripples bench");
     for (int i = 0; i < argc && len < sizeof o->cmdline; i++)
         len += (size_t)snprintf(o->cmdline + len, sizeof o->cmdline - len, " %s", argv[i]);
-    for (int i = 0; i < argc; i++)
-        if (strcmp(argv[i], "--quick") == 0)
-            o->quick = 1;
-    o->seeds = o->quick ? 4 : 8;
-    o->W = o->H = o->quick ? 32 : 48;
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "--accuracy") == 0 || strcmp(a, "--quick") == 0)
-            continue;
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            usage_accuracy(stdout);
-            return 1;
-        }
-        const int known = strcmp(a, "--seeds") == 0 || strcmp(a, "--size") == 0 ||
-                          strcmp(a, "--models") == 0 || strcmp(a, "--iters-scale") == 0 ||
-                          strcmp(a, "--csv") == 0 || strcmp(a, "--png") == 0 ||
-                          strcmp(a, "--replot") == 0 || strcmp(a, "--compare") == 0;
-        if (!known) {
-            fprintf(stderr, "ripples bench --accuracy: unknown option '%s' (--help lists them)\n", a);
-            return EXIT_USAGE;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "ripples bench --accuracy: %s needs a value\n", a);
-            return EXIT_USAGE;
-        }
-        const char *v = argv[++i];
-        char *end;
-        if (strcmp(a, "--compare") == 0) {
-            if (i + 1 >= argc || !v[0] || !argv[i + 1][0] || strlen(v) >= RIPPLES_PATH_MAX - 16 ||
-                strlen(argv[i + 1]) >= RIPPLES_PATH_MAX - 16) {
-                fprintf(stderr, "ripples bench --accuracy: --compare needs two CSV paths, "
-                        "REF.csv METHOD.csv\n");
-                return EXIT_USAGE;
-            }
-            strcpy(o->cmp_ref, v);
-            strcpy(o->cmp_m, argv[++i]);
-            continue;
-        }
-        errno = 0;
-        if (strcmp(a, "--seeds") == 0) {
-            const long n = strtol(v, &end, 10);
-            if (errno || end == v || *end || n < 2 || n > ACC_MAX_SEEDS) {
-                fprintf(stderr, "ripples bench --accuracy: --seeds '%s': expected 2..%d\n", v,
-                        ACC_MAX_SEEDS);
-                return EXIT_USAGE;
-            }
-            o->seeds = (int)n;
-        } else if (strcmp(a, "--size") == 0) {
-            long w = strtol(v, &end, 10), h = w;
-            if (!errno && end != v && (*end == 'x' || *end == 'X')) {
-                const char *hs = end + 1;
-                h = strtol(hs, &end, 10);
-                if (end == hs)
-                    h = 0;
-            }
-            if (errno || end == v || *end || w < 8 || h < 8 || w > 4096 || h > 4096) {
-                fprintf(stderr, "ripples bench --accuracy: --size '%s': expected N or WxH, "
-                        "each 8..4096\n", v);
-                return EXIT_USAGE;
-            }
-            o->W = (int)w;
-            o->H = (int)h;
-        } else if (strcmp(a, "--models") == 0) {
-            if (strcmp(v, "no") == 0 || strcmp(v, "sca") == 0) {
-                o->nmodels = 1;
-                o->models[0] = strcmp(v, "no") == 0 ? MODEL_NO : MODEL_SCA;
-            } else if (strcmp(v, "no,sca") != 0 && strcmp(v, "sca,no") != 0) {
-                fprintf(stderr, "ripples bench --accuracy: --models '%s': expected no, sca or "
-                        "no,sca\n", v);
-                return EXIT_USAGE;
-            }
-        } else if (strcmp(a, "--iters-scale") == 0) {
-            o->iters_scale = strtod(v, &end);
-            if (errno || end == v || *end || !(o->iters_scale > 0) || o->iters_scale > 1e4) {
-                fprintf(stderr, "ripples bench --accuracy: --iters-scale '%s': expected a number "
-                        "in (0, 1e4]\n", v);
-                return EXIT_USAGE;
-            }
-        } else {
-            char *dst = strcmp(a, "--csv") == 0 ? o->csv : strcmp(a, "--png") == 0 ? o->png : o->replot;
-            if (!v[0] || strlen(v) >= RIPPLES_PATH_MAX - 16) {
-                fprintf(stderr, "ripples bench --accuracy: %s: empty or too long a path\n", a);
-                return EXIT_USAGE;
-            }
-            strcpy(dst, v);
-        }
+    cli_args args;
+    int rc = cli_parse(&ACC_SPEC, argc, argv, &args);
+    if (rc == CLI_GO) {
+        o->quick = cli_last(&args, "quick") != NULL;
+        o->seeds = o->quick ? 4 : 8;
+        o->W = o->H = o->quick ? 32 : 48;
+        for (int i = 0; i < args.n; i++)
+            if (acc_option(o, &args.item[i]) != 0)
+                rc = EXIT_USAGE;
     }
-    return 0;
+    cli_free(&args);
+    return rc;
 }
 
 /* The parameters of method m for model `model`, seed 0: defaults, the
@@ -763,7 +758,7 @@ int bench_accuracy_main(int argc, char **argv)
 {
     acc_opts o;
     const int prc = parse_acc_options(&o, argc, argv);
-    if (prc == 1)
+    if (prc == CLI_HELP)
         return EXIT_OK;
     if (prc != 0)
         return prc;

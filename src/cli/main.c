@@ -10,8 +10,9 @@
 #include <string.h>
 
 #include "bench.h"
-#include "analyze.h"
+#include "analyze_cmd.h"
 #include "checkpoint.h"
+#include "cliopt.h"
 #include "config.h"
 #include "manpage.h"
 #include "omp_policy.h"
@@ -41,8 +42,41 @@ static void usage_main(FILE *f)
             "  render     re-render a saved lattice as a PNG (ripples render --help)\n"
             "  version    print the version and build\n"
             "  man        print the manual page ripples.1 (roff; make install installs it)\n"
-            "  help [CMD] this text, or the help of CMD (ripples help run)\n");
+            "  help [CMD] this text, or the help of CMD (ripples help run)\n"
+            "\n"
+            "Every option of every command takes --opt value or --opt=value.\n");
 }
+
+/* The options of `ripples run`.  The short forms (--model ... --init) are
+ * named after their keys and set them through config_set. */
+static const cli_opt RUN_OPTS[] = {
+    {"config", 0, CLI_STR, "FILE", 0, 0, 0,
+     "read KEY = VALUE lines ('#' or ';' comments); repeatable"},
+    {"set", 0, CLI_STR, "KEY=VALUE", 0, 0, 0,
+     "set a key, overriding any config file; repeatable"},
+    {"model", 0, CLI_STR, "no|sca", 0, 0, 0, "--set model=..."},
+    {"size", 0, CLI_STR, "WxH", 0, 0, 0, "--set W=... --set H=..."},
+    {"iters", 0, CLI_STR, "N", 0, 0, 0, "--set iters=N (1e7 and 10000000 both work)"},
+    {"seed", 0, CLI_STR, "S", 0, 0, 0, "--set seed=S"},
+    {"scheme", 0, CLI_STR, "serial|coloured|sync", 0, 0, 0, "--set scheme=..."},
+    {"threads", 0, CLI_STR, "N", 0, 0, 0, "--set threads=N"},
+    {"frames", 0, CLI_STR, "N", 0, 0, 0, "--set frames=N"},
+    {"init", 0, CLI_STR, "FILE.npy", 0, 0, 0, "--set init=FILE.npy"},
+    {"restart", 0, CLI_STR, "FILE", 0, 0, 0,
+     "continue the run saved in checkpoint FILE\n"
+     "(checkpoint.ckpt, last.ckpt) bit for bit: its keys are\n"
+     "the base; only iters, threads, max_topples and the\n"
+     "output keys may be changed"},
+    {"out", 0, CLI_STR, "DIR", 0, 0, 0, "run folder (default runs/MODEL-WxH-sSEED)"},
+    {"force", 0, CLI_FLAG, NULL, 0, 0, 0,
+     "replace an existing run folder (only once the new run is\n"
+     "done)"},
+    {"quiet", 'q', CLI_FLAG, NULL, 0, 0, 0,
+     "print nothing but errors and warnings (the results are\n"
+     "in DIR/summary.ini)"},
+    {"help", 'h', CLI_FLAG, NULL, 0, 0, 0, "this text"},
+    {NULL, 0, 0, NULL, 0, 0, 0, NULL},
+};
 
 static void usage_run(FILE *f)
 {
@@ -52,27 +86,11 @@ static void usage_run(FILE *f)
             "Runs one simulation and writes params.ini, series.csv, summary.ini,\n"
             "frames/frame_NNNNNN.png and final.npy into the run folder.  Time t counts\n"
             "iterations (single-site updates); one Monte Carlo sweep (MCS) is W*H\n"
-            "iterations.\n"
+            "iterations.  Every option takes --opt value or --opt=value.\n"
             "\n"
-            "options:\n"
-            "  --config FILE      read KEY = VALUE lines ('#' or ';' comments); repeatable\n"
-            "  --set KEY=VALUE    set a key, overriding any config file; repeatable\n"
-            "  --model no|sca     --set model=...\n"
-            "  --size WxH         --set W=... --set H=...\n"
-            "  --iters N          --set iters=N (1e7 and 10000000 both work)\n"
-            "  --seed S           --set seed=S\n"
-            "  --scheme serial|coloured|sync, --threads N, --frames N, --init FILE.npy:\n"
-            "                     the same keys\n"
-            "  --restart FILE     continue the run saved in checkpoint FILE\n"
-            "                     (checkpoint.ckpt, last.ckpt) bit for bit: its keys are\n"
-            "                     the base; only iters, threads, max_topples and the\n"
-            "                     output keys may be changed\n"
-            "  --out DIR          run folder (default runs/MODEL-WxH-sSEED)\n"
-            "  --force            replace an existing run folder (only once the new run is\n"
-            "                     done)\n"
-            "  --quiet            print nothing but errors and warnings (the results are in\n"
-            "                     DIR/summary.ini)\n"
-            "  -h, --help         this text\n"
+            "options:\n");
+    cli_print_options(f, RUN_OPTS, 21);
+    fprintf(f,
             "\n"
             "keys:\n");
     config_print_help(f);
@@ -85,19 +103,7 @@ static void usage_run(FILE *f)
             "cascade was cut half-way).\n");
 }
 
-/* Maps a short form to its key; NULL if `opt` is not one. */
-static const char *short_form_key(const char *opt)
-{
-    static const char *const map[][2] = {
-        {"--model", "model"},   {"--iters", "iters"},   {"--seed", "seed"},
-        {"--scheme", "scheme"}, {"--threads", "threads"}, {"--frames", "frames"},
-        {"--init", "init"},
-    };
-    for (size_t i = 0; i < sizeof map / sizeof map[0]; i++)
-        if (strcmp(opt, map[i][0]) == 0)
-            return map[i][1];
-    return NULL;
-}
+static const cli_spec RUN_SPEC = {"ripples run", RUN_OPTS, 0, NULL, usage_run};
 
 /* The errors of one command: each is printed as it is found, and the command
  * exits once all its values were read, so that one try shows every bad value. */
@@ -134,9 +140,11 @@ static void set_size(ripples_params *p, const char *v, err_list *e)
         report(e, err);
 }
 
-/* The keys and options of `ripples run` on top of *p (the defaults, or a
- * checkpoint's keys when ck is not NULL), then the run. */
-static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop,
+/* The keys and options of `ripples run` (the arguments a, as read) on top of
+ * *p (the defaults, or a checkpoint's keys when ck is not NULL), then the
+ * run.  Returns the run's exit status, or EXIT_USAGE after naming every bad
+ * value. */
+static int cmd_run_keys(const cli_args *a, ripples_params *pp, run_opts *rop,
                         const ckpt_data *ck, const char *ck_path)
 {
     ripples_params p = *pp;
@@ -145,49 +153,31 @@ static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop
     err_list e = {"ripples run", 0};
 
     /* pass 1: options without a key, and the config files in order */
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            usage_run(stdout);
-            return EXIT_OK;
-        } else if (strcmp(a, "--force") == 0) {
+    for (int i = 0; i < a->n; i++) {
+        const cli_item *it = &a->item[i];
+        if (cli_is(it, "force"))
             ro.force = 1;
-        } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
+        else if (cli_is(it, "quiet"))
             ro.quiet = 1;
-        } else if (strcmp(a, "--config") == 0 || strcmp(a, "--set") == 0 ||
-                   strcmp(a, "--out") == 0 || strcmp(a, "--size") == 0 ||
-                   strcmp(a, "--restart") == 0 || short_form_key(a)) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "ripples run: %s needs a value (ripples run --help)\n", a);
-                return EXIT_USAGE;
-            }
-            i++;
-            if (strcmp(a, "--config") == 0 && config_load_file(&p, argv[i], err, sizeof err) != 0)
-                report(&e, err);
-            if (strcmp(a, "--out") == 0) {
-                if (strlen(argv[i]) >= sizeof ro.out - 16)
-                    report(&e, "--out path too long");
-                else
-                    strcpy(ro.out, argv[i]);
-            }
-        } else {
-            fprintf(stderr, "ripples run: unknown option '%s' (ripples run --help lists them)\n", a);
-            return EXIT_USAGE;
+        else if (cli_is(it, "config") && config_load_file(&p, it->arg, err, sizeof err) != 0)
+            report(&e, err);
+        else if (cli_is(it, "out")) {
+            if (strlen(it->arg) >= sizeof ro.out - 16)
+                report(&e, "--out path too long");
+            else
+                strcpy(ro.out, it->arg);
         }
     }
     /* pass 2: --set and the short forms, in order */
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
+    for (int i = 0; i < a->n; i++) {
+        const cli_item *it = &a->item[i];
         int rc = 0;
-        if (strcmp(a, "--set") == 0)
-            rc = config_set_pair(&p, argv[++i], err, sizeof err);
-        else if (strcmp(a, "--size") == 0)
-            set_size(&p, argv[++i], &e);
-        else if (short_form_key(a))
-            rc = config_set(&p, short_form_key(a), argv[++i], err, sizeof err);
-        else if (strcmp(a, "--config") == 0 || strcmp(a, "--out") == 0 ||
-                 strcmp(a, "--restart") == 0)
-            i++;
+        if (cli_is(it, "set"))
+            rc = config_set_pair(&p, it->arg, err, sizeof err);
+        else if (cli_is(it, "size"))
+            set_size(&p, it->arg, &e);
+        else if (it->opt && config_key_index(it->opt->name) >= 0) /* --model ... --init */
+            rc = config_set(&p, it->opt->name, it->arg, err, sizeof err);
         if (rc != 0)
             report(&e, err);
     }
@@ -225,44 +215,44 @@ static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop
     return rc;
 }
 
-/* The path given to --restart in argv, or NULL (the last one wins). */
-static const char *restart_arg(int argc, char **argv)
-{
-    const char *path = NULL;
-    for (int i = 0; i + 1 < argc; i++)
-        if (strcmp(argv[i], "--restart") == 0)
-            path = argv[++i];
-    return path;
-}
-
-/* ripples run: the defaults (or, with --restart, the checkpoint's keys) as
- * the base, then cmd_run_keys; returns the run's exit status. */
+/* ripples run: reads the command line, takes the defaults (or, with
+ * --restart, the checkpoint's keys; the last --restart wins) as the base,
+ * then cmd_run_keys; returns the run's exit status. */
 static int cmd_run(int argc, char **argv)
 {
+    cli_args a;
+    int rc = cli_parse(&RUN_SPEC, argc, argv, &a);
+    if (rc != CLI_GO) {
+        cli_free(&a);
+        return rc == CLI_HELP ? EXIT_OK : rc;
+    }
     ripples_params p;
     run_opts ro;
     char err[2048];
     memset(&ro, 0, sizeof ro);
     params_defaults(&p);
     /* a restart's base is the checkpoint's keys, not the defaults */
-    const char *ck_path = restart_arg(argc, argv);
+    const cli_item *restart = cli_last(&a, "restart");
+    const char *ck_path = restart ? restart->arg : NULL;
     ckpt_data ck;
     if (ck_path) {
         if (ckpt_read(ck_path, &ck, err, sizeof err) != 0) {
             fprintf(stderr, "ripples run: %s\n", err);
+            cli_free(&a);
             return EXIT_USAGE;
         }
         p = ck.p;
         p.threads = 0; /* this machine's cores, unless set again: results do not depend on it */
     }
-    const int rc = cmd_run_keys(argc, argv, &p, &ro, ck_path ? &ck : NULL, ck_path);
+    rc = cmd_run_keys(&a, &p, &ro, ck_path ? &ck : NULL, ck_path);
     if (ck_path)
         ckpt_data_free(&ck);
+    cli_free(&a);
     return rc;
 }
 
-/* Runs the command argv[1] with the arguments after it; `ripples help CMD`
- * is `ripples CMD --help`. */
+/* Runs the command argv[1] with the arguments after it; `ripples help CMD
+ * [ARGS]` is `ripples CMD [ARGS] --help` (help bench --accuracy). */
 static int dispatch(int argc, char **argv)
 {
     if (argc < 2) {
@@ -271,8 +261,13 @@ static int dispatch(int argc, char **argv)
     }
     const char *cmd = argv[1];
     if (strcmp(cmd, "help") == 0 && argc >= 3 && strcmp(argv[2], "help") != 0) {
-        char *sub[] = {argv[0], argv[2], "--help", NULL};
-        return dispatch(3, sub);
+        char *sub[8] = {argv[0]}; /* "help bench --accuracy": "bench --accuracy --help" */
+        int n = 1;
+        for (int i = 2; i < argc && n < 6; i++)
+            sub[n++] = argv[i];
+        sub[n++] = "--help";
+        sub[n] = NULL;
+        return dispatch(n, sub);
     }
     if (strcmp(cmd, "run") == 0)
         return cmd_run(argc - 2, argv + 2);
@@ -303,35 +298,8 @@ static int dispatch(int argc, char **argv)
     return EXIT_USAGE;
 }
 
-/* Splits every "--name=value" of argv[1..argc) into "--name" and "value"
- * (getopt_long's two spellings), writing the arguments to out (room for
- * 2 argc + 1 pointers, NULL-terminated); the strings are argv's own, cut at
- * the '='.  Arguments without a leading "--" (values, KEY=VALUE pairs) stay
- * as they are.  Returns the new count. */
-static int split_long_options(int argc, char **argv, char **out)
-{
-    int n = 0;
-    for (int i = 0; i < argc; i++) {
-        char *eq = i > 0 && strncmp(argv[i], "--", 2) == 0 ? strchr(argv[i], '=') : NULL;
-        out[n++] = argv[i];
-        if (eq && eq > argv[i] + 2) {
-            *eq = '\0';
-            out[n++] = eq + 1;
-        }
-    }
-    out[n] = NULL;
-    return n;
-}
-
 int main(int argc, char **argv)
 {
     omp_policy_default(argv); /* before any parallel region: may re-execute */
-    char **args = malloc((2 * (size_t)argc + 1) * sizeof *args);
-    if (!args) {
-        fprintf(stderr, "ripples: out of memory\n");
-        return EXIT_FAIL;
-    }
-    const int rc = dispatch(split_long_options(argc, argv, args), args);
-    free(args);
-    return rc;
+    return dispatch(argc, argv);
 }

@@ -38,7 +38,9 @@ void manpage_write(FILE *f)
           "from the defaults, then \\fB\\-\\-config\\fR files (INI \\fIkey = value\\fR lines), "
           "then \\fB\\-\\-set\\fR and the short forms.  \\fB\\-\\-restart\\fR \\fIFILE\\fR "
           "continues the run saved in a checkpoint bit for bit.  Each command has "
-          "\\fB\\-\\-help\\fR.  The same engine is a C library (ripples.h, "
+          "\\fB\\-\\-help\\fR (\\fBripples help\\fR \\fICMD\\fR is the same); every "
+          "option takes \\fB\\-\\-opt\\fR \\fIvalue\\fR or \\fB\\-\\-opt\\fR=\\fIvalue\\fR, "
+          "written whole, and numbers take the syntax of the keys.  The same engine is a C library (ripples.h, "
           "\\fBpkg\\-config \\-\\-cflags \\-\\-libs ripples\\fR).\n"
           ".SH KEYS\n", f);
     int n;

@@ -2,17 +2,37 @@
  * lattice with other settings than the run's frames. */
 #include "render_cmd.h"
 
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "cliopt.h"
 #include "config.h"
+#include "run.h"
 #include "frames.h"
 #include "npy.h"
 #include "render.h"
 #include "version.h"
+
+static const cli_opt RENDER_OPTS[] = {
+    {"out", 0, CLI_STR, "IMAGE.png", 0, 0, 0,
+     "the image to write (required; written atomically)"},
+    {"zoom", 0, CLI_INT, "N", 1, 64, 0, "integer pixels per cell, 1..64 (default 4)"},
+    {"vmin", 0, CLI_DOUBLE, "V", -1e300, 1e300, 0,
+     "fixed colour scale, with --vmax V (default: the\n"
+     "lattice's range)"},
+    {"vmax", 0, CLI_DOUBLE, "V", -1e300, 1e300, 0, "the top of the fixed colour scale"},
+    {"no-shade", 0, CLI_FLAG, NULL, 0, 0, 0, "plain colour map, no hillshade"},
+    {"profile-row", 0, CLI_INT, "Y", 0, 65534, 0, "draw the profile of row Y below the map"},
+    {"crop", 0, CLI_STR, "X,Y,W,H", 0, 0, 0, "render only this window (periodic)"},
+    {"no-annotate", 0, CLI_FLAG, NULL, 0, 0, 0,
+     "the bare map: no strip with the colour bar, its height\n"
+     "ticks and the caption"},
+    {"annotate", 0, CLI_FLAG, NULL, 0, 0, 0, "keep the strip (the default)"},
+    {"help", 'h', CLI_FLAG, NULL, 0, 0, 0, "this text"},
+    {NULL, 0, 0, NULL, 0, 0, 0, NULL},
+};
 
 static void usage(FILE *f)
 {
@@ -20,29 +40,12 @@ static void usage(FILE *f)
             "usage: ripples render FILE.npy --out IMAGE.png [OPTIONS]\n"
             "\n"
             "Renders a saved lattice (float64, shape (H, W), e.g. final.npy) as a PNG:\n"
-            "viridis colour map of height, hillshaded with light from upwind.\n"
-            "  --out IMAGE.png        the image to write (required; written atomically)\n"
-            "  --zoom N               integer pixels per cell, 1..64 (default 4)\n"
-            "  --vmin V --vmax V      fixed colour scale (default: the lattice's range)\n"
-            "  --no-shade             plain colour map, no hillshade\n"
-            "  --profile-row Y        draw the profile of row Y below the map\n"
-            "  --crop X,Y,W,H         render only this window (periodic)\n"
-            "  --no-annotate          the bare map: no strip with the colour bar, its height\n"
-            "                         ticks and the caption (--annotate, the default,\n"
-            "                         keeps it)\n"
-            "The PNG's text chunks hold vmin, vmax and scale (docs/frames.md).\n");
+            "viridis colour map of height, hillshaded with light from upwind.\n");
+    cli_print_options(f, RENDER_OPTS, 25);
+    fprintf(f, "The PNG's text chunks hold vmin, vmax and scale (docs/frames.md).\n");
 }
 
-/* Parses a finite decimal option value (config_parse_number: no hex, inf
- * or nan); returns 0 or -1 after printing a message. */
-static int num(const char *opt, const char *s, double *v)
-{
-    if (config_parse_number(s, v) != 0) {
-        fprintf(stderr, "ripples render: %s '%s' is not a finite number\n", opt, s);
-        return -1;
-    }
-    return 0;
-}
+static const cli_spec RENDER_SPEC = {"ripples render", RENDER_OPTS, 1, "FILE.npy", usage};
 
 /* The captions of a render's strip: the colour scale, with t at the end of
  * the run for the final.npy of a run folder; then the file, and, when a
@@ -71,42 +74,30 @@ static void render_captions(const char *in, int W, int H, const render_opts *o, 
     snprintf(cap1, n1, "%s%s%s", base, model[0] ? ", " : "", model);
 }
 
-/* Parses an integer option value in [lo, hi], checked before the
- * conversion to int (a double past INT_MAX does not convert); returns 0 or
- * -1 after printing a message. */
-static int int_opt(const char *opt, const char *s, int lo, int hi, int *out)
-{
-    double v;
-    if (num(opt, s, &v) != 0)
-        return -1;
-    if (v != floor(v) || v < lo || v > hi) {
-        fprintf(stderr, "ripples render: %s %s out of range: an integer from %d to %d\n", opt, s,
-                lo, hi);
-        return -1;
-    }
-    *out = (int)v;
-    return 0;
-}
-
-/* Parses --crop "X,Y,W,H" into o: four decimal integers in [0, 65535]
- * (sscanf's %d is undefined past INT_MAX; render_rgb checks the window
- * against the lattice).  Returns 0 or -1. */
+/* Parses --crop "X,Y,W,H" into o: four whole numbers in [0, 65535], in the
+ * number syntax of every option (render_rgb checks the window against the
+ * lattice).  Returns 0 or -1. */
 static int parse_crop(const char *s, render_opts *o)
 {
+    static const cli_opt part = {"crop", 0, CLI_INT, NULL, 0, 65535, 0, NULL};
     int *f[4] = {&o->crop_x, &o->crop_y, &o->crop_w, &o->crop_h};
+    char buf[64], err[160];
     for (int k = 0; k < 4; k++) {
-        long v = 0;
-        int digits = 0;
-        for (; *s >= '0' && *s <= '9' && v <= 65535; s++, digits++)
-            v = 10 * v + (*s - '0');
-        if (!digits || v > 65535 || *s != (k < 3 ? ',' : '\0'))
+        const size_t len = strcspn(s, ",");
+        if (len == 0 || len >= sizeof buf || (k < 3) != (s[len] == ','))
             return -1;
-        *f[k] = (int)v;
-        s += k < 3;
+        memcpy(buf, s, len);
+        buf[len] = '\0';
+        cli_item it;
+        if (cli_convert(&part, buf, &it, err, sizeof err) != 0)
+            return -1;
+        *f[k] = it.i;
+        s += len + (k < 3);
     }
     return 0;
 }
 
+/* Contract in render_cmd.h. */
 int render_main(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
@@ -115,48 +106,35 @@ int render_main(int argc, char **argv)
     o.zoom = 4;
     o.annotate = 1;
     int scale = 0; /* bit 0: --vmin given, bit 1: --vmax */
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        const int has = i + 1 < argc;
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            usage(stdout);
-            return 0;
-        } else if (strcmp(a, "--out") == 0 && has) {
-            out = argv[++i];
-        } else if (strcmp(a, "--zoom") == 0 && has) {
-            if (int_opt(a, argv[++i], 1, 64, &o.zoom) != 0)
-                return 2;
-        } else if (strcmp(a, "--vmin") == 0 && has) {
-            if (num(a, argv[++i], &o.vmin) != 0)
-                return 2;
-            scale |= 1;
-        } else if (strcmp(a, "--vmax") == 0 && has) {
-            if (num(a, argv[++i], &o.vmax) != 0)
-                return 2;
-            scale |= 2;
-        } else if (strcmp(a, "--no-shade") == 0) {
+    cli_args a;
+    int rc = cli_parse(&RENDER_SPEC, argc, argv, &a);
+    for (int i = 0; rc == CLI_GO && i < a.n; i++) {
+        const cli_item *it = &a.item[i];
+        if (!it->opt)
+            in = it->arg;
+        else if (cli_is(it, "out"))
+            out = it->arg;
+        else if (cli_is(it, "zoom"))
+            o.zoom = it->i;
+        else if (cli_is(it, "vmin"))
+            o.vmin = it->d, scale |= 1;
+        else if (cli_is(it, "vmax"))
+            o.vmax = it->d, scale |= 2;
+        else if (cli_is(it, "no-shade"))
             o.shade = 0;
-        } else if (strcmp(a, "--annotate") == 0 || strcmp(a, "--no-annotate") == 0) {
-            o.annotate = a[2] == 'a';
-        } else if (strcmp(a, "--profile-row") == 0 && has) {
-            if (int_opt(a, argv[++i], 0, 65534, &o.profile_row) != 0)
-                return 2;
-        } else if (strcmp(a, "--crop") == 0 && has) {
-            if (parse_crop(argv[++i], &o) != 0) {
-                fprintf(stderr, "ripples render: --crop '%s': expected X,Y,W,H, four integers "
-                        "from 0 to 65535\n", argv[i]);
-                return 2;
-            }
-        } else if (a[0] == '-') {
-            fprintf(stderr, "ripples render: unknown option '%s' or missing value (ripples render --help)\n", a);
-            return 2;
-        } else if (!in) {
-            in = a;
-        } else {
-            fprintf(stderr, "ripples render: one FILE.npy at a time ('%s' is extra)\n", a);
-            return 2;
+        else if (cli_is(it, "annotate") || cli_is(it, "no-annotate"))
+            o.annotate = cli_is(it, "annotate");
+        else if (cli_is(it, "profile-row"))
+            o.profile_row = it->i;
+        else if (cli_is(it, "crop") && parse_crop(it->arg, &o) != 0) {
+            fprintf(stderr, "ripples render: --crop '%s': expected X,Y,W,H, four integers "
+                    "from 0 to 65535\n", it->arg);
+            rc = EXIT_USAGE;
         }
     }
+    cli_free(&a); /* in and out point into argv */
+    if (rc != CLI_GO)
+        return rc == CLI_HELP ? 0 : EXIT_USAGE;
     if (scale == 1 || scale == 2) {
         fprintf(stderr, "ripples render: a fixed colour scale needs both --vmin and --vmax "
                 "(leave both out for the lattice's own range)\n");
@@ -184,7 +162,8 @@ int render_main(int argc, char **argv)
     o.caption[1] = cap1;
     const char *keys[] = {"Software", "source"};
     const char *vals[] = {"ripples " RIPPLES_VERSION, in};
-    int iw = 0, ih = 0, rc = 0;
+    int iw = 0, ih = 0;
+    rc = 0;
     const int wr = render_png(out, h, W, H, &o, o.vmin < o.vmax ? "fixed" : "lattice", 2, keys,
                               vals, &iw, &ih, err, sizeof err);
     if (wr != 0) {

@@ -21,6 +21,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "cliopt.h"
 #include "config.h"
 #include "fit.h"
 #include "fsutil.h"
@@ -1116,6 +1117,29 @@ typedef struct {
     const char *argv0;
 } repro_cli;
 
+static const cli_opt REPRO_OPTS[] = {
+    {"quick", 0, CLI_FLAG, NULL, 0, 0, 0,
+     "a reduced table: fewer scan points, one seed, shorter runs"},
+    {"only", 0, CLI_STR, "ID,...", 0, 0, 0, "only these claims (the ids listed below)"},
+    {"jobs", 0, CLI_INT, "N", 1, 4096, 0, "child runs at once (default: one per core)"},
+    {"seeds", 0, CLI_INT, "N", 1, 1000, 0,
+     "seeds per scan point, for every claim (default: each\n"
+     "claim's)"},
+    {"out", 0, CLI_STR, "DIR", 0, 0, 0,
+     "output folder (default runs/reproduce, runs/reproduce-quick)"},
+    {"set", 0, CLI_STR, "KEY=VALUE", 0, 0, 0,
+     "a model key for every scene (e.g. flux=A, q0=1): scores a\n"
+     "calibration; applied after the scene's own keys; repeatable"},
+    {"scenes", 0, CLI_STR, "DIR", 0, 0, 0,
+     "the scene files (default data/paper, else beside the binary)"},
+    {"force", 0, CLI_FLAG, NULL, 0, 0, 0,
+     "a different table into DIR: each claim's old sweep is moved\n"
+     "aside (ripples sweep --force), nothing is deleted"},
+    {"verbose", 0, CLI_FLAG, NULL, 0, 0, 0, "the sweeps' own progress lines"},
+    {"help", 'h', CLI_FLAG, NULL, 0, 0, 0, "this text"},
+    {NULL, 0, 0, NULL, 0, 0, 0, NULL},
+};
+
 static void usage_reproduce(FILE *f)
 {
     fprintf(f,
@@ -1131,23 +1155,11 @@ static void usage_reproduce(FILE *f)
             "the same command resumes; the claims already run are judged again from their\n"
             "runs.\n"
             "\n"
-            "options:\n"
-            "  --quick          a reduced table: fewer scan points, one seed, shorter runs\n"
-            "  --only ID,...    only these claims (1-%d)\n"
-            "  --jobs N         child runs at once (default: one per core)\n"
-            "  --seeds N        seeds per scan point, for every claim (default: each\n"
-            "                   claim's)\n"
-            "  --out DIR        output folder (default runs/reproduce, runs/reproduce-quick)\n"
-            "  --set KEY=VALUE  a model key for every scene (e.g. flux=A, q0=1): scores a\n"
-            "                   calibration; applied after the scene's own keys; repeatable\n"
-            "  --scenes DIR     the scene files (default data/paper, else beside the binary)\n"
-            "  --force          a different table into DIR: each claim's old sweep is moved\n"
-            "                   aside (ripples sweep --force), nothing is deleted\n"
-            "  --verbose        the sweeps' own progress lines\n"
-            "  -h, --help       this text\n"
+            "options:\n");
+    cli_print_options(f, REPRO_OPTS, 19);
+    fprintf(f,
             "\n"
-            "claims:\n",
-            NCLAIMS);
+            "claims:\n");
     for (int i = 0; i < NCLAIMS; i++)
         config_print_wrapped(f, CLAIMS[i].claim, fprintf(f, "  %2d  ", CLAIMS[i].id), 6, 80);
     fprintf(f,
@@ -1156,98 +1168,86 @@ static void usage_reproduce(FILE *f)
             "missing, 2 bad input, 130 interrupted (rerun to resume).\n");
 }
 
+static const cli_spec REPRO_SPEC = {"ripples reproduce", REPRO_OPTS, 0, NULL, usage_reproduce};
+
+/* Marks the claims of the comma-separated list (ids 1..NCLAIMS) in c.
+ * Returns 0, or -1 after printing a message. */
 static int parse_only(repro_cli *c, const char *list)
 {
-    char buf[256];
+    static const cli_opt id = {"only", 0, CLI_INT, NULL, 1, NCLAIMS, 0, NULL};
+    char buf[256], err[160];
     snprintf(buf, sizeof buf, "%s", list);
     for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
-        char *end;
-        const long id = strtol(tok, &end, 10);
-        if (*end || id < 1 || id > NCLAIMS) {
+        cli_item it;
+        if (cli_convert(&id, tok, &it, err, sizeof err) != 0) {
             fprintf(stderr, "ripples reproduce: --only: '%s' is not a claim id (1-%d)\n", tok,
                     NCLAIMS);
             return -1;
         }
-        c->only[id] = 1;
+        c->only[it.i] = 1;
         c->any_only = 1;
     }
     return 0;
 }
 
-static int parse_count(const char *opt, const char *v, int lo, int hi, int *out)
+/* Checks one --set pair: KEY=VALUE with a known key and a valid value.
+ * Returns 0, or -1 after printing a message. */
+static int check_set(const char *kv)
 {
-    char *end;
-    const long n = strtol(v, &end, 10);
-    if (!*v || *end || n < lo || n > hi) {
-        fprintf(stderr, "ripples reproduce: %s: '%s' is not a whole number in [%d, %d]\n", opt, v,
-                lo, hi);
+    const char *eq = strchr(kv, '=');
+    char key[64];
+    ripples_params p;
+    char err[256];
+    if (!eq || (size_t)(eq - kv) >= sizeof key) {
+        fprintf(stderr, "ripples reproduce: --set '%s': expected KEY=VALUE\n", kv);
         return -1;
     }
-    *out = (int)n;
+    snprintf(key, sizeof key, "%.*s", (int)(eq - kv), kv);
+    params_defaults(&p);
+    if (config_set(&p, key, eq + 1, err, sizeof err) != 0) {
+        fprintf(stderr, "ripples reproduce: --set %s: %s\n", kv, err);
+        return -1;
+    }
     return 0;
 }
 
 /* Parses argv into *c; returns 0, 1 for --help (printed), -1 on bad input
- * (reported). */
+ * (reported: every bad value). */
 static int parse_cli(repro_cli *c, int argc, char **argv)
 {
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            usage_reproduce(stdout);
-            return 1;
-        } else if (strcmp(a, "--quick") == 0)
+    cli_args a;
+    int rc = cli_parse(&REPRO_SPEC, argc, argv, &a);
+    int bad = rc != CLI_GO;
+    for (int i = 0; rc == CLI_GO && i < a.n; i++) {
+        const cli_item *it = &a.item[i];
+        if (cli_is(it, "quick"))
             c->quick = 1;
-        else if (strcmp(a, "--force") == 0)
+        else if (cli_is(it, "force"))
             c->force = 1;
-        else if (strcmp(a, "--verbose") == 0)
+        else if (cli_is(it, "verbose"))
             c->verbose = 1;
-        else if (!v && (strcmp(a, "--only") == 0 || strcmp(a, "--jobs") == 0 ||
-                        strcmp(a, "--seeds") == 0 || strcmp(a, "--out") == 0 ||
-                        strcmp(a, "--set") == 0 || strcmp(a, "--scenes") == 0)) {
-            fprintf(stderr, "ripples reproduce: %s needs a value (ripples reproduce --help)\n", a);
-            return -1;
-        } else if (strcmp(a, "--only") == 0) {
-            if (parse_only(c, argv[++i]) != 0)
-                return -1;
-        } else if (strcmp(a, "--jobs") == 0) {
-            if (parse_count(a, argv[++i], 1, 4096, &c->jobs) != 0)
-                return -1;
-        } else if (strcmp(a, "--seeds") == 0) {
-            if (parse_count(a, argv[++i], 1, 1000, &c->seeds) != 0)
-                return -1;
-        } else if (strcmp(a, "--out") == 0)
-            c->out = argv[++i];
-        else if (strcmp(a, "--scenes") == 0)
-            c->scenes = argv[++i];
-        else if (strcmp(a, "--set") == 0) {
-            const char *kv = argv[++i];
-            const char *eq = strchr(kv, '=');
-            char key[64];
-            ripples_params p;
-            char err[256];
-            if (!eq || (size_t)(eq - kv) >= sizeof key) {
-                fprintf(stderr, "ripples reproduce: --set '%s': expected KEY=VALUE\n", kv);
-                return -1;
-            }
-            snprintf(key, sizeof key, "%.*s", (int)(eq - kv), kv);
-            params_defaults(&p);
-            if (config_set(&p, key, eq + 1, err, sizeof err) != 0) {
-                fprintf(stderr, "ripples reproduce: --set %s: %s\n", kv, err);
-                return -1;
-            }
-            if (c->nsets == MAX_SETS) {
+        else if (cli_is(it, "only"))
+            bad |= parse_only(c, it->arg) != 0;
+        else if (cli_is(it, "jobs"))
+            c->jobs = it->i;
+        else if (cli_is(it, "seeds"))
+            c->seeds = it->i;
+        else if (cli_is(it, "out"))
+            c->out = it->arg;
+        else if (cli_is(it, "scenes"))
+            c->scenes = it->arg;
+        else if (cli_is(it, "set")) {
+            if (check_set(it->arg) != 0)
+                bad = 1;
+            else if (c->nsets == MAX_SETS) {
                 fprintf(stderr, "ripples reproduce: at most %d --set\n", MAX_SETS);
-                return -1;
-            }
-            c->sets[c->nsets++] = kv;
-        } else {
-            fprintf(stderr, "ripples reproduce: unknown option '%s' (ripples reproduce --help)\n", a);
-            return -1;
+                bad = 1;
+            } else
+                c->sets[c->nsets++] = it->arg;
         }
     }
-    return 0;
+    cli_free(&a); /* the values point into argv */
+    return rc == CLI_HELP ? 1 : bad ? -1 : 0;
 }
 
 /* The scenes folder: --scenes, else data/paper under the working directory,

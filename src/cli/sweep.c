@@ -26,12 +26,57 @@
 #include <unistd.h>
 #include <dirent.h>
 
+#include "cliopt.h"
 #include "config.h"
 #include "fsutil.h"
 #include "run.h"
 #include "timer.h"
 
 
+
+static const cli_opt SWEEP_OPTS[] = {
+    {"out", 0, CLI_STR, "DIR", 0, 0, 0, "the sweep folder"},
+    {"config", 0, CLI_STR, "FILE", 0, 0, 0, "base parameters (as for ripples run); repeatable"},
+    {"set", 0, CLI_STR, "KEY=VALUE", 0, 0, 0,
+     "a base parameter, overriding the files; repeatable.  The\n"
+     "sweep's base has frames = 0 unless set; threads is\n"
+     "ignored"},
+    {"grid", 0, CLI_STR, "KEY=SPEC", 0, 0, 0,
+     "an axis; repeatable (first axis outermost).  SPEC:\n"
+     "  a,b,c           a list\n"
+     "  lo:hi:step      lo, lo+step, ... up to hi (included)\n"
+     "  lin:lo:hi:N     N evenly spaced values from lo to hi\n"
+     "  log:lo:hi:N     N log-spaced values (lo, hi > 0)\n"
+     "ranges are rounded for integer keys (duplicates dropped)"},
+    {"seeds", 0, CLI_INT, "N", 1, SWEEP_MAX_VALUES, 0,
+     "seeds s, s+1, ..., s+N-1 where s is the base seed\n"
+     "(default 1)"},
+    {"seed-list", 0, CLI_STR, "a,b,c", 0, 0, 0, "these seeds"},
+    {"jobs", 'j', CLI_INT, "N", 1, 4096, 0, "runs at once (default: see below)"},
+    {"threads-per-run", 0, CLI_INT, "N", 1, 4096, 0,
+     "threads of each run's coloured scheme (default: below)"},
+    {"force", 0, CLI_FLAG, NULL, 0, 0, 0,
+     "a different definition into DIR: move the old sweep's\n"
+     "files into DIR/old-YYYYmmdd-HHMMSS first (nothing is\n"
+     "deleted); with --job-index: redo the run even if it\n"
+     "finished"},
+    {"quiet", 'q', CLI_FLAG, NULL, 0, 0, 0,
+     "no progress and no summary (failures are still reported)"},
+    {"emit-jobs", 0, CLI_STR, "FILE", 0, 0, 0,
+     "define the sweep in DIR and write one command line per\n"
+     "unfinished run to FILE (for GNU parallel, Slurm arrays)"},
+    {"job-index", 0, CLI_INT, "I", 0, SWEEP_MAX_RUNS - 1, 0,
+     "run exactly run I of DIR/sweep.ini (exit status: the\n"
+     "run's)"},
+    {"collect", 0, CLI_OPTSTR, "[DIR]", 0, 0, 0,
+     "rebuild DIR/results.csv from the run folders, run nothing"},
+    {"plot", 0, CLI_STR, "Y:X[:LINE]", 0, 0, 0,
+     "DIR/plot-Y-vs-X[-by-LINE].png: results column Y against\n"
+     "X, mean and standard error over the rows sharing X (and\n"
+     "LINE); the columns are checked before the first run"},
+    {"help", 'h', CLI_FLAG, NULL, 0, 0, 0, "this text"},
+    {NULL, 0, 0, NULL, 0, 0, 0, NULL},
+};
 
 static void usage_sweep(FILE *f)
 {
@@ -49,37 +94,9 @@ static void usage_sweep(FILE *f)
             "end-of-run measurements.  Rerunning the same command resumes: finished runs are\n"
             "skipped, unfinished ones redone.  docs/sweeps.md has the details and recipes.\n"
             "\n"
-            "options:\n"
-            "  --out DIR            the sweep folder\n"
-            "  --config FILE        base parameters (as for ripples run); repeatable\n"
-            "  --set KEY=VALUE      a base parameter, overriding the files; repeatable.  The\n"
-            "                       sweep's base has frames = 0 unless set; threads is\n"
-            "                       ignored\n"
-            "  --grid KEY=SPEC      an axis; repeatable (first axis outermost).  SPEC:\n"
-            "                         a,b,c           a list\n"
-            "                         lo:hi:step      lo, lo+step, ... up to hi (included)\n"
-            "                         lin:lo:hi:N     N evenly spaced values from lo to hi\n"
-            "                         log:lo:hi:N     N log-spaced values (lo, hi > 0)\n"
-            "                       ranges are rounded for integer keys (duplicates dropped)\n"
-            "  --seeds N            seeds s, s+1, ..., s+N-1 where s is the base seed\n"
-            "                       (default 1)\n"
-            "  --seed-list a,b,c    these seeds\n"
-            "  --jobs N             runs at once (default: see below)\n"
-            "  --threads-per-run N  threads of each run's coloured scheme (default: below)\n"
-            "  --force              a different definition into DIR: move the old sweep's\n"
-            "                       files into DIR/old-YYYYmmdd-HHMMSS first (nothing is\n"
-            "                       deleted); with --job-index: redo the run even if it\n"
-            "                       finished\n"
-            "  --quiet              no progress and no summary (failures are still reported)\n"
-            "  --emit-jobs FILE     define the sweep in DIR and write one command line per\n"
-            "                       unfinished run to FILE (for GNU parallel, Slurm arrays)\n"
-            "  --job-index I        run exactly run I of DIR/sweep.ini (exit status: the\n"
-            "                       run's)\n"
-            "  --collect [DIR]      rebuild DIR/results.csv from the run folders, run nothing\n"
-            "  --plot Y:X[:LINE]    DIR/plot-Y-vs-X[-by-LINE].png: results column Y against\n"
-            "                       X, mean and standard error over the rows sharing X (and\n"
-            "                       LINE); the columns are checked before the first run\n"
-            "  -h, --help           this text\n"
+            "options:\n");
+    cli_print_options(f, SWEEP_OPTS, 23);
+    fprintf(f,
             "\n"
             "scheduling: with neither --jobs nor --threads-per-run, runs of W*H <= 512*512,\n"
             "or at least as many unfinished runs as cores, go one per core on 1 thread each;\n"
@@ -103,82 +120,60 @@ static int add_item(const char **list, int *n, int max, const char *v, const cha
     return 0;
 }
 
-/* Parses a whole number in [lo, hi] from s; 0 or -1. */
-static int whole(const char *s, long lo, long hi, long *out)
-{
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (end == s || *end || errno || v < lo || v > hi)
-        return -1;
-    *out = v;
-    return 0;
-}
+static const cli_spec SWEEP_SPEC = {"ripples sweep", SWEEP_OPTS, 1, "DIR", usage_sweep};
 
 /* Fills *c from argv.  Returns 0, 1 for --help (printed), or 2 with a message. */
 static int parse_cli(sweep_cli *c, int argc, char **argv)
 {
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        long v;
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            usage_sweep(stdout);
-            return 1;
-        } else if (strcmp(a, "--force") == 0) {
+    cli_args a;
+    int rc = cli_parse(&SWEEP_SPEC, argc, argv, &a);
+    const char *pos = NULL; /* the DIR of "--collect DIR" */
+    for (int i = 0; rc == CLI_GO && i < a.n; i++) {
+        const cli_item *it = &a.item[i];
+        const char *v = it->arg;
+        if (!it->opt)
+            pos = v;
+        else if (cli_is(it, "force"))
             c->force = 1;
-        } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
+        else if (cli_is(it, "quiet"))
             c->quiet = 1;
-        } else if (strcmp(a, "--collect") == 0) {
+        else if (cli_is(it, "collect")) {
             c->collect = 1;
-            if (i + 1 < argc && argv[i + 1][0] != '-')
-                c->out = argv[++i];
-        } else if (i + 1 >= argc) {
-            fprintf(stderr, "ripples sweep: %s %s (ripples sweep --help)\n", a,
-                    strncmp(a, "--", 2) == 0 ? "needs a value, or is unknown" : "is not an option");
-            return 2;
-        } else if (strcmp(a, "--out") == 0) {
-            c->out = argv[++i];
-        } else if (strcmp(a, "--config") == 0) {
-            if (add_item(c->configs, &c->nconfigs, SWEEP_MAX_LIST, argv[++i], "--config") != 0)
-                return 2;
-        } else if (strcmp(a, "--set") == 0) {
-            if (add_item(c->sets, &c->nsets, SWEEP_MAX_LIST, argv[++i], "--set") != 0)
-                return 2;
-        } else if (strcmp(a, "--grid") == 0) {
-            if (add_item(c->grids, &c->ngrids, SWEEP_MAX_AXES, argv[++i], "--grid") != 0)
-                return 2;
-        } else if (strcmp(a, "--plot") == 0) {
-            if (add_item(c->plots, &c->nplots, SWEEP_MAX_LIST, argv[++i], "--plot") != 0)
-                return 2;
-        } else if (strcmp(a, "--seeds") == 0) {
-            if (whole(argv[++i], 1, SWEEP_MAX_VALUES, &c->nseeds) != 0) {
-                fprintf(stderr, "ripples sweep: --seeds '%s': expected a count from 1 to %d\n",
-                        argv[i], SWEEP_MAX_VALUES);
-                return 2;
-            }
-        } else if (strcmp(a, "--seed-list") == 0) {
-            c->seed_list = argv[++i];
-        } else if (strcmp(a, "--jobs") == 0 || strcmp(a, "-j") == 0 ||
-                   strcmp(a, "--threads-per-run") == 0) {
-            if (whole(argv[++i], 1, 4096, &v) != 0) {
-                fprintf(stderr, "ripples sweep: %s '%s': expected a count from 1 to 4096\n", a,
-                        argv[i]);
-                return 2;
-            }
-            *(a[2] == 't' ? &c->threads : &c->jobs) = (int)v;
-        } else if (strcmp(a, "--emit-jobs") == 0) {
-            c->emit_jobs = argv[++i];
-        } else if (strcmp(a, "--job-index") == 0) {
-            if (whole(argv[++i], 0, SWEEP_MAX_RUNS - 1, &c->job_index) != 0) {
-                fprintf(stderr, "ripples sweep: --job-index '%s': expected a run index >= 0\n",
-                        argv[i]);
-                return 2;
-            }
-        } else {
-            fprintf(stderr, "ripples sweep: unknown option '%s' (ripples sweep --help)\n", a);
-            return 2;
-        }
+            if (v)
+                c->out = v;
+        } else if (cli_is(it, "out"))
+            c->out = v;
+        else if (cli_is(it, "config"))
+            rc = add_item(c->configs, &c->nconfigs, SWEEP_MAX_LIST, v, "--config") ? 2 : 0;
+        else if (cli_is(it, "set"))
+            rc = add_item(c->sets, &c->nsets, SWEEP_MAX_LIST, v, "--set") ? 2 : 0;
+        else if (cli_is(it, "grid"))
+            rc = add_item(c->grids, &c->ngrids, SWEEP_MAX_AXES, v, "--grid") ? 2 : 0;
+        else if (cli_is(it, "plot"))
+            rc = add_item(c->plots, &c->nplots, SWEEP_MAX_LIST, v, "--plot") ? 2 : 0;
+        else if (cli_is(it, "seeds"))
+            c->nseeds = it->i;
+        else if (cli_is(it, "seed-list"))
+            c->seed_list = v;
+        else if (cli_is(it, "jobs"))
+            c->jobs = it->i;
+        else if (cli_is(it, "threads-per-run"))
+            c->threads = it->i;
+        else if (cli_is(it, "emit-jobs"))
+            c->emit_jobs = v;
+        else if (cli_is(it, "job-index"))
+            c->job_index = it->i;
     }
+    cli_free(&a); /* the values point into argv */
+    if (rc != CLI_GO)
+        return rc;
+    if (pos && !c->collect) {
+        fprintf(stderr, "ripples sweep: unexpected argument '%s' (a folder is --out DIR, or "
+                "--collect DIR)\n", pos);
+        return 2;
+    }
+    if (pos)
+        c->out = pos;
     if (!c->out) {
         fprintf(stderr, "ripples sweep: --out DIR is required (ripples sweep --help)\n");
         return 2;

@@ -345,8 +345,8 @@ int sweep_parse_seeds(const char *list, uint64_t **seeds, int *n, char *err, siz
         snprintf(err, errlen, "out of memory");
         return -1;
     }
-    for (int i = 0; i < ax.n; i++)
-        (*seeds)[i] = strtoull(ax.vals[i], NULL, 10);
+    for (int i = 0; i < ax.n; i++) /* canonical digits (sweep_format_key), read as config does */
+        (void)config_parse_u64(ax.vals[i], &(*seeds)[i]);
     *n = ax.n;
     sweep_axis_free(&ax);
     return 0;

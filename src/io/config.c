@@ -280,9 +280,8 @@ int config_parse_number(const char *s, double *out)
     return 0;
 }
 
-/* Parses an unsigned 64-bit integer: plain digits exactly, or a floating form
- * that is an exact integer ("1e7").  Returns 0 or -1. */
-static int parse_u64(const char *s, uint64_t *out)
+/* Contract in config.h. */
+int config_parse_u64(const char *s, uint64_t *out)
 {
     int digits = *s != '\0';
     for (const char *c = s; *c; c++)
@@ -411,7 +410,7 @@ int config_set(ripples_params *p, const char *name, const char *value, char *err
     case KT_INT:
     case KT_U64: {
         uint64_t v;
-        if (parse_u64(value, &v) != 0) {
+        if (config_parse_u64(value, &v) != 0) {
             snprintf(err, errlen, "%s = '%s' is not a non-negative integer%s; valid range %s", name,
                      value, count_hint(k), range);
             return -1;

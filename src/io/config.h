@@ -73,6 +73,11 @@ int config_typo_distance(const char *a, const char *b);
  * no inf or nan, no blanks.  Returns 0, or -1 (nothing stored). */
 int config_parse_number(const char *s, double *out);
 
+/* Parses an unsigned 64-bit integer: plain digits exactly (all of 0..2^64-1),
+ * or a form config_parse_number reads that is an exact integer ("1e7").
+ * Returns 0, or -1 (nothing stored). */
+int config_parse_u64(const char *s, uint64_t *out);
+
 /* The smallest SCA tau the build can honour: 0 for double heights; for float
  * heights the largest ulp of any |h| <= |h0| + noise + 8, 2^(floor(log2 X) - 23)
  * (9.5e-7 at the defaults).  Below it a bond at tan(theta_r) + (tau, ulp] is

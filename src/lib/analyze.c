@@ -1,10 +1,10 @@
-/* analyze.c - `ripples analyze`: reads a .npy lattice and prints its ripple
- * measurements (analysis.h) and whole-lattice observables (observe.h). */
+/* analyze.c - the measurements of `ripples analyze` (src/cli/analyze_cmd.c)
+ * and of the library: a lattice's ripple measurements (analysis.h, crests.h)
+ * and whole-lattice observables (observe.h), and the fits of a series. */
 #include "analyze.h"
 
 #include <math.h>
 #include <stdio.h>
-#include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -15,24 +15,7 @@
 #include "npy.h"
 #include "observe.h"
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: ripples analyze FILE.npy|RUNDIR [--prominence P] [--fit-from T]\n"
-            "                       [--fit-to T] [--defects]\n"
-            "\n"
-            "Prints one 'name = value' line per measurement of the lattice in FILE.npy\n"
-            "(float64, shape (H, W), e.g. a run's final.npy); definitions in\n"
-            "docs/observables.md.  Given a run folder, measures RUNDIR/final.npy and fits\n"
-            "RUNDIR/series.csv: h_max(t) = a - b exp(-t/c) (the paper's Eq. 9) and a\n"
-            "straight line h_max = slope t + intercept, over t in [T_from, T_to]\n"
-            "(default: the whole series); docs/fits.md.\n"
-            "  --defects        also list every kink and antikink: 'defect_NNN = KIND X Y\n"
-            "                   BRANCH' (crest cell, branch length in rows)\n"
-            "  --prominence P   least crest prominence, height units (default: half the\n"
-            "                   rms roughness, which ignores cell-scale noise)\n");
-}
-
+/* Contract in analyze.h. */
 int analyze_write_fits(FILE *f, const char *series, double t_from, double t_to, char *err,
                        size_t errlen)
 {
@@ -141,92 +124,4 @@ int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom)
                     m.value[i]);
     }
     return 0;
-}
-
-/* Lists the defects of h as "defect_NNN = kink|antikink X Y BRANCH" lines
- * (prominence < 0: crests_measure's default, half the rms roughness, the
- * same as analyze_write_lattice's).  Returns 0, or -1 (lattice too small,
- * no memory). */
-static int write_defects(FILE *f, const double *h, int W, int H, double prom)
-{
-    crests_result cr;
-    if (W < 3 || H < 3 || crests_measure(h, W, H, prom, &cr) != 0)
-        return -1;
-    for (int i = 0; i < cr.ndefects; i++) {
-        const crest_defect *d = &cr.defects[i];
-        fprintf(f, "defect_%03d = %s %d %d %d\n", i + 1,
-                d->kind == DEFECT_KINK ? "kink" : "antikink", d->x, d->y, d->branch);
-    }
-    crests_result_free(&cr);
-    return 0;
-}
-
-int analyze_main(int argc, char **argv)
-{
-    const char *path = NULL;
-    double prom = -1.0, t_from = 0.0, t_to = 1e300;
-    int list_defects = 0;
-    for (int i = 0; i < argc; i++) {
-        if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
-            usage(stdout);
-            return 0;
-        } else if (strcmp(argv[i], "--defects") == 0) {
-            list_defects = 1;
-        } else if (strcmp(argv[i], "--prominence") == 0 && i + 1 < argc) {
-            char *end;
-            prom = strtod(argv[++i], &end);
-            if (*end != '\0' || !(prom >= 0)) {
-                fprintf(stderr, "ripples analyze: --prominence '%s' is not a number >= 0\n", argv[i]);
-                return 2;
-            }
-        } else if ((strcmp(argv[i], "--fit-from") == 0 || strcmp(argv[i], "--fit-to") == 0) &&
-                   i + 1 < argc) {
-            char *end;
-            const double v = strtod(argv[i + 1], &end);
-            if (*end != '\0' || !(v >= 0)) {
-                fprintf(stderr, "ripples analyze: %s '%s' is not a time >= 0\n", argv[i], argv[i + 1]);
-                return 2;
-            }
-            *(strcmp(argv[i], "--fit-from") == 0 ? &t_from : &t_to) = v;
-            i++;
-        } else if (argv[i][0] == '-') {
-            fprintf(stderr, "ripples analyze: unknown option '%s' (ripples analyze --help)\n", argv[i]);
-            return 2;
-        } else if (!path) {
-            path = argv[i];
-        } else {
-            fprintf(stderr, "ripples analyze: one FILE.npy at a time ('%s' is extra)\n", argv[i]);
-            return 2;
-        }
-    }
-    if (!path) {
-        usage(stderr);
-        return 2;
-    }
-    char npy[4200], series[4200];
-    struct stat st;
-    const int is_dir = stat(path, &st) == 0 && S_ISDIR(st.st_mode);
-    snprintf(npy, sizeof npy, is_dir ? "%s/final.npy" : "%s", path);
-    snprintf(series, sizeof series, "%s/series.csv", path);
-    double *h = NULL;
-    int H, W;
-    char err[2048];
-    if (npy_read(npy, &h, &H, &W, err, sizeof err) != 0) {
-        fprintf(stderr, "ripples analyze: %s\n", err);
-        return 2;
-    }
-    printf("file = %s\n", npy);
-    int rc = 0;
-    if (analyze_write_lattice(stdout, h, W, H, prom) != 0) {
-        fprintf(stderr, "ripples analyze: out of memory for a %d x %d lattice\n", W, H);
-        rc = 2;
-    } else if (is_dir && analyze_write_fits(stdout, series, t_from, t_to, err, sizeof err) != 0) {
-        fprintf(stderr, "ripples analyze: %s\n", err);
-        rc = 2;
-    } else if (list_defects && write_defects(stdout, h, W, H, prom) != 0) {
-        fprintf(stderr, "ripples analyze: cannot trace the crests of a %d x %d lattice\n", W, H);
-        rc = 2;
-    }
-    free(h);
-    return rc;
 }

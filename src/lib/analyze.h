@@ -1,5 +1,5 @@
-/* analyze.h - `ripples analyze FILE.npy`: the measurements of analysis.h on a
- * saved lattice, one "name = value" line each. */
+/* analyze.h - the measurements of analysis.h on a lattice, one "name = value"
+ * line each (`ripples analyze`, src/cli/analyze_cmd.c; the library). */
 #ifndef RIPPLES_ANALYZE_H
 #define RIPPLES_ANALYZE_H
 
@@ -34,9 +34,5 @@ int analyze_write_lattice(FILE *f, const double *h, int W, int H, double promine
  * message in err when the series cannot be read. */
 int analyze_write_fits(FILE *f, const char *series, double t_from, double t_to, char *err,
                        size_t errlen);
-
-/* Runs the subcommand on argv[0..argc) (the words after "analyze").  Returns
- * the exit status: 0, or 2 for bad options or an unreadable/malformed file. */
-int analyze_main(int argc, char **argv);
 
 #endif
