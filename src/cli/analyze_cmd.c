@@ -42,6 +42,12 @@ static void usage(FILE *f)
 
 static const cli_spec ANALYZE_SPEC = {"ripples analyze", ANALYZE_OPTS, 1, "FILE.npy", usage};
 
+/* Contract in analyze_cmd.h. */
+const cli_spec *analyze_cli_spec(void)
+{
+    return &ANALYZE_SPEC;
+}
+
 /* Lists the defects of h as "defect_NNN = kink|antikink X Y BRANCH" lines
  * (prominence < 0: crests_measure's default, half the rms roughness, the
  * same as analyze_write_lattice's).  Returns 0, or -1 (lattice too small,

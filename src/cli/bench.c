@@ -169,6 +169,12 @@ static void usage_bench(FILE *f)
 
 static const cli_spec BENCH_SPEC = {"ripples bench", BENCH_OPTS, 0, NULL, usage_bench};
 
+/* Contract in bench.h. */
+const cli_spec *bench_cli_spec(void)
+{
+    return &BENCH_SPEC;
+}
+
 /* The parameters every case starts from: the paper's defaults (params_defaults)
  * with the --set pairs applied in order.  The pairs were checked when the
  * options were read. */

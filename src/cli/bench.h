@@ -16,6 +16,8 @@
 #ifndef RIPPLES_BENCH_H
 #define RIPPLES_BENCH_H
 
+struct cli_spec;
+
 #include <stddef.h>
 
 /* Runs `ripples bench` with the options after the subcommand (argc/argv exclude
@@ -24,6 +26,9 @@
  * verification passed, 1 on a runtime failure or an INVALID verification, 2 on
  * bad options. */
 int bench_main(int argc, char **argv);
+
+/* The options of `ripples bench` (cliopt.h), for the man page. */
+const struct cli_spec *bench_cli_spec(void);
 
 /* The output costs (bench_frames.c): a 150 x 150 frame drawn at once and with
  * the run-wide scale, a merge-capture check, and their share of the default
@@ -37,6 +42,9 @@ int bench_frames(int repeats, double sca_rate, char *err, size_t n);
  * writes bench/accuracy.csv and bench/accuracy.png (or --csv, --png).  Returns
  * 0, 1 when a method failed or an output could not be written, 2 on bad options. */
 int bench_accuracy_main(int argc, char **argv);
+
+/* The options of `ripples bench --accuracy` (cliopt.h), for the man page. */
+const struct cli_spec *bench_accuracy_cli_spec(void);
 
 /* The chart `ripples bench --accuracy` draws, rebuilt from a CSV it wrote
  * (as --replot does): for tests of the chart.  Returns the plot (plot_free

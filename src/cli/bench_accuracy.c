@@ -161,6 +161,12 @@ static void usage_accuracy(FILE *f)
 
 static const cli_spec ACC_SPEC = {"ripples bench --accuracy", ACC_OPTS, 0, NULL, usage_accuracy};
 
+/* Contract in bench.h. */
+const cli_spec *bench_accuracy_cli_spec(void)
+{
+    return &ACC_SPEC;
+}
+
 /* Copies path v of option `opt` into dst (RIPPLES_PATH_MAX).  Returns 0, or
  * -1 after printing a message (empty, or too long). */
 static int acc_path(char *dst, const char *opt, const char *v)

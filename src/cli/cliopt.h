@@ -38,7 +38,7 @@ typedef struct {
 
 /* One subcommand: its name in messages, its options, how many positional
  * arguments it takes and their name, and its --help. */
-typedef struct {
+typedef struct cli_spec {
     const char *cmd;          /* "ripples bench" */
     const cli_opt *opts;      /* an option named "help" prints usage and stops */
     int max_pos;              /* positional arguments allowed */

@@ -1,7 +1,16 @@
 /* manpage.c - the roff manual page ripples.1 from the key table (manpage.h). */
 #include "manpage.h"
 
+#include <string.h>
+
+#include "analyze_cmd.h"
+#include "bench.h"
+#include "cliopt.h"
 #include "config.h"
+#include "render_cmd.h"
+#include "reproduce.h"
+#include "run_cmd.h"
+#include "sweep.h"
 #include "version.h"
 
 /* Writes s with roff's special characters escaped: backslashes, hyphens
@@ -18,6 +27,46 @@ static void roff(FILE *f, const char *s)
             fputs("\\-", f);
         else
             fputc(*s, f);
+    }
+}
+
+/* Writes the options of command s (its cliopt table, the one its --help and
+ * its parser use) as a subsection: a .TP entry per option with help, the
+ * help's lines as they are (a line that starts with a blank starts a new
+ * output line in roff too, which keeps --grid's table; the line after such
+ * lines gets a break of its own). */
+static void write_options(FILE *f, const cli_spec *s)
+{
+    fputs(".SS ", f);
+    roff(f, s->cmd);
+    fputc('\n', f);
+    for (const cli_opt *o = s->opts; o->name; o++) {
+        if (!o->help)
+            continue;
+        fputs(".TP\n", f);
+        if (o->short_name)
+            fprintf(f, "\\fB\\-%c\\fR, ", o->short_name);
+        fputs("\\fB\\-\\-", f);
+        roff(f, o->name);
+        fputs("\\fR", f);
+        if (o->arg) {
+            fputs(" \\fI", f);
+            roff(f, o->arg);
+            fputs("\\fR", f);
+        }
+        fputc('\n', f);
+        int indented = 0; /* the line before started with a blank */
+        for (const char *line = o->help; *line;) {
+            char buf[256];
+            const size_t len = strcspn(line, "\n");
+            snprintf(buf, sizeof buf, "%.*s", (int)len, line);
+            if (indented && buf[0] != ' ')
+                fputs(".br\n", f); /* the text after a table starts a line */
+            indented = buf[0] == ' ';
+            roff(f, buf);
+            fputc('\n', f);
+            line += len + (line[len] == '\n');
+        }
     }
 }
 
@@ -42,7 +91,13 @@ void manpage_write(FILE *f)
           "option takes \\fB\\-\\-opt\\fR \\fIvalue\\fR or \\fB\\-\\-opt\\fR=\\fIvalue\\fR, "
           "written whole, and numbers take the syntax of the keys.  The same engine is a C library (ripples.h, "
           "\\fBpkg\\-config \\-\\-cflags \\-\\-libs ripples\\fR).\n"
-          ".SH KEYS\n", f);
+          ".SH OPTIONS\n", f);
+    const cli_spec *cmds[] = {run_cli_spec(),       bench_cli_spec(),   bench_accuracy_cli_spec(),
+                              sweep_cli_spec(),     reproduce_cli_spec(), analyze_cli_spec(),
+                              render_cli_spec()};
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+        write_options(f, cmds[i]);
+    fputs(".SH KEYS\n", f);
     int n;
     const config_key *k = config_keys(&n);
     char range[96];

@@ -1,6 +1,7 @@
 /* manpage.h - `ripples man`: the manual page ripples.1, in roff, generated
- * from the key table (config.h) so that it lists exactly the keys, defaults
- * and ranges of `ripples run --help`; make install installs it. */
+ * from the key table (config.h) and the commands' option tables (cliopt.h)
+ * so that it lists exactly the keys, defaults, ranges and options of the
+ * commands' --help; make install installs it. */
 #ifndef RIPPLES_MANPAGE_H
 #define RIPPLES_MANPAGE_H
 

@@ -47,6 +47,12 @@ static void usage(FILE *f)
 
 static const cli_spec RENDER_SPEC = {"ripples render", RENDER_OPTS, 1, "FILE.npy", usage};
 
+/* Contract in render_cmd.h. */
+const cli_spec *render_cli_spec(void)
+{
+    return &RENDER_SPEC;
+}
+
 /* The captions of a render's strip: the colour scale, with t at the end of
  * the run for the final.npy of a run folder; then the file, and, when a
  * params.ini of the same size lies beside it, the model line of the run's

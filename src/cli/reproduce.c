@@ -1170,6 +1170,12 @@ static void usage_reproduce(FILE *f)
 
 static const cli_spec REPRO_SPEC = {"ripples reproduce", REPRO_OPTS, 0, NULL, usage_reproduce};
 
+/* Contract in reproduce.h. */
+const cli_spec *reproduce_cli_spec(void)
+{
+    return &REPRO_SPEC;
+}
+
 /* Marks the claims of the comma-separated list (ids 1..NCLAIMS) in c.
  * Returns 0, or -1 after printing a message. */
 static int parse_only(repro_cli *c, const char *list)

@@ -122,6 +122,12 @@ static int add_item(const char **list, int *n, int max, const char *v, const cha
 
 static const cli_spec SWEEP_SPEC = {"ripples sweep", SWEEP_OPTS, 1, "DIR", usage_sweep};
 
+/* Contract in sweep.h. */
+const cli_spec *sweep_cli_spec(void)
+{
+    return &SWEEP_SPEC;
+}
+
 /* Fills *c from argv.  Returns 0, 1 for --help (printed), or 2 with a message. */
 static int parse_cli(sweep_cli *c, int argc, char **argv)
 {

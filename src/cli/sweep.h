@@ -21,6 +21,8 @@
 #ifndef RIPPLES_SWEEP_H
 #define RIPPLES_SWEEP_H
 
+struct cli_spec;
+
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -161,5 +163,8 @@ int sweep_plot(const sweep_table *t, const char *y, const char *x, const char *l
  * Returns the exit status (docs/sweeps.md): 0 every run ok, 1 a run failed
  * or is missing, 2 bad input or a refused folder, 130 interrupted. */
 int sweep_main(int argc, char **argv, const char *argv0);
+
+/* The options of `ripples sweep` (cliopt.h), for the man page. */
+const struct cli_spec *sweep_cli_spec(void);
 
 #endif
