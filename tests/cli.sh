@@ -335,6 +335,7 @@ expect_fail sweep_nearest_option 2 "unknown option '--grdi': did you mean '--gri
 expect_fail reproduce_nearest_option 2 "unknown option '--seed': did you mean '--seeds'\\?" "$R" reproduce --seed 2
 expect_fail analyze_nearest_option 2 "unknown option '--defect': did you mean '--defects'\\?" "$R" analyze r1 --defect
 expect_fail render_nearest_option 2 "unknown option '--zom': did you mean '--zoom'\\?" "$R" render r1/final.npy --zom 2
+expect_fail one_dash_long_name 2 "unknown option '-size': did you mean '--size'\\?" "$R" run -size 5
 expect_fail flag_takes_no_value 2 "--force takes no value" "$R" run --force=1
 expect_fail missing_value_equals 2 "--out needs a value" "$R" sweep --out
 expect_fail extra_argument 2 "unexpected argument 'foo'" "$R" run foo

@@ -90,9 +90,9 @@ int cli_parse_size(const char *s, int lo, int hi, int *W, int *H)
     return 0;
 }
 
-/* Prints "CMD: unknown option 'ELEM'" for the argument elem, with the option
- * of t nearest to its name suggested when one is close (a typo, or a
- * beginning of the name). */
+/* Prints "CMD: unknown option 'ELEM'" for the argument elem (up to a '='),
+ * with the option of s nearest to its name suggested when one is close: a
+ * typo, a beginning of the name, or a long name with one dash ("-size"). */
 static void unknown_option(const cli_spec *s, const char *elem)
 {
     const char *name = elem + strspn(elem, "-");
@@ -167,6 +167,9 @@ static int read_args(const cli_spec *s, int ac, char **av, const struct option *
     optind = 0; /* glibc: start afresh, for a second command line in one process */
     opterr = 0;
     for (;;) {
+        /* no permutation ("-" first): the option getopt_long reads next is in
+         * av[optind], or av[1] on the first call (optind 0) */
+        const char *elem = av[optind > 0 ? optind : 1];
         const int c = getopt_long(ac, av, shorts, lo, NULL);
         if (c == -1)
             break;
@@ -193,16 +196,17 @@ static int read_args(const cli_spec *s, int ac, char **av, const struct option *
                 fprintf(stderr, "%s: -%c needs a value (%s --help)\n", s->cmd, optopt, s->cmd);
             else if (optopt >= LONG_BASE)
                 fprintf(stderr, "%s: --%s takes no value ('%s')\n", s->cmd, o->name, av[optind - 1]);
+            else if (optopt && elem[1] != '-' && strlen(elem) > 2 && elem[1] == optopt)
+                unknown_option(s, elem); /* "-size": a long name with one dash? */
             else if (optopt)
                 fprintf(stderr, "%s: unknown option '-%c' (%s --help lists them)\n", s->cmd, optopt,
                         s->cmd);
             else
-                unknown_option(s, av[optind - 1]);
+                unknown_option(s, elem);
             return EXIT_USAGE;
         }
         const cli_opt *o = c >= LONG_BASE ? &s->opts[c - LONG_BASE] : short_opt(s, c);
         if (c >= LONG_BASE) { /* written whole: getopt_long also takes a unique beginning */
-            const char *elem = optarg && optarg == av[optind - 1] ? av[optind - 2] : av[optind - 1];
             const size_t len = strcspn(elem + 2, "=");
             if (len != strlen(o->name)) {
                 unknown_option(s, elem);
