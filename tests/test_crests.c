@@ -1,6 +1,8 @@
 /* test_crests.c - crest lines, defects, tracking and pattern drift on
  * surfaces with known answers (crests.h). */
 #include "crests.h"
+#include "drift.h"
+#include "tracker.h"
 #include "harness.h"
 
 #include <stdint.h>

@@ -1,7 +1,7 @@
 /* drift.c - the shift of the ripple pattern between two snapshots, from
- * their cross-correlation along x (contracts in crests.h, "pattern drift";
+ * their cross-correlation along x (contracts in drift.h;
  * definitions in docs/observables.md). */
-#include "crests.h"
+#include "drift.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "analysis.h"
+#include "drift.h"
 
 int sampler_open(sampler *sm, const ripples_params *p, const char *dir, char *err, size_t errlen)
 {

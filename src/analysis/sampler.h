@@ -6,8 +6,8 @@
  *                  antikinks, defect density, and the drift of the pattern
  *                  since a snapshot taken `speed_lag` iterations before the
  *                  sample (a short lag, so that the drift stays well under
- *                  half a wavelength: pattern_shift in crests.h);
- *   track_every    defects fed to a tracker (crests.h) for life-times.
+ *                  half a wavelength: pattern_shift in drift.h);
+ *   track_every    defects fed to a tracker (tracker.h) for life-times.
  *
  * The run driver calls sampler_next_stop to know where it must stop, and at
  * every stop where sampler_due says so, sampler_step with the heights it
@@ -20,7 +20,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#include "crests.h"
+#include "tracker.h"
 #include "fsutil.h"
 #include "params.h"
 #include "scheme.h"

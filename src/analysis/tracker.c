@@ -1,7 +1,7 @@
 /* tracker.c - defects followed from snapshot to snapshot: births, deaths
- * and lives (contracts in crests.h, "defect tracking"; definitions in
+ * and lives (contracts in tracker.h; definitions in
  * docs/observables.md). */
-#include "crests.h"
+#include "tracker.h"
 
 #include <math.h>
 #include <stdlib.h>

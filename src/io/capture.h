@@ -14,7 +14,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "crests.h"
+#include "tracker.h"
 
 typedef struct {
     int W, H, rows, nbands;
@@ -37,7 +37,7 @@ int merge_detector_update(merge_detector *d, const double *h, double prominence,
 
 void merge_detector_free(merge_detector *d);
 
-/* The defect trigger of merge capture: a tracker (crests.h) fed at every
+/* The defect trigger of merge capture: a tracker (tracker.h) fed at every
  * check, which reports defects that disappear after living at least
  * `min_life` time units, so that the noise's flickering defects (most live
  * one check: docs/observables.md) do not trigger bursts.  Manifest: was
