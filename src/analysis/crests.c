@@ -68,20 +68,68 @@ static int add_edge(graph *g, int a, int b, int dy)
     return 0;
 }
 
+/* 1: every scan walks its whole row, the reference that
+ * tests/test_crests_window.c holds row_window's scans to. */
+#ifndef CRESTS_WHOLE_ROWS
+#define CRESTS_WHOLE_ROWS 0
+#endif
+
+/* The first node of row nodes [lo, hi) with nx >= v (hi if none); the
+ * row's nodes are sorted by x. */
+static int first_at_or_after(const graph *g, int lo, int hi, int v)
+{
+    while (lo < hi) {
+        const int mid = lo + (hi - lo) / 2;
+        if (g->nx[mid] < v)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* The nodes of row y within r columns of column x (0 <= x < W, periodic),
+ * as at most two index ranges [a[k], b[k]) that together hold every such
+ * node and list them in increasing index order, so that a scan over them
+ * meets the candidates in the order a scan of the whole row would (and so
+ * keeps its "first on ties").  A scan whose test needs |dx| <= r may skip
+ * the rest of the row: rows hold up to W / 2 crests, and whole-row scans
+ * made the linking quadratic in the row length.  Returns the count. */
+static int row_window(const graph *g, int y, int x, int r, int a[2], int b[2])
+{
+    const int lo = g->row0[y], hi = g->row0[y + 1], W = g->W;
+    if (r < 0)
+        return 0;
+    if (CRESTS_WHOLE_ROWS || 2 * (long)r + 1 >= W) {
+        a[0] = lo, b[0] = hi;
+        return 1;
+    }
+    const int x0 = x - r, x1 = x + r; /* the window [x0, x1] before wrapping */
+    if (x0 < 0 || x1 >= W) {          /* [0, x1 mod W] then [x0 mod W, W) */
+        a[0] = lo, b[0] = first_at_or_after(g, lo, hi, (x1 >= W ? x1 - W : x1) + 1);
+        a[1] = first_at_or_after(g, b[0], hi, x0 < 0 ? x0 + W : x0), b[1] = hi;
+        return 2;
+    }
+    a[0] = first_at_or_after(g, lo, hi, x0), b[0] = first_at_or_after(g, a[0], hi, x1 + 1);
+    return 1;
+}
+
 /* The node of row y nearest in x to column x with |dx| in [lo, hi] (periodic),
  * skipping nodes for which need_free says the side is taken: need_free = 1
  * accepts only nodes with up == 0, 2 only dn == 0, 0 any.  The first on
  * ties; -1 when none. */
 static int nearest(const graph *g, int y, int x, int lo, int hi, int need_free)
 {
-    int best = -1, bd = 0;
-    for (int i = g->row0[y]; i < g->row0[y + 1]; i++) {
-        if ((need_free == 1 && g->up[i]) || (need_free == 2 && g->dn[i]))
-            continue;
-        int d = abs(mimg(g->nx[i] - x, g->W));
-        if (d >= lo && d <= hi && (best < 0 || d < bd))
-            best = i, bd = d;
-    }
+    int best = -1, bd = 0, a[2], b[2];
+    const int ns = row_window(g, y, x, hi, a, b);
+    for (int s = 0; s < ns; s++)
+        for (int i = a[s]; i < b[s]; i++) {
+            if ((need_free == 1 && g->up[i]) || (need_free == 2 && g->dn[i]))
+                continue;
+            int d = abs(mimg(g->nx[i] - x, g->W));
+            if (d >= lo && d <= hi && (best < 0 || d < bd))
+                best = i, bd = d;
+        }
     return best;
 }
 
@@ -166,12 +214,15 @@ static int joins(const graph *g, const double *h, double prom, int a, int b, int
 static int join_target(const graph *g, const double *h, const crests_opts *o, double prom,
                        int a, int y1)
 {
-    int best = -1, bd = 0;
-    for (int i = g->row0[y1]; i < g->row0[y1 + 1]; i++) {
-        int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
-        if (d > o->gate && d <= o->join_gate && (best < 0 || d < bd) && joins(g, h, prom, a, i, y1))
-            best = i, bd = d;
-    }
+    int best = -1, bd = 0, lo[2], hi[2];
+    const int ns = row_window(g, y1, g->nx[a], o->join_gate, lo, hi);
+    for (int s = 0; s < ns; s++)
+        for (int i = lo[s]; i < hi[s]; i++) {
+            int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
+            if (d > o->gate && d <= o->join_gate && (best < 0 || d < bd) &&
+                joins(g, h, prom, a, i, y1))
+                best = i, bd = d;
+        }
     return best;
 }
 
@@ -208,11 +259,14 @@ static int link_crests(graph *g, const double *h, const crests_opts *o, double p
         int best = -1, bdy = 0, bc = 0;
         for (int dy = 1; dy <= o->bridge + 1; dy++) {
             const int y2 = wrap(g->ny[a] + dy, H);
-            for (int i = g->row0[y2]; i < g->row0[y2 + 1]; i++) {
-                const int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
-                if (!g->up[i] && d <= o->join_gate && (best < 0 || d + dy < bc))
-                    best = i, bdy = dy, bc = d + dy;
-            }
+            int lo[2], hi[2];
+            const int ns = row_window(g, y2, g->nx[a], o->join_gate, lo, hi);
+            for (int s = 0; s < ns; s++)
+                for (int i = lo[s]; i < hi[s]; i++) {
+                    const int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
+                    if (!g->up[i] && d <= o->join_gate && (best < 0 || d + dy < bc))
+                        best = i, bdy = dy, bc = d + dy;
+                }
         }
         if (best >= 0 && add_edge(g, a, best, bdy) != 0)
             goto fail;
