@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <zlib.h>
 
 #include "colormap.h"
 #include "fsutil.h"
@@ -23,6 +24,15 @@
 /* libpng's own default limit for readers; frames larger than this could be
  * written but not read back by stock libpng, so they are refused. */
 #define PNG_OUT_MAX_SIDE 1000000
+
+/* The zlib stream of an image's IDAT chunks, built in memory: a growing
+ * byte buffer and the bit writer of the hand-made deflate blocks. */
+typedef struct {
+    unsigned char *p;
+    size_t n, cap;
+    uint64_t bits; /* pending bits, LSB first (RFC 1951, 3.1.1) */
+    int nbits;
+} zbuf;
 
 /* Per-call state shared with libpng's callbacks (no global state). */
 typedef struct {
@@ -34,6 +44,8 @@ typedef struct {
     png_bytep *rows;
     png_bytep scratch;
     int w, h;
+    zbuf zb;        /* writer only: the IDAT stream (zlib_rows) */
+    unsigned char *line; /* one filtered row */
 } png_ctx;
 
 /* libpng error callback: keeps the message and unwinds to the setjmp. */
@@ -262,8 +274,197 @@ int png_read_text(const char *path, const char *key, char *value, size_t n)
     return rc == 1 ? 0 : -1;
 }
 
-/* Encodes an 8-bit RGB image (zlib level 1, SUB filter: speed over size) into
- * ctx's afile; the setjmp lives here so the caller owns every resource. */
+/* Makes room for at least need more bytes; 0, or -1 out of memory. */
+static int zb_reserve(zbuf *b, size_t need)
+{
+    if (b->cap - b->n >= need)
+        return 0;
+    size_t cap = b->cap ? b->cap : 1 << 16;
+    while (cap - b->n < need) {
+        if (cap > SIZE_MAX / 2)
+            return -1;
+        cap *= 2;
+    }
+    unsigned char *q = realloc(b->p, cap);
+    if (!q)
+        return -1;
+    b->p = q;
+    b->cap = cap;
+    return 0;
+}
+
+/* Appends the n low bits of v (n <= 32), LSB first; the caller reserved
+ * room.  Huffman codes go in bit-reversed (huff_rev).  Whole 32-bit words
+ * leave the buffer; zb_align writes the rest. */
+static inline void zb_bits(zbuf *b, uint32_t v, int n)
+{
+    b->bits |= (uint64_t)v << b->nbits;
+    b->nbits += n;
+    if (b->nbits >= 32) {
+        for (int i = 0; i < 4; i++)
+            b->p[b->n++] = (unsigned char)(b->bits >> (8 * i));
+        b->bits >>= 32;
+        b->nbits -= 32;
+    }
+}
+
+/* Pads the pending bits to a whole byte and writes them out. */
+static void zb_align(zbuf *b)
+{
+    for (; b->nbits > 0; b->nbits -= b->nbits < 8 ? b->nbits : 8) {
+        b->p[b->n++] = (unsigned char)b->bits;
+        b->bits >>= 8;
+    }
+    b->bits = 0;
+    b->nbits = 0;
+}
+
+/* code's n bits in reverse order: deflate sends Huffman codes MSB first. */
+static uint32_t huff_rev(uint32_t code, int n)
+{
+    uint32_t r = 0;
+    for (int i = 0; i < n; i++)
+        r |= ((code >> i) & 1u) << (n - 1 - i);
+    return r;
+}
+
+/* The fixed Huffman code of RFC 1951, 3.2.6, bit-reversed for zb_bits: the
+ * literal/length symbols 0..285, and for each match length 3..258 at
+ * distance 1 the whole of it (length code, extra bits, distance code 0). */
+typedef struct {
+    uint16_t code[286];
+    uint8_t len[286];
+    uint32_t run[259];
+    uint8_t run_len[259];
+} fixed_code;
+
+static void fixed_code_init(fixed_code *fc)
+{
+    static const int base[29] = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
+                                 31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+    static const int extra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+                                  2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+    for (int s = 0; s < 286; s++) {
+        const int n = s < 144 ? 8 : s < 256 ? 9 : s < 280 ? 7 : 8;
+        const uint32_t c = s < 144   ? 0x30u + (uint32_t)s
+                           : s < 256 ? 0x190u + (uint32_t)(s - 144)
+                           : s < 280 ? (uint32_t)(s - 256)
+                                     : 0xC0u + (uint32_t)(s - 280);
+        fc->code[s] = (uint16_t)huff_rev(c, n);
+        fc->len[s] = (uint8_t)n;
+    }
+    for (int len = 3, i = 0; len <= 258; len++) {
+        while (i < 28 && base[i + 1] <= len)
+            i++;
+        const int n = fc->len[257 + i];
+        fc->run[len] = fc->code[257 + i] | (uint32_t)(len - base[i]) << n; /* then 5 zero bits */
+        fc->run_len[len] = (uint8_t)(n + extra[i] + 5);
+    }
+}
+
+/* A match of len (3..258) bytes at distance 1: the byte before, repeated. */
+static inline void fixed_run(zbuf *b, const fixed_code *fc, int len)
+{
+    zb_bits(b, fc->run[len], fc->run_len[len]);
+}
+
+/* Codes n bytes of the filtered stream: literals, and every run of 3 or more
+ * bytes equal to the byte before them (*last: that byte, -1 at the start) as
+ * matches at distance 1.  The caller reserved n * 9 / 8 + 8 bytes. */
+static void fixed_bytes(zbuf *b, const fixed_code *fc, const unsigned char *f, size_t n, int *last)
+{
+    size_t i = 0;
+    while (i < n) {
+        if (f[i] == *last) {
+            size_t k = 1;
+            while (i + k < n && f[i + k] == f[i])
+                k++;
+            if (k >= 3) {
+                i += k;
+                for (; k >= 3; k -= k < 258 ? k : 258)
+                    fixed_run(b, fc, k < 258 ? (int)k : 258);
+                for (; k > 0; k--) /* 1 or 2 left over */
+                    zb_bits(b, fc->code[*last], fc->len[*last]);
+                continue;
+            }
+        }
+        zb_bits(b, fc->code[f[i]], fc->len[f[i]]);
+        *last = f[i++];
+    }
+}
+
+/* out[i] = row[i] - row[i - 3] for i in [3, rb) (PNG's SUB filter on RGB);
+ * the buffers do not overlap, so the loop vectorises. */
+static void sub_filter(unsigned char *restrict out, const unsigned char *restrict row, size_t rb)
+{
+    for (size_t i = 3; i < rb; i++)
+        out[i] = (unsigned char)(row[i] - row[i - 3]);
+}
+
+/* Appends to ctx->zb the zlib stream (RFC 1950) of the image's filtered rows,
+ * one deflate block in the fixed Huffman code whose only matches are runs
+ * of a repeated byte.  A row that repeats the one above (a zoomed map, blank
+ * strip rows) is filter UP, all zeros, a few runs; any other row is filter
+ * SUB, where a zoomed pixel leaves a run of zeros.  No LZ77 search: a frame
+ * costs a few operations a byte, and decodes to the same pixels whatever
+ * filters are chosen.  0, or -1 out of memory. */
+static int zlib_rows(png_ctx *ctx, const unsigned char *rgb, int w, int h)
+{
+    const size_t rb = (size_t)w * 3;
+    zbuf *b = &ctx->zb;
+    fixed_code fc;
+    fixed_code_init(&fc);
+    ctx->line = malloc(rb + 1);
+    if (!ctx->line || zb_reserve(b, 3) != 0)
+        return -1;
+    b->p[b->n++] = 0x78; /* CMF: deflate, 32K window; FLG: fastest, check bits */
+    b->p[b->n++] = 0x01;
+    zb_bits(b, 3, 3); /* BFINAL 1, BTYPE 01 (fixed Huffman): the only block */
+    uLong adler = adler32(0L, Z_NULL, 0), adler_rep = adler32(0L, Z_NULL, 0);
+    unsigned char *f = ctx->line;
+    f[0] = 2;
+    memset(f + 1, 0, rb);
+    adler_rep = adler32(adler_rep, f, (uInt)(rb + 1)); /* of one repeated row */
+    int last = -1;
+    const size_t reserve = (rb + 1) / 8 * 9 + 16;
+    for (int y = 0; y < h; y++) {
+        const unsigned char *row = rgb + (size_t)y * rb;
+        if (zb_reserve(b, reserve) != 0)
+            return -1;
+        if (y > 0 && memcmp(row, row - rb, rb) == 0) {
+            /* what fixed_bytes makes of 2, rb zeros, without the scan: 2 and
+             * the first 0 are literals (neither equals the byte before it
+             * three times over), the other zeros runs */
+            zb_bits(b, fc.code[2], fc.len[2]);
+            zb_bits(b, fc.code[0], fc.len[0]);
+            size_t k = rb - 1;
+            for (; k >= 3; k -= k < 258 ? k : 258)
+                fixed_run(b, &fc, k < 258 ? (int)k : 258);
+            for (; k > 0; k--)
+                zb_bits(b, fc.code[0], fc.len[0]);
+            last = 0;
+            adler = adler32_combine(adler, adler_rep, (z_off_t)(rb + 1));
+            continue;
+        } else {
+            f[0] = 1; /* SUB: each byte minus the one 3 to its left */
+            memcpy(f + 1, row, 3);
+            sub_filter(f + 1, row, rb);
+            adler = adler32(adler, f, (uInt)(rb + 1));
+        }
+        fixed_bytes(b, &fc, f, rb + 1, &last);
+    }
+    if (zb_reserve(b, 8) != 0)
+        return -1;
+    zb_bits(b, fc.code[256], fc.len[256]); /* end of block */
+    zb_align(b);
+    for (int i = 3; i >= 0; i--)
+        b->p[b->n++] = (unsigned char)(adler >> (8 * i));
+    return 0;
+}
+
+/* Encodes an 8-bit RGB image into ctx's afile: IHDR and text chunks by
+ * libpng, the IDAT chunks from zlib_rows; the setjmp lives here so the caller
+ * owns every resource. */
 static int encode_rgb(png_structp png, png_infop info, png_ctx *ctx, const unsigned char *rgb,
                       int w, int h, png_textp text, int ntext)
 {
@@ -272,14 +473,16 @@ static int encode_rgb(png_structp png, png_infop info, png_ctx *ctx, const unsig
     png_set_write_fn(png, ctx, on_write, on_flush);
     png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_set_compression_level(png, 1);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
     if (ntext > 0)
         png_set_text(png, info, text, ntext);
     png_write_info(png, info);
-    for (int y = 0; y < h; y++) /* libpng does not modify the row */
-        png_write_row(png, (png_const_bytep)(rgb + (size_t)y * (size_t)w * 3));
-    png_write_end(png, info);
+    if (zlib_rows(ctx, rgb, w, h) != 0)
+        png_error(png, "out of memory compressing the image");
+    const size_t chunk = (size_t)1 << 20;
+    for (size_t off = 0; off < ctx->zb.n; off += chunk)
+        png_write_chunk(png, (png_const_bytep) "IDAT", ctx->zb.p + off,
+                        ctx->zb.n - off < chunk ? ctx->zb.n - off : chunk);
+    png_write_chunk(png, (png_const_bytep) "IEND", NULL, 0);
     return 0;
 }
 
@@ -330,6 +533,8 @@ int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h,
         rc = encode_rgb(png, info, &ctx, rgb, w, h, text, ntext);
     png_destroy_write_struct(&png, &info);
     free(text);
+    free(ctx.zb.p);
+    free(ctx.line);
     if (rc != 0) {
         if (ctx.io_failed)
             fs_set_err(err, errlen, "%s", ctx.msg);

@@ -46,8 +46,10 @@ int png_read_rgb(const char *path, unsigned char **rgb, int *W, int *H, char *er
 int png_read_text(const char *path, const char *key, char *value, size_t n);
 
 /* Writes an 8-bit RGB image (w x h, row-major, top row first) as a PNG with
- * ntext tEXt chunks (keys 1..79 chars; keys/values borrowed), zlib level 1,
- * filter SUB.  The file appears atomically via <path>.part and rename; on
+ * ntext tEXt chunks (keys 1..79 chars; keys/values borrowed), compressed
+ * for speed: one fixed-Huffman deflate block whose only matches are runs of
+ * a repeated byte, filter UP for a row equal to the one above and SUB for
+ * the others (a few operations a byte, no LZ77 search).  The file appears atomically via <path>.part and rename; on
  * any error (libpng's included) nothing is left behind and -1 is returned
  * with a message in err.  Returns 0 on success. */
 int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h, int ntext,
