@@ -99,6 +99,19 @@ double analysis_wavelength(const double *h, int W, int H, double *kpeak)
         free(p);
         return 0.0;
     }
+    const double lambda = analysis_wavelength_of(p, h, W, H, kpeak);
+    free(p);
+    return lambda;
+}
+
+/* Contract in analysis.h. */
+double analysis_wavelength_of(const double *p, const double *h, int W, int H, double *kpeak)
+{
+    if (kpeak)
+        *kpeak = 0.0;
+    if (!p || !h || W < 2 || H < 1)
+        return 0.0;
+    const int nk = W / 2 + 1;
     double msq = 0.0;
     for (size_t i = 0; i < (size_t)W * (size_t)H; i++)
         msq += h[i] * h[i];
@@ -107,10 +120,8 @@ double analysis_wavelength(const double *h, int W, int H, double *kpeak)
     for (int k = 2; k < nk; k++)
         if (p[k] > p[k0])
             k0 = k;
-    if (nk < 2 || !(p[k0] > 1e-24 * (1.0 + msq))) {
-        free(p);
+    if (nk < 2 || !(p[k0] > 1e-24 * (1.0 + msq)))
         return 0.0;
-    }
     double k = k0;
     int km = k0 - 1, kp = k0 + 1;
     if (kp > W / 2)
@@ -128,7 +139,6 @@ double analysis_wavelength(const double *h, int W, int H, double *kpeak)
             k += d;
         }
     }
-    free(p);
     if (kpeak)
         *kpeak = k;
     return W / k;

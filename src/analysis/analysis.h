@@ -27,6 +27,11 @@ int analysis_spectrum_x(const double *h, int W, int H, double *power);
  * memory). */
 double analysis_wavelength(const double *h, int W, int H, double *kpeak);
 
+/* analysis_wavelength of h from its spectrum p (W / 2 + 1 values, as
+ * analysis_spectrum_x gives them), for a caller that has the spectrum
+ * already (pattern_shift_spectrum): the same result bit for bit. */
+double analysis_wavelength_of(const double *p, const double *h, int W, int H, double *kpeak);
+
 /* Cross-wind coherence: the correlation coefficient of h(x, y) and
  * h(x, y + lag) (periodic in y) over the whole lattice, means removed.
  * Ripples transverse to the wind keep their crest over many rows, so it is

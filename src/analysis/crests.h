@@ -209,4 +209,12 @@ int pattern_shift(const double *h1, const double *h2, int W, int H, double *shif
 int pattern_shift_max(const double *h1, const double *h2, int W, int H, double max_shift,
                       double *shift, double *quality);
 
+/* pattern_shift, and analysis_spectrum_x of h2 (analysis.h) into power
+ * (W / 2 + 1 doubles) from the same row transforms, bit for bit, for a
+ * caller that wants both (the sampler: the drift and the wavelength).
+ * *power_ok: 1 when power is complete (also when the shift fails on a flat
+ * input), 0 when it is not (bad arguments, no memory). */
+int pattern_shift_spectrum(const double *h1, const double *h2, int W, int H, double *shift,
+                           double *quality, double *power, int *power_ok);
+
 #endif

@@ -15,10 +15,15 @@
 
 /* ---- pattern drift -------------------------------------------------------- */
 
-/* Both entry points; max_shift < 0: half the dominant wavelength. */
+/* Every entry point; max_shift < 0: half the dominant wavelength.  power
+ * (W / 2 + 1 doubles, or NULL): gets analysis_spectrum_x of h2 from the same
+ * row transforms, *power_ok 1 once it is complete (also when the drift then
+ * fails on a flat input). */
 static int shift_core(const double *h1, const double *h2, int W, int H, double max_shift,
-                      double *shift, double *quality)
+                      double *shift, double *quality, double *power, int *power_ok)
 {
+    if (power_ok)
+        *power_ok = 0;
     if (shift)
         *shift = 0.0;
     if (quality)
@@ -35,6 +40,10 @@ static int shift_core(const double *h1, const double *h2, int W, int H, double m
     double n1 = 0, n2 = 0;
     if (!a || !b || !c || !wt || !hwt || !ws)
         goto done;
+    const int nk = W / 2 + 1;
+    if (power)
+        for (int k = 0; k < nk; k++)
+            power[k] = 0.0;
     for (int y = 0; y < H; y++) {
         const double *r1 = h1 + (size_t)y * (size_t)W, *r2 = h2 + (size_t)y * (size_t)W;
         double m1 = 0, m2 = 0;
@@ -57,6 +66,23 @@ static int shift_core(const double *h1, const double *h2, int W, int H, double m
         }
         if (W % 2 == 0)
             c[W - 1] += a[W - 1] * b[W - 1];
+        if (power) { /* analysis_spectrum_x's sums: b is its buf, the same row's */
+            power[0] += b[0] * b[0];
+            for (int k = 1; k < nk; k++) {
+                if (2 * k == W) {
+                    power[k] += b[W - 1] * b[W - 1];
+                } else {
+                    const double re = b[2 * k - 1], im = b[2 * k];
+                    power[k] += re * re + im * im;
+                }
+            }
+        }
+    }
+    if (power) {
+        const double norm = 1.0 / ((double)W * (double)W * (double)H);
+        for (int k = 0; k < nk; k++)
+            power[k] *= norm;
+        *power_ok = 1;
     }
     if (!(n1 > 1e-300 && n2 > 1e-300))
         goto done;
@@ -102,11 +128,18 @@ done:
 int pattern_shift(const double *h1, const double *h2, int W, int H, double *shift,
                   double *quality)
 {
-    return shift_core(h1, h2, W, H, -1.0, shift, quality);
+    return shift_core(h1, h2, W, H, -1.0, shift, quality, NULL, NULL);
+}
+
+int pattern_shift_spectrum(const double *h1, const double *h2, int W, int H, double *shift,
+                           double *quality, double *power, int *power_ok)
+{
+    *power_ok = 0;
+    return power ? shift_core(h1, h2, W, H, -1.0, shift, quality, power, power_ok) : -1;
 }
 
 int pattern_shift_max(const double *h1, const double *h2, int W, int H, double max_shift,
                       double *shift, double *quality)
 {
-    return shift_core(h1, h2, W, H, max_shift < 0 ? 0 : max_shift, shift, quality);
+    return shift_core(h1, h2, W, H, max_shift < 0 ? 0 : max_shift, shift, quality, NULL, NULL);
 }

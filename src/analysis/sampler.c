@@ -20,7 +20,8 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, char *er
     sm->next_track = p->track_every ? 0 : UINT64_MAX;
     const size_t n = (size_t)p->W * (size_t)p->H;
     sm->pre = malloc(n * sizeof *sm->pre);
-    if (!sm->pre) {
+    sm->power = malloc(((size_t)p->W / 2 + 1) * sizeof *sm->power);
+    if (!sm->pre || !sm->power) {
         snprintf(err, errlen, "out of memory for the observables");
         sampler_free(sm);
         return -1;
@@ -62,27 +63,35 @@ uint64_t sampler_next_stop(const sampler *sm, uint64_t t)
 }
 
 /* Appends one observables.csv row for the heights h at s->t, crests of at
- * least prominence prom. */
-static int sample_row(sampler *sm, const sim *s, const double *h, double prom, char *err,
-                      size_t errlen)
+ * least prominence prom, and leaves the crests measured in *cr (the caller
+ * frees them).  With a drift snapshot, the wavelength comes from the row
+ * transforms the drift makes of h anyway (pattern_shift_spectrum): the same
+ * row as measuring each apart. */
+static int sample_row(sampler *sm, const sim *s, const double *h, double prom,
+                      crests_result *cr, char *err, size_t errlen)
 {
     const int W = s->L.W, H = s->L.H;
-    double k = 0, sig = NAN, sd = 0;
-    int nrip = 0;
+    double k = 0, sig = NAN, sd = 0, lambda = 0;
+    int nrip = 0, rc_drift = -1, have_power = 0;
     double density;
-    const double lambda = analysis_wavelength(h, W, H, &k);
-    if (analysis_sigma_density(h, W, H, prom, &sig, &sd, &nrip, &density) != 0)
+    double drift = NAN, q;
+    const int lagged = sm->have_pre && sm->t_pre < s->t;
+    if (lagged)
+        rc_drift = pattern_shift_spectrum(sm->pre, h, W, H, &drift, &q, sm->power, &have_power);
+    lambda = have_power ? analysis_wavelength_of(sm->power, h, W, H, &k)
+                        : analysis_wavelength(h, W, H, &k);
+    const int rc_sig = analysis_sigma_density(h, W, H, prom, &sig, &sd, &nrip, &density);
+    const int rc_cr = crests_measure(h, W, H, prom, cr);
+    if (rc_sig != 0)
         sig = NAN;
-    crests_result cr;
-    if (crests_measure(h, W, H, prom, &cr) != 0) {
+    if (rc_cr != 0) {
         snprintf(err, errlen, "out of memory measuring crests");
         return -1;
     }
-    double drift = NAN, speed = NAN;
+    double speed = NAN;
     uint64_t from = 0;
-    if (sm->have_pre && sm->t_pre < s->t) {
-        double q;
-        if (pattern_shift(sm->pre, h, W, H, &drift, &q) == 0) {
+    if (lagged) {
+        if (rc_drift == 0) {
             from = sm->t_pre;
             speed = drift / (double)(s->t - sm->t_pre);
             sm->drift_sum += drift;
@@ -93,13 +102,12 @@ static int sample_row(sampler *sm, const sim *s, const double *h, double prom, c
     }
     fprintf(sm->csv.f, "%llu,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.6g,%.6g,%d,%d,%.6g,",
             (unsigned long long)s->t, (double)s->t / ((double)W * H), prom, lambda, density,
-            density * W, sig, cr.nlines, cr.mean_length, cr.orientation, cr.nkinks, cr.nantikinks,
-            cr.defect_density);
+            density * W, sig, cr->nlines, cr->mean_length, cr->orientation, cr->nkinks,
+            cr->nantikinks, cr->defect_density);
     if (isnan(drift))
         fprintf(sm->csv.f, ",,\n");
     else
         fprintf(sm->csv.f, "%llu,%.6g,%.6g\n", (unsigned long long)from, drift, speed);
-    crests_result_free(&cr);
     sm->samples++;
     return afile_flush(&sm->csv, err, errlen);
 }
@@ -125,9 +133,15 @@ int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char 
     const uint64_t t = s->t;
     const int due = due_mask(sm, t);
     const double prom = 0.5 * rough; /* ripples analyze's default */
+    crests_result cr;
+    int have_cr = 0; /* the sample's crests, which a tracker update due too reuses */
     if (due & 1) {
-        if (sample_row(sm, s, h, prom, err, errlen) != 0)
+        const int rc = sample_row(sm, s, h, prom, &cr, err, errlen);
+        have_cr = rc == 0;
+        if (rc != 0) {
+            crests_result_free(&cr);
             return -1;
+        }
         sm->have_pre = 0;
         sm->next_obs = (t / p->observe_every + 1) * p->observe_every;
     } else if (due & 4) {
@@ -136,21 +150,22 @@ int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char 
         sm->have_pre = 1;
     }
     if (due & 2) {
-        crests_result cr;
         /* the match window moves with the pattern's measured drift (upwind at
          * the defaults: docs/observables.md) */
         if (sm->drift_time > 0)
             sm->tr.opts.drift = sm->drift_sum / sm->drift_time;
-        if (crests_measure(h, s->L.W, s->L.H, prom, &cr) != 0 ||
+        if ((!have_cr && crests_measure(h, s->L.W, s->L.H, prom, &cr) != 0) ||
             tracker_update(&sm->tr, &cr, (double)t) != 0) {
             crests_result_free(&cr);
             snprintf(err, errlen, "defect tracking failed at iteration %llu (out of memory?)",
                      (unsigned long long)t);
             return -1;
         }
-        crests_result_free(&cr);
+        have_cr = 1;
         sm->next_track = (t / p->track_every + 1) * p->track_every;
     }
+    if (have_cr)
+        crests_result_free(&cr);
     return 0;
 }
 
@@ -215,6 +230,7 @@ void sampler_free(sampler *sm)
         fclose(sm->csv.f);
     sm->csv.f = NULL;
     free(sm->pre);
+    free(sm->power);
     if (sm->tracking)
         tracker_free(&sm->tr);
     memset(sm, 0, sizeof *sm);

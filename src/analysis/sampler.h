@@ -31,6 +31,7 @@ typedef struct {
     uint64_t next_obs, next_track;
     afile csv;               /* observables.csv */
     double *pre;             /* W*H: the drift snapshot */
+    double *power;           /* W/2+1: a sample's spectrum along x (scratch) */
     uint64_t t_pre;
     int have_pre;
     defect_tracker tr;

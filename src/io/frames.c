@@ -6,6 +6,11 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/types.h>
+#include <unistd.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "scheme.h"
 #include "version.h"
@@ -74,8 +79,10 @@ int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, 
 
 /* Renders h with range [vmin, vmax] (vmin >= vmax: the frame's own) and
  * writes it as dir/relpath with the run's text chunks (and render_png's
- * colour range), the strip captioned with t and the model. */
-static int draw(framer *f, const char *relpath, const double *h, uint64_t t, int profile_row,
+ * colour range), the strip captioned with t and the model.  Reads f only,
+ * so that framer_finish may draw several frames at once; the caller counts
+ * f->written. */
+static int draw(const framer *f, const char *relpath, const double *h, uint64_t t, int profile_row,
                 double vmin, double vmax, char *err, size_t errlen)
 {
     char path[RIPPLES_PATH_MAX + 128], tbuf[32], mcs[32], seed[32], cap0[96];
@@ -97,8 +104,6 @@ static int draw(framer *f, const char *relpath, const double *h, uint64_t t, int
     ro.caption[1] = f->caption;
     const int rc = render_png(path, h, f->W, f->H, &ro, f->scale, 6, keys, vals, NULL, NULL, err,
                               errlen);
-    if (rc == 0)
-        f->written++;
     return rc == 0 ? 0 : -1;
 }
 
@@ -109,8 +114,12 @@ int framer_add(framer *f, const char *relpath, const double *h, uint64_t t, int 
         snprintf(err, errlen, "frame name %s is too long", relpath);
         return -1;
     }
-    if (!f->deferred)
-        return draw(f, relpath, h, t, profile_row, f->ro.vmin, f->ro.vmax, err, errlen);
+    if (!f->deferred) {
+        if (draw(f, relpath, h, t, profile_row, f->ro.vmin, f->ro.vmax, err, errlen) != 0)
+            return -1;
+        f->written++;
+        return 0;
+    }
     if (f->npend == f->cap) {
         const size_t cap = f->cap ? 2 * f->cap : 16;
         struct pending_frame *np = realloc(f->pend, cap * sizeof *np);
@@ -149,29 +158,114 @@ int framer_add(framer *f, const char *relpath, const double *h, uint64_t t, int 
     return 0;
 }
 
+/* Threads that draw the stored frames: the run's (p->threads, 0: OpenMP's
+ * default), at most one a frame. */
+static int finish_threads(const framer *f)
+{
+    int T = f->p->threads;
+#ifdef _OPENMP
+    if (T <= 0)
+        T = omp_get_max_threads();
+#else
+    T = 1;
+#endif
+    T = T < 1 ? 1 : T;
+    return (size_t)T > f->npend ? (int)(f->npend > 0 ? f->npend : 1) : T;
+}
+
+/* Reads stored frame k (n floats) into r and makes its heights in back.
+ * Returns 0, or -1 with a message in err. */
+static int read_frame(const framer *f, size_t k, float *r, double *back, char *err, size_t errlen)
+{
+    const size_t n = (size_t)f->W * (size_t)f->H, bytes = n * sizeof *r;
+    const off_t at = (off_t)(k * bytes);
+    size_t got = 0;
+    while (got < bytes) {
+        const ssize_t m = pread(fileno(f->store), (char *)r + got, bytes - got, at + (off_t)got);
+        if (m <= 0) {
+            snprintf(err, errlen, "%s: short read of frame %zu%s%s", f->store_path, k,
+                     m < 0 ? ": " : "", m < 0 ? strerror(errno) : "");
+            return -1;
+        }
+        got += (size_t)m;
+    }
+    for (size_t i = 0; i < n; i++)
+        back[i] = (double)r[i] + f->pend[k].offset;
+    return 0;
+}
+
+/* Contract in frames.h.  The stored frames are independent: each thread
+ * takes the next frame not yet taken, reads it from the store and draws it
+ * into its own file, so the files are those of drawing them one at a time,
+ * and a thread that starts late (a busy machine) leaves its share to the
+ * others.  Every frame is tried; a failure reports the first failing frame
+ * in frame order. */
 int framer_finish(framer *f, char *err, size_t errlen)
 {
     if (!f->deferred || !f->store)
         return 0;
     const size_t n = (size_t)f->W * (size_t)f->H;
     int rc = 0;
-    if (fflush(f->store) != 0 || fseek(f->store, 0, SEEK_SET) != 0) {
+    if (fflush(f->store) != 0) {
         snprintf(err, errlen, "%s: %s", f->store_path, strerror(errno));
         rc = -1;
     }
     /* a flat run (lo == hi) falls back to render's own range, which copes */
     const double lo = f->lo < f->hi ? f->lo : 0.0, hi = f->lo < f->hi ? f->hi : 0.0;
-    for (size_t k = 0; rc == 0 && k < f->npend; k++) {
-        if (fread(f->row, sizeof *f->row, n, f->store) != n) {
-            snprintf(err, errlen, "%s: short read of frame %zu", f->store_path, k);
-            rc = -1;
-            break;
-        }
-        for (size_t i = 0; i < n; i++)
-            f->back[i] = (double)f->row[i] + f->pend[k].offset;
-        rc = draw(f, f->pend[k].relpath, f->back, f->pend[k].t, f->pend[k].profile_row, lo, hi,
-                  err, errlen);
+    int T = finish_threads(f);
+    typedef char msg[2 * RIPPLES_PATH_MAX + 256];
+    const size_t np = f->npend > 0 ? f->npend : 1; /* malloc(0) may be NULL */
+    msg *errs = rc == 0 ? malloc(np * sizeof *errs) : NULL;
+    int *rcs = errs ? malloc(np * sizeof *rcs) : NULL;
+    /* buffers of threads 1..T-1 (thread 0 has f->row and f->back) */
+    float *rows = NULL;
+    double *backs = NULL;
+    if (T > 1 && n <= SIZE_MAX / sizeof(double) / (size_t)(T - 1)) {
+        rows = malloc((size_t)(T - 1) * n * sizeof *rows);
+        backs = rows ? malloc((size_t)(T - 1) * n * sizeof *backs) : NULL;
     }
+    if (!backs)
+        T = 1; /* no memory for more: one thread */
+    if (rc == 0 && (!errs || !rcs)) {
+        snprintf(err, errlen, "out of memory drawing the frames");
+        rc = -1;
+    }
+    size_t next = 0; /* the next frame to take */
+    if (rc == 0) {
+#pragma omp parallel num_threads(T) if (T > 1)
+        {
+            int tid = 0;
+#ifdef _OPENMP
+            tid = omp_get_thread_num();
+#endif
+            float *r = tid == 0 ? f->row : rows + (size_t)(tid - 1) * n;
+            double *back = tid == 0 ? f->back : backs + (size_t)(tid - 1) * n;
+            for (;;) {
+                size_t k;
+#pragma omp atomic capture
+                k = next++;
+                if (k >= f->npend)
+                    break;
+                const struct pending_frame *pf = &f->pend[k];
+                rcs[k] = read_frame(f, k, r, back, errs[k], sizeof errs[k]);
+                if (rcs[k] == 0)
+                    rcs[k] = draw(f, pf->relpath, back, pf->t, pf->profile_row, lo, hi, errs[k],
+                                  sizeof errs[k]);
+            }
+        }
+        for (size_t k = 0; k < f->npend; k++) {
+            if (rcs[k] == 0) {
+                f->written++;
+            } else if (rc == 0) {
+                snprintf(err, errlen, "%s", errs[k]);
+                rc = -1;
+            }
+        }
+    }
+    free(errs);
+    free(rcs);
+    free(rows);
+    free(backs);
     fclose(f->store);
     f->store = NULL;
     if (rc == 0)
