@@ -55,6 +55,16 @@ cmp -s r1/final.npy r2/final.npy && ok rerun_same_npy || bad rerun_same_npy
 "$R" run $SMALL --scheme serial --out s1 >s1.log 2>&1
 [ -n "$(checksum c1.log)" ] && [ "$(checksum c1.log)" = "$(checksum c2.log)" ] && ok threads_1_2_same || bad threads_1_2_same
 [ "$(checksum c1.log)" != "$(checksum s1.log)" ] && ok schemes_differ || bad schemes_differ
+# the outputs drawn on the run's threads (the stored frames, 3 on 2 threads) are the same
+# files as on 1 thread, and so is every other output but the timings
+same_outputs=1
+for f in frames/frame_000000.png frames/frame_000001.png frames/frame_000002.png series.csv \
+         observables.csv final.npy; do
+    cmp -s "c1/$f" "c2/$f" || { same_outputs=0; echo "  c1/$f and c2/$f differ"; }
+done
+untimed() { grep -vE '^(update_seconds|rate) = ' "$1"; }
+[ "$(untimed c1/summary.ini)" = "$(untimed c2/summary.ini)" ] || { same_outputs=0; echo "  summary.ini differs"; }
+[ "$same_outputs" = 1 ] && [ -s c2/frames/frame_000002.png ] && ok threads_1_2_same_files || bad threads_1_2_same_files
 OMP_NUM_THREADS=2 "$R" run $SMALL --out c3 >c3.log 2>&1
 grep -q '^threads *= 2' c3/params.ini && ok omp_num_threads || bad omp_num_threads "$(grep threads c3/params.ini)"
 

@@ -3,6 +3,7 @@
  * writes works in its own mkdtemp directory under /tmp and removes it.
  * Run: test_render [name-filter]. */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -443,6 +444,69 @@ static void test_png_text_and_atomic(test_ctx *t)
     rmdir(dir);
 }
 
+/* The writer's own deflate coder (runs of a repeated byte, rows equal to the
+ * one above as filter UP) on images built to reach each of its paths: a
+ * 1-pixel-wide image (a repeated row's zeros: two literals, no run), runs of
+ * 1..1000 equal filtered bytes (runs cut at 258 with 0, 1 or 2 bytes left),
+ * rows that repeat after a row ending in 2, noise (9-bit literals), 1 x 1.
+ * libpng decodes each (checking the Adler-32 and every CRC) to the pixels
+ * written. */
+static void test_png_encoder_roundtrip(test_ctx *t)
+{
+    char dir[64], path[128], err[256] = "";
+    if (make_tmpdir(t, dir) != 0)
+        return;
+    snprintf(path, sizeof path, "%s/e.png", dir);
+    const int sizes[][2] = {{1, 1}, {1, 7}, {2, 5}, {86, 4}, {87, 6}, {200, 9}, {301, 13},
+                            {700, 8}};
+    uint32_t r = 12345;
+    for (size_t c = 0; c < sizeof sizes / sizeof sizes[0]; c++) {
+        for (int kind = 0; kind < 3; kind++) {
+            const int w = sizes[c][0], h = sizes[c][1];
+            unsigned char *img = malloc((size_t)w * h * 3);
+            if (!img) {
+                CHECK(t, 0);
+                break;
+            }
+            for (int y = 0; y < h; y++) {
+                unsigned char *row = img + (size_t)y * w * 3;
+                if (y > 0 && (y % 3 != 0 || kind == 2)) { /* repeats the row above */
+                    memcpy(row, row - (size_t)w * 3, (size_t)w * 3);
+                    continue;
+                }
+                /* kind 0: noise; 1 and 2: the SUB-filtered row is runs of zeros
+                 * of the lengths in run[] (0 or more of them a match of 258,
+                 * then 0, 1 or 2 bytes left) between single 7s, unfiltered
+                 * here into pixels */
+                static const int run[] = {1, 2, 3, 4, 259, 260, 261, 517, 518, 1000};
+                for (int i = 0, j = (int)(c + (size_t)y) % 10, left = 0; i < w * 3; i++) {
+                    r = r * 1103515245u + 12345u;
+                    int f = (int)(r >> 24);
+                    if (kind != 0) {
+                        f = left > 0 ? 0 : 7;
+                        left = left > 0 ? left - 1 : run[j++ % 10];
+                    }
+                    row[i] = (unsigned char)(i < 3 ? f : f + row[i - 3]);
+                }
+                row[w * 3 - 1] = 2; /* the byte before the next row's filter byte */
+            }
+            const int rc = png_write_rgb_file(path, img, w, h, 0, NULL, NULL, err, sizeof err);
+            CHECK(t, rc == 0);
+            unsigned char *dec = NULL;
+            int dw = 0, dh = 0;
+            CHECK(t, rc != 0 || png_read_rgb(path, &dec, &dw, &dh, err, sizeof err) == 0);
+            if (!(dec && dw == w && dh == h && memcmp(dec, img, (size_t)w * h * 3) == 0)) {
+                CHECK(t, 0);
+                fprintf(stderr, "  %d x %d kind %d: %s\n", w, h, kind, err);
+            }
+            free(dec);
+            free(img);
+            remove(path);
+        }
+    }
+    rmdir(dir);
+}
+
 /* BT.601 full-range RGB -> Y, Cb, Cr and back, as ffmpeg's yuv420p does
  * it, to check what survives chroma subsampling. */
 static void to_ycc(const unsigned char *p, double *y, double *cb, double *cr)
@@ -716,6 +780,7 @@ static const test_case cases[] = {
     {"profile_panel", test_profile_panel},
     {"bad_options", test_bad_options},
     {"png_text_and_atomic", test_png_text_and_atomic},
+    {"png_encoder_roundtrip", test_png_encoder_roundtrip},
     {"marker_survives_yuv420p", test_marker_survives_yuv420p},
     {"range_chunks", test_range_chunks},
     {"annotation_strip", test_annotation_strip},
