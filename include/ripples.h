@@ -83,9 +83,11 @@ RIPPLES_API int ripples_get(const ripples_sim *s, const char *key, char *buf, si
 /* Checks the keys together (as `ripples run` does), reads `init` when it names
  * a .npy file, resolves the automatic values and builds the initial state:
  * t = 0.  Returns 0, RIPPLES_EINVAL, RIPPLES_EIO (init unreadable),
- * RIPPLES_ENOMEM or RIPPLES_EBLOWUP (SCA: the initial relaxation exceeded
- * max_topples); on failure the handle stays configured and may be fixed and
- * started again. */
+ * RIPPLES_ENOMEM, RIPPLES_EBLOWUP (SCA: the initial relaxation exceeded
+ * max_topples or max_iter_seconds) or RIPPLES_STOPPED (ripples_stop before
+ * the initial heights were complete); on failure the handle stays configured
+ * and may be fixed and started again.  A stop during SCA's initial
+ * relaxation returns 0 with the relaxation cut (ripples_counters: unstable). */
 RIPPLES_API int ripples_start(ripples_sim *s);
 
 /* ripples_new, ripples_set of each (keys[i], values[i]) for i < n, then
@@ -114,6 +116,100 @@ typedef int (*ripples_progress_fn)(uint64_t t, uint64_t target, void *user);
  * (the handle is then only good for reading and freeing). */
 RIPPLES_API int ripples_advance(ripples_sim *s, uint64_t t, ripples_progress_fn progress,
                                 void *user);
+
+/* ripples_advance without its check of the heights after each chunk: the
+ * engine's own blow-ups (a cascade past max_topples, an iteration past
+ * max_iter_seconds) still end it with RIPPLES_EBLOWUP, but non-finite heights
+ * and a runaway relief are found only by ripples_check, which the caller
+ * calls where it measures anyway (`ripples run`: at each series.csv row), so
+ * that an advance to each output costs no extra pass over the lattice.
+ * Same arguments, returns and stops as ripples_advance. */
+RIPPLES_API int ripples_advance_unchecked(ripples_sim *s, uint64_t t, ripples_progress_fn progress,
+                                          void *user);
+
+/* Asks a running ripples_start, ripples_restore or ripples_advance to stop
+ * as soon as it can: the engine's loops look at the request every few
+ * thousand iterations (inside an avalanche every few thousand topples; the
+ * coloured scheme between phases), and the call then returns RIPPLES_STOPPED
+ * with the state whole, or with a cascade cut half-way (ripples_counters:
+ * unstable).  Async-signal-safe, and callable from any thread while the
+ * handle lives: a SIGINT handler may call it.  The request stays, and every
+ * later advance stops within a poll, until ripples_clear_stop. */
+RIPPLES_API void ripples_stop(ripples_sim *s);
+
+/* 1 if a stop was asked for (ripples_stop) and not cleared since, else 0.
+ * Async-signal-safe. */
+RIPPLES_API int ripples_stop_requested(const ripples_sim *s);
+
+/* Withdraws a stop request, so that the next advance runs. */
+RIPPLES_API void ripples_clear_stop(ripples_sim *s);
+
+/* The cheap whole-lattice measures of the live heights (those of each row of
+ * `ripples run`'s series.csv). */
+typedef struct {
+    double hmax, hmin;  /* extreme heights */
+    double relief;      /* hmax - hmin */
+    double mean;        /* mass / (W*H) */
+    double mass;        /* sum of the heights, compensated summation */
+    double rough;       /* rms deviation from the mean */
+    int finite;         /* 0 if any height is NaN or infinite */
+} ripples_stats;
+
+/* Measures *out on the live heights of a started handle.  Returns 0 or
+ * RIPPLES_ESTATE. */
+RIPPLES_API int ripples_lattice_stats(const ripples_sim *s, ripples_stats *out);
+
+/* Checks the live heights for a blow-up that the engine's loops do not see:
+ * non-finite heights, or a relief past the bound that no run short of a
+ * blow-up reaches (the sync scheme's creep past D = 3/4, say).  Fills *out
+ * (may be NULL) with ripples_lattice_stats' measures.  Returns 0,
+ * RIPPLES_ESTATE (not started), or RIPPLES_EBLOWUP with the reason, after
+ * which the handle is blown up as after a failed ripples_advance. */
+RIPPLES_API int ripples_check(ripples_sim *s, ripples_stats *out);
+
+/* The avalanche histograms' bins: size[k] counts cascades of n topples with
+ * 2^k <= n < 2^(k+1), sand[k] those that moved m height units with
+ * 2^(k + RIPPLES_AVAL_SAND_MIN_EXP) <= m < 2^(k + 1 + RIPPLES_AVAL_SAND_MIN_EXP);
+ * the first and last bins also count what lies beyond them. */
+#define RIPPLES_AVAL_BINS 40
+#define RIPPLES_AVAL_SAND_MIN_EXP (-20)
+
+/* The counters a run accumulates, all carried by a checkpoint. */
+typedef struct {
+    uint64_t t;              /* iterations done */
+    uint64_t topples;        /* topples done, the initial relaxation excluded */
+    uint64_t relax_topples;  /* topples of SCA's initial relaxation */
+    uint64_t deferred;       /* coloured: sites completed serially after their phase */
+    uint64_t phase;          /* coloured: phases done */
+    int unstable;            /* 1: a stop cut a cascade (or a sync step) half-way:
+                              * bonds may be steeper than the angle of repose allows,
+                              * a state no run passes through, so that continuing it
+                              * (or a checkpoint of it) is no run bit for bit */
+    int blown;               /* 1: the run blew up (ripples_advance, ripples_check) */
+    /* SCA: one record per iteration's cascade (docs/observables.md) */
+    uint64_t quiet;          /* iterations whose cascade toppled nothing */
+    uint64_t cascades;       /* iterations with at least one topple */
+    uint64_t sum_size, max_size;  /* topples over those cascades: sum, largest */
+    double sum_sand;         /* height units they moved */
+    uint64_t size[RIPPLES_AVAL_BINS], sand[RIPPLES_AVAL_BINS];
+} ripples_counts;
+
+/* Fills *out for a started handle.  Returns 0 or RIPPLES_ESTATE. */
+RIPPLES_API int ripples_counters(const ripples_sim *s, ripples_counts *out);
+
+/* The coloured scheme's geometry for the handle's keys, resolved as
+ * ripples_start resolves them (configured or started): row bands, the
+ * margin rows around each, and the iterations per band per phase.  Returns
+ * 0, or RIPPLES_EINVAL when the scheme is not coloured or H is too small. */
+RIPPLES_API int ripples_geometry(const ripples_sim *s, int *bands, int *margin,
+                                 uint64_t *phase_len);
+
+/* The bytes a run of the handle's keys (resolved as ripples_start resolves
+ * them) allocates, `ripples run`'s outputs included: heights and flags,
+ * worklists, a dense export, the analyses' buffers, frame images and the
+ * capture ring.  An estimate, to refuse a run that cannot fit before
+ * ripples_start allocates it. */
+RIPPLES_API double ripples_memory_estimate(const ripples_sim *s);
 
 /* Iterations done (0 before start). */
 RIPPLES_API uint64_t ripples_time(const ripples_sim *s);
@@ -165,7 +261,10 @@ RIPPLES_API int ripples_analyze(const double *h, int W, int H, ptrdiff_t stride,
                                 size_t errlen);
 
 /* Writes a checkpoint of the started handle's state to `path`, atomically
- * (path.part, then renamed).  Returns 0, RIPPLES_ESTATE or RIPPLES_EIO. */
+ * (path.part, then renamed).  The file records why it was written: a blow-up
+ * (ripples_load and ripples_restore refuse it), a stop request (ripples_stop),
+ * the end (t = iters), else a run under way.  Returns 0, RIPPLES_ESTATE or
+ * RIPPLES_EIO. */
 RIPPLES_API int ripples_save(ripples_sim *s, const char *path);
 
 /* A started handle in the state of checkpoint `path` (written by ripples_save
@@ -178,6 +277,18 @@ RIPPLES_API int ripples_save(ripples_sim *s, const char *path);
  * RIPPLES_EINVAL when an override is bad or refused, RIPPLES_ENOMEM. */
 RIPPLES_API ripples_sim *ripples_load(const char *path, const char *overrides, int *code,
                                       char *err, size_t errlen);
+
+/* Starts a configured handle in the state of checkpoint `path` (as
+ * ripples_load does, but with the handle's own keys, which must continue the
+ * checkpoint: every key but iters, threads, max_topples and the output keys
+ * equal to the checkpoint's, and its t at most iters).  A handle made with
+ * ripples_new first can take a ripples_stop while the file is read.  Returns
+ * 0; RIPPLES_EIO (the file missing, malformed, damaged, from another build or
+ * written at a blow-up), RIPPLES_EINVAL (a key does not continue it: the
+ * message names the first and both values), RIPPLES_ESTATE (started
+ * already), RIPPLES_ENOMEM, or RIPPLES_STOPPED; on failure the handle stays
+ * configured. */
+RIPPLES_API int ripples_restore(ripples_sim *s, const char *path);
 
 /* The reason of the handle's last failure ("" if none).  Valid until the next
  * call on the handle. */

@@ -1,7 +1,8 @@
 #!/bin/sh
 # tests/layers.sh - the source tree keeps its layers (tools/check-layers.sh):
 # the tree as it is passes, and a copy with one upward include (an engine file
-# including the run driver's header) or an unknown folder fails.
+# including a lib header), an unknown folder, or an engine header that the run
+# driver (a client of ripples.h alone) reaches through an io header fails.
 set -u
 HERE=$(cd "$(dirname "$0")" && pwd)
 REPO=$(cd "$HERE/.." && pwd)
@@ -30,5 +31,11 @@ grep -q 'lattice.c (engine) includes run.h (lib)' "$tmp/out" && pass=$((pass + 1
     { echo "FAIL the message names the file and both layers"; cat "$tmp/out"; fail=$((fail + 1)); }
 rm -rf "$tmp/t/src" && cp -R "$REPO/src" "$tmp/t/src" && mkdir "$tmp/t/src/misc"
 check "unknown folder" 1 "$tmp/t/src"
+rm -rf "$tmp/t/src" && cp -R "$REPO/src" "$tmp/t/src"
+printf '#include "scheme.h"\n' >>"$tmp/t/src/io/snapshots.h"
+check "API client reaches the engine" 1 "$tmp/t/src"
+grep -q 'run_cmd.c, a client of the public API (ripples.h), reaches engine header scheme.h (via snapshots.h)' "$tmp/out" &&
+    pass=$((pass + 1)) ||
+    { echo "FAIL the message names the client, the header and the includer"; cat "$tmp/out"; fail=$((fail + 1)); }
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

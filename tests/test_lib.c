@@ -4,6 +4,7 @@
  * refused with a message; the API's contracts (errors returned with the key's
  * name, stages, the heights view, the observables). */
 #include <math.h>
+#include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -378,6 +379,237 @@ static void blowup_returned(test_ctx *ctx)
     ripples_free(s);
 }
 
+/* The handle the SIGUSR1 handler of stop_request stops: a test's global,
+ * as a command's signal handler needs one. */
+static ripples_sim *volatile signalled;
+
+static void on_usr1(int sig)
+{
+    (void)sig;
+    ripples_stop(signalled);
+}
+
+/* The progress callback of stop_request: raises SIGUSR1 at its first call,
+ * whose handler asks for the stop; it never asks itself. */
+static int raise_once(uint64_t t, uint64_t target, void *user)
+{
+    (void)t;
+    (void)target;
+    int *calls = user;
+    if (++*calls == 1)
+        raise(SIGUSR1);
+    return 0;
+}
+
+/* A stop asked for by ripples_stop from a signal handler: the advance returns
+ * RIPPLES_STOPPED within a poll, the request stays until cleared, a
+ * checkpoint says "interrupted", and once cleared the run goes on to where
+ * the uninterrupted run ends (NO: a stop never cuts a cascade). */
+static void stop_request(test_ctx *ctx)
+{
+    const char *schemes[] = {"serial", "coloured"};
+    for (int k = 0; k < 2; k++) {
+        const char *kv[] = {"model", "no", "scheme", schemes[k], "W", "48", "H", "32",
+                            "iters", "3e6", "seed", "4", "threads", "2", NULL};
+        ripples_sim *a = make(kv), *b = make(kv);
+        CHECK(ctx, a && b);
+        if (!a || !b)
+            return;
+        signalled = a;
+        signal(SIGUSR1, on_usr1);
+        int calls = 0;
+        CHECK(ctx, !ripples_stop_requested(a));
+        CHECK(ctx, ripples_advance(a, 3000000, raise_once, &calls) == RIPPLES_STOPPED);
+        CHECK(ctx, ripples_stop_requested(a));
+        /* the callback comes after the first chunk, the stop within the next */
+        CHECK(ctx, calls == 1 && ripples_time(a) > 0 && ripples_time(a) < 3000000);
+        CHECK(ctx, strstr(ripples_error(a), "stopped at iteration") != NULL);
+        const uint64_t t1 = ripples_time(a);
+        CHECK(ctx, ripples_advance(a, 3000000, NULL, NULL) == RIPPLES_STOPPED); /* it stays */
+        ripples_counts c;
+        CHECK(ctx, ripples_counters(a, &c) == RIPPLES_OK && !c.unstable && !c.blown);
+        CHECK(ctx, ripples_save(a, scratch("stopped.ckpt")) == RIPPLES_OK);
+        char err[512];
+        ckpt_data d;
+        CHECK(ctx, ckpt_read(scratch("stopped.ckpt"), &d, err, sizeof err) == 0);
+        CHECK(ctx, d.state == CKPT_INTERRUPTED && d.t >= t1);
+        ckpt_data_free(&d);
+        ripples_clear_stop(a);
+        CHECK(ctx, !ripples_stop_requested(a));
+        CHECK(ctx, ripples_advance(a, 3000000, NULL, NULL) == RIPPLES_OK);
+        CHECK(ctx, ripples_advance(b, 3000000, NULL, NULL) == RIPPLES_OK);
+        CHECK(ctx, ripples_checksum(a) == ripples_checksum(b));
+        signal(SIGUSR1, SIG_DFL);
+        ripples_free(a);
+        ripples_free(b);
+    }
+    /* a stop before the initial heights are complete leaves the handle
+     * configured: cleared, it starts */
+    ripples_sim *s = ripples_new();
+    CHECK(ctx, s != NULL);
+    if (!s)
+        return;
+    ripples_stop(s);
+    CHECK(ctx, ripples_start(s) == RIPPLES_STOPPED);
+    CHECK(ctx, ripples_time(s) == 0 && ripples_checksum(s) == 0);
+    ripples_clear_stop(s);
+    CHECK(ctx, ripples_start(s) == RIPPLES_OK);
+    ripples_free(s);
+}
+
+/* ripples_advance_unchecked leaves the heights' blow-up to ripples_check,
+ * which finds it, blows the handle up and fills the measures; on a healthy
+ * run both advances end alike and ripples_check measures what
+ * ripples_lattice_stats does. */
+static void check_separate(test_ctx *ctx)
+{
+    const char *kv[] = {"scheme", "sync", "D", "1.5", "model", "no", "W", "16", "H", "16",
+                        "iters", "2e6", NULL};
+    ripples_sim *s = make(kv);
+    CHECK(ctx, s != NULL);
+    if (!s)
+        return;
+    ripples_stats st;
+    CHECK(ctx, ripples_check(s, &st) == RIPPLES_OK && st.finite);
+    CHECK(ctx, ripples_advance_unchecked(s, 2000000, NULL, NULL) == RIPPLES_OK);
+    CHECK(ctx, ripples_time(s) == 2000000);
+    CHECK(ctx, ripples_check(s, &st) == RIPPLES_EBLOWUP);
+    CHECK(ctx, strstr(ripples_error(s), "blow-up") != NULL);
+    CHECK(ctx, !st.finite || st.relief > 1e6);
+    ripples_counts c;
+    CHECK(ctx, ripples_counters(s, &c) == RIPPLES_OK && c.blown);
+    CHECK(ctx, ripples_advance(s, 2000000, NULL, NULL) == RIPPLES_ESTATE);
+    ripples_free(s);
+
+    const char *ok[] = {"W", "40", "H", "30", "iters", "4e5", "seed", "6", NULL};
+    ripples_sim *a = make(ok), *b = make(ok);
+    CHECK(ctx, a && b);
+    if (!a || !b)
+        return;
+    CHECK(ctx, ripples_advance(a, 400000, NULL, NULL) == RIPPLES_OK);
+    CHECK(ctx, ripples_advance_unchecked(b, 400000, NULL, NULL) == RIPPLES_OK);
+    CHECK(ctx, ripples_checksum(a) == ripples_checksum(b));
+    ripples_stats s1, s2;
+    CHECK(ctx, ripples_lattice_stats(b, &s1) == RIPPLES_OK);
+    CHECK(ctx, ripples_check(b, &s2) == RIPPLES_OK && ripples_check(b, NULL) == RIPPLES_OK);
+    CHECK(ctx, memcmp(&s1, &s2, sizeof s1) == 0);
+    CHECK(ctx, s1.finite && s1.hmax >= s1.hmin && s1.relief == s1.hmax - s1.hmin);
+    CHECK(ctx, s1.rough >= 0 && fabs(s1.mean * 40 * 30 - s1.mass) < 1e-6 * (1 + fabs(s1.mass)));
+    ripples_free(a);
+    ripples_free(b);
+    ripples_sim *n = ripples_new();
+    CHECK(ctx, n && ripples_lattice_stats(n, &s1) == RIPPLES_ESTATE &&
+                   ripples_check(n, NULL) == RIPPLES_ESTATE);
+    ripples_free(n);
+}
+
+/* The counters: one avalanche record per serial iteration, the histograms
+ * summing to the cascades, the topples those of the cascades, all carried
+ * across a checkpoint. */
+static void counters_kept(test_ctx *ctx)
+{
+    const char *kv[] = {"scheme", "serial", "W", "40", "H", "24", "iters", "3e5", "seed", "7",
+                        NULL};
+    ripples_sim *s = make(kv);
+    CHECK(ctx, s != NULL);
+    if (!s)
+        return;
+    ripples_counts c, l;
+    CHECK(ctx, ripples_advance(s, 300000, NULL, NULL) == RIPPLES_OK);
+    CHECK(ctx, ripples_counters(s, &c) == RIPPLES_OK);
+    CHECK(ctx, c.t == 300000 && c.quiet + c.cascades == c.t && c.cascades > 0);
+    uint64_t by_size = 0, by_sand = 0;
+    for (int k = 0; k < RIPPLES_AVAL_BINS; k++) {
+        by_size += c.size[k];
+        by_sand += c.sand[k];
+    }
+    CHECK(ctx, by_size == c.cascades && by_sand == c.cascades);
+    CHECK(ctx, c.topples == c.sum_size && c.max_size >= 1 && c.sum_sand > 0);
+    CHECK(ctx, !c.unstable && !c.blown && c.deferred == 0 && c.phase == 0);
+    CHECK(ctx, ripples_save(s, scratch("counts.ckpt")) == RIPPLES_OK);
+    char err[1024];
+    ripples_sim *r = ripples_load(scratch("counts.ckpt"), NULL, NULL, err, sizeof err);
+    CHECK(ctx, r != NULL);
+    if (r) {
+        CHECK(ctx, ripples_counters(r, &l) == RIPPLES_OK);
+        CHECK(ctx, memcmp(&c, &l, sizeof c) == 0);
+    }
+    ripples_free(r);
+    ripples_free(s);
+    ripples_sim *n = ripples_new();
+    CHECK(ctx, n && ripples_counters(n, &c) == RIPPLES_ESTATE);
+    ripples_free(n);
+}
+
+/* ripples_restore continues a checkpoint with the handle's own keys, bit for
+ * bit, and refuses a key that does not continue it, a started handle and a
+ * missing file, leaving the handle configured. */
+static void restore_into(test_ctx *ctx)
+{
+    const char *kv[] = {"model", "sca", "scheme", "coloured", "W", "40", "H", "32",
+                        "iters", "4e5", "seed", "8", "threads", "2", NULL};
+    ripples_sim *a = make(kv), *b = make(kv);
+    CHECK(ctx, a && b);
+    if (!a || !b)
+        return;
+    CHECK(ctx, ripples_advance(a, 400000, NULL, NULL) == RIPPLES_OK);
+    CHECK(ctx, ripples_advance(b, 150000, NULL, NULL) == RIPPLES_OK);
+    CHECK(ctx, ripples_save(b, scratch("restore.ckpt")) == RIPPLES_OK);
+    CHECK(ctx, ripples_restore(b, scratch("restore.ckpt")) == RIPPLES_ESTATE);
+    const uint64_t tb = ripples_time(b);
+    ripples_free(b);
+    ripples_sim *c = ripples_new();
+    CHECK(ctx, c != NULL);
+    if (!c) {
+        ripples_free(a);
+        return;
+    }
+    CHECK(ctx, ripples_set_ini(c, "model = sca\nscheme = coloured\nW = 40\nH = 32\n"
+                                  "iters = 4e5\nthreads = 1\nseed = 9\n") == RIPPLES_OK);
+    CHECK(ctx, ripples_restore(c, scratch("restore.ckpt")) == RIPPLES_EINVAL);
+    CHECK(ctx, strstr(ripples_error(c), "seed = 8") && strstr(ripples_error(c), "seed = 9"));
+    CHECK(ctx, ripples_restore(c, scratch("missing.ckpt")) == RIPPLES_EIO);
+    CHECK(ctx, ripples_time(c) == 0 && ripples_set(c, "seed", "8") == RIPPLES_OK);
+    CHECK(ctx, ripples_restore(c, scratch("restore.ckpt")) == RIPPLES_OK);
+    CHECK(ctx, ripples_time(c) == tb);
+    CHECK(ctx, ripples_advance(c, 400000, NULL, NULL) == RIPPLES_OK);
+    CHECK(ctx, ripples_checksum(a) == ripples_checksum(c));
+    ripples_free(a);
+    ripples_free(c);
+}
+
+/* The geometry of the coloured scheme and the memory estimate are there
+ * before ripples_start and agree with the started handle. */
+static void geometry_and_memory(test_ctx *ctx)
+{
+    ripples_sim *s = ripples_new();
+    CHECK(ctx, s && ripples_set_ini(s, "W = 64\nH = 96\nscheme = coloured\nframes = 0\n") == RIPPLES_OK);
+    if (!s)
+        return;
+    int nb = 0, m = 0, nb2 = 0, m2 = 0;
+    uint64_t pl = 0, pl2 = 0;
+    CHECK(ctx, ripples_geometry(s, &nb, &m, &pl) == RIPPLES_OK && nb >= 2 && m >= 1 && pl > 0);
+    const double before = ripples_memory_estimate(s);
+    CHECK(ctx, before > 64.0 * 96 * 8);
+    CHECK(ctx, ripples_start(s) == RIPPLES_OK);
+    CHECK(ctx, ripples_geometry(s, &nb2, &m2, &pl2) == RIPPLES_OK);
+    CHECK(ctx, nb == nb2 && m == m2 && pl == pl2);
+    char buf[32];
+    CHECK(ctx, ripples_get(s, "bands", buf, sizeof buf) == RIPPLES_OK && atoi(buf) == nb);
+    CHECK(ctx, ripples_memory_estimate(s) == before);
+    ripples_free(s);
+    ripples_sim *big = ripples_new(), *ser = ripples_new();
+    CHECK(ctx, big && ser);
+    if (big && ser) {
+        CHECK(ctx, ripples_set_ini(big, "W = 640\nH = 960\nframes = 0\n") == RIPPLES_OK);
+        CHECK(ctx, ripples_memory_estimate(big) > 50 * before);
+        CHECK(ctx, ripples_set(ser, "scheme", "serial") == RIPPLES_OK);
+        CHECK(ctx, ripples_geometry(ser, &nb, &m, &pl) == RIPPLES_EINVAL);
+    }
+    ripples_free(big);
+    ripples_free(ser);
+}
+
 int main(int argc, char **argv)
 {
     static const test_case cases[] = {
@@ -386,6 +618,11 @@ int main(int argc, char **argv)
         {"malformed_refused", malformed_refused},
         {"api_contracts", api_contracts},
         {"blowup_returned", blowup_returned},
+        {"stop_request", stop_request},
+        {"check_separate", check_separate},
+        {"counters_kept", counters_kept},
+        {"restore_into", restore_into},
+        {"geometry_and_memory", geometry_and_memory},
     };
     const int rc = test_run_all(cases, (int)(sizeof cases / sizeof cases[0]),
                                 argc > 1 ? argv[1] : NULL);

@@ -4,10 +4,14 @@
 # folders of src/ (README.md, "Layout"); include/ripples.h, the public API,
 # belongs to lib.  A quoted include that names no header of the tree is an
 # error too: a file included from elsewhere would escape the check.
+# The clients of the public API (API_CLIENTS: the run driver) must moreover
+# reach no engine header at all, through their includes or their includes'
+# includes: they drive the simulation through ripples.h alone.
 # Prints one line per offence and "N passed, N failed"; exits 1 on an offence.
 set -u
 SRC=${1:-src}
 LAYERS="base engine analysis io lib cli"
+API_CLIENTS="cli/run_cmd.c cli/run_cmd.h"
 ROOT=$(cd "$SRC/.." && pwd)
 
 # rank LAYER: its position in LAYERS (1 is the lowest), 0 if unknown
@@ -25,6 +29,34 @@ layer_of() {
     [ "$1" = ripples.h ] && [ -f "$ROOT/include/ripples.h" ] && { echo lib; return; }
     for l in $LAYERS; do
         [ -f "$SRC/$l/$1" ] && { echo "$l"; return; }
+    done
+}
+
+# includes FILE: the headers FILE includes with quotes
+includes() {
+    sed -n 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"\([^"]*\)".*/\1/p' "$1"
+}
+
+# engine_reached FILE: each engine header that FILE reaches through its
+# includes and theirs, as "HEADER (via FILE_THAT_INCLUDES_IT)"; ripples.h,
+# the API itself, is where a client stops
+engine_reached() {
+    todo=$1
+    seen=" "
+    while [ -n "$todo" ]; do
+        set -- $todo
+        f=$1
+        shift
+        todo=$*
+        for h in $(includes "$f"); do
+            case "$seen" in *" $h "*) continue ;; esac
+            seen="$seen$h "
+            [ "$h" = ripples.h ] && continue
+            hl=$(layer_of "$h")
+            [ -n "$hl" ] || continue
+            [ "$hl" = engine ] && echo "$h (via $(basename "$f"))"
+            todo="$todo $SRC/$hl/$h"
+        done
     done
 }
 
@@ -46,7 +78,7 @@ for f in "$SRC"/*/*.c "$SRC"/*/*.h "$ROOT/include/ripples.h"; do
     esac
     r=$(rank "$layer")
     bad=0
-    for h in $(sed -n 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"\([^"]*\)".*/\1/p' "$f"); do
+    for h in $(includes "$f"); do
         hl=$(layer_of "$h")
         if [ -z "$hl" ]; then
             echo "layers: $f includes \"$h\", which is no header of $SRC/<layer>/"
@@ -57,6 +89,22 @@ for f in "$SRC"/*/*.c "$SRC"/*/*.h "$ROOT/include/ripples.h"; do
         fi
     done
     if [ $bad -eq 0 ]; then pass=$((pass + 1)); else fail=$((fail + 1)); fi
+done
+for c in $API_CLIENTS; do
+    if [ ! -f "$SRC/$c" ]; then
+        echo "layers: $SRC/$c, an API client of tools/check-layers.sh, is missing"
+        fail=$((fail + 1))
+        continue
+    fi
+    reached=$(engine_reached "$SRC/$c")
+    if [ -n "$reached" ]; then
+        echo "$reached" | while read -r r; do
+            echo "layers: $SRC/$c, a client of the public API (ripples.h), reaches engine header $r"
+        done
+        fail=$((fail + 1))
+    else
+        pass=$((pass + 1))
+    fi
 done
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -61,12 +61,12 @@ uint64_t sampler_next_stop(const sampler *sm, uint64_t t)
     return next;
 }
 
-/* Appends one observables.csv row for the heights h at s->t, crests of at
- * least prominence prom. */
-static int sample_row(sampler *sm, const sim *s, const double *h, double prom, char *err,
+/* Appends one observables.csv row for the heights h at iteration t, crests
+ * of at least prominence prom. */
+static int sample_row(sampler *sm, uint64_t t, const double *h, double prom, char *err,
                       size_t errlen)
 {
-    const int W = s->L.W, H = s->L.H;
+    const int W = sm->p->W, H = sm->p->H;
     double k = 0, sig = NAN, sd = 0;
     int nrip = 0;
     double density;
@@ -80,19 +80,19 @@ static int sample_row(sampler *sm, const sim *s, const double *h, double prom, c
     }
     double drift = NAN, speed = NAN;
     uint64_t from = 0;
-    if (sm->have_pre && sm->t_pre < s->t) {
+    if (sm->have_pre && sm->t_pre < t) {
         double q;
         if (pattern_shift(sm->pre, h, W, H, &drift, &q) == 0) {
             from = sm->t_pre;
-            speed = drift / (double)(s->t - sm->t_pre);
+            speed = drift / (double)(t - sm->t_pre);
             sm->drift_sum += drift;
-            sm->drift_time += (double)(s->t - sm->t_pre);
+            sm->drift_time += (double)(t - sm->t_pre);
         } else {
             drift = NAN;
         }
     }
     fprintf(sm->csv.f, "%llu,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.6g,%.6g,%d,%d,%.6g,",
-            (unsigned long long)s->t, (double)s->t / ((double)W * H), prom, lambda, density,
+            (unsigned long long)t, (double)t / ((double)W * H), prom, lambda, density,
             density * W, sig, cr.nlines, cr.mean_length, cr.orientation, cr.nkinks, cr.nantikinks,
             cr.defect_density);
     if (isnan(drift))
@@ -118,20 +118,19 @@ int sampler_due(const sampler *sm, uint64_t t)
     return due_mask(sm, t) != 0;
 }
 
-int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char *err,
+int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *err,
                  size_t errlen)
 {
     const ripples_params *p = sm->p;
-    const uint64_t t = s->t;
     const int due = due_mask(sm, t);
     const double prom = 0.5 * rough; /* ripples analyze's default */
     if (due & 1) {
-        if (sample_row(sm, s, h, prom, err, errlen) != 0)
+        if (sample_row(sm, t, h, prom, err, errlen) != 0)
             return -1;
         sm->have_pre = 0;
         sm->next_obs = (t / p->observe_every + 1) * p->observe_every;
     } else if (due & 4) {
-        memcpy(sm->pre, h, (size_t)s->L.W * (size_t)s->L.H * sizeof *sm->pre);
+        memcpy(sm->pre, h, (size_t)p->W * (size_t)p->H * sizeof *sm->pre);
         sm->t_pre = t;
         sm->have_pre = 1;
     }
@@ -141,7 +140,7 @@ int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char 
          * the defaults: docs/observables.md) */
         if (sm->drift_time > 0)
             sm->tr.opts.drift = sm->drift_sum / sm->drift_time;
-        if (crests_measure(h, s->L.W, s->L.H, prom, &cr) != 0 ||
+        if (crests_measure(h, p->W, p->H, prom, &cr) != 0 ||
             tracker_update(&sm->tr, &cr, (double)t) != 0) {
             crests_result_free(&cr);
             snprintf(err, errlen, "defect tracking failed at iteration %llu (out of memory?)",

@@ -23,7 +23,6 @@
 #include "crests.h"
 #include "fsutil.h"
 #include "params.h"
-#include "scheme.h"
 
 typedef struct {
     const ripples_params *p;
@@ -52,10 +51,11 @@ uint64_t sampler_next_stop(const sampler *sm, uint64_t t);
  * (always at the run's last iteration) or a tracker update; else 0. */
 int sampler_due(const sampler *sm, uint64_t t);
 
-/* Does whatever is due at s->t, from h, the heights at s->t (W*H, row-major),
- * and rough, their rms roughness (observe.h; crests are traced with half of
- * it as prominence).  Returns 0, or -1 with err. */
-int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char *err,
+/* Does whatever is due at iteration t, from h, the heights at t (W*H of the
+ * run's parameters, row-major), and rough, their rms roughness (observe.h;
+ * crests are traced with half of it as prominence).  Returns 0, or -1 with
+ * err. */
+int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *err,
                  size_t errlen);
 
 /* Writes the run's totals as summary.ini lines: ripple_speed (cells per

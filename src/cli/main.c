@@ -18,6 +18,7 @@
 #include "render_cmd.h"
 #include "reproduce.h"
 #include "run.h"
+#include "run_cmd.h"
 #include "sweep.h"
 #include "version.h"
 
@@ -219,10 +220,9 @@ static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop
         free(init);
         return EXIT_USAGE;
     }
-    ro.restart = ck;
-    int rc = run_simulation(&p, init, &ro);
-    free(init);
-    return rc;
+    free(init); /* read to check it and adopt its shape: the run reads it again */
+    ro.restart = ck ? ck_path : NULL;
+    return run_simulation(&p, &ro);
 }
 
 /* The path given to --restart in argv, or NULL (the last one wins). */

@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,8 +22,14 @@ struct ripples_sim {
     ripples_params p;  /* the keys; resolved once started (s.p points here) */
     sim s;
     int started, blown;
+    /* ripples_stop's request: the flag the engine's loops poll (s.c.stop
+     * points here), lock-free so that a signal handler may set it */
+    atomic_int stop;
     char err[2048];
 };
+_Static_assert(ATOMIC_INT_LOCK_FREE == 2, "the stop flag must be lock-free to be set in a handler");
+_Static_assert(RIPPLES_AVAL_BINS == AVAL_BINS && RIPPLES_AVAL_SAND_MIN_EXP == AVAL_SAND_MIN_EXP,
+               "ripples.h's avalanche bins are the engine's");
 
 /* advance in chunks short enough (~0.1 s) for the progress callback to
  * answer; where a chunk ends does not change the run (sim_advance) */
@@ -73,8 +80,10 @@ const char *ripples_key_name(int i)
 ripples_sim *ripples_new(void)
 {
     ripples_sim *h = calloc(1, sizeof *h);
-    if (h)
+    if (h) {
         params_defaults(&h->p);
+        atomic_init(&h->stop, 0);
+    }
     return h;
 }
 
@@ -144,12 +153,14 @@ int ripples_start(ripples_sim *h)
     run_resolve(&p);
     const ripples_params keep = h->p;
     h->p = p;
-    const int rc = sim_init(&h->s, &h->p, init);
+    const int rc = sim_init_stop(&h->s, &h->p, init, &h->stop);
     free(init);
     if (rc != 0) {
-        snprintf(h->err, sizeof h->err, "%s", h->s.err);
         h->p = keep;
-        return strstr(h->err, "max_topples") ? RIPPLES_EBLOWUP : RIPPLES_ENOMEM;
+        if (rc == SIM_STOPPED)
+            return fail(h, RIPPLES_STOPPED, "stopped while the initial state was built");
+        snprintf(h->err, sizeof h->err, "%s", h->s.err);
+        return rc == SIM_BLOWUP ? RIPPLES_EBLOWUP : RIPPLES_ENOMEM;
     }
     h->started = 1;
     return RIPPLES_OK;
@@ -211,13 +222,12 @@ ripples_sim *ripples_create_ini(const char *text, char *err, size_t errlen)
     return create_with(set_text, text ? text : "", err, errlen);
 }
 
-/* A blow-up that sim_advance does not see itself: non-finite heights, or a
- * relief past sim_relief_bound (the checks of `ripples run`).  Returns 0, or
- * -1 with h->err. */
-static int check_heights(ripples_sim *h)
+/* A blow-up that sim_advance does not see itself, in the observables ob of
+ * the live heights: non-finite heights, or a relief past sim_relief_bound.
+ * Returns 0, or -1 with h->err. */
+static int check_heights(ripples_sim *h, const observables *o)
 {
-    observables ob;
-    observe(&h->s.L, &ob);
+    const observables ob = *o;
     if (!ob.finite)
         return fail(h, -1, "non-finite heights at iteration %llu (a blow-up)",
                     (unsigned long long)h->s.t);
@@ -228,7 +238,22 @@ static int check_heights(ripples_sim *h)
     return 0;
 }
 
-int ripples_advance(ripples_sim *h, uint64_t t, ripples_progress_fn progress, void *user)
+/* Measures the live heights into *ob and checks them (check_heights); a
+ * blow-up blows the handle up.  Returns RIPPLES_OK or RIPPLES_EBLOWUP. */
+static int check_live(ripples_sim *h, observables *ob)
+{
+    observe(&h->s.L, ob);
+    if (check_heights(h, ob) != 0) {
+        h->blown = 1;
+        return RIPPLES_EBLOWUP;
+    }
+    return RIPPLES_OK;
+}
+
+/* ripples_advance (check = 1: the heights checked after each chunk) and
+ * ripples_advance_unchecked (check = 0). */
+static int advance(ripples_sim *h, uint64_t t, ripples_progress_fn progress, void *user,
+                   int check)
 {
     h->err[0] = '\0';
     if (!h->started)
@@ -242,19 +267,129 @@ int ripples_advance(ripples_sim *h, uint64_t t, ripples_progress_fn progress, vo
                     (unsigned long long)t);
     while (h->s.t < t) {
         const uint64_t stop = t - h->s.t > CHUNK ? h->s.t + CHUNK : t;
-        if (sim_advance(&h->s, stop, h->p.iters) != 0) {
+        const int rc = sim_advance(&h->s, stop, h->p.iters);
+        if (rc == SIM_STOPPED)
+            return fail(h, RIPPLES_STOPPED, "stopped at iteration %llu%s",
+                        (unsigned long long)h->s.t, h->s.unstable ? ", inside an avalanche" : "");
+        if (rc != 0) {
             h->blown = 1;
             snprintf(h->err, sizeof h->err, "%s", h->s.err);
             return RIPPLES_EBLOWUP;
         }
-        if (check_heights(h) != 0) {
-            h->blown = 1;
+        observables ob;
+        if (check && check_live(h, &ob) != RIPPLES_OK)
             return RIPPLES_EBLOWUP;
-        }
         if (progress && progress(h->s.t, t, user) != 0 && h->s.t < t)
             return RIPPLES_STOPPED;
     }
     return RIPPLES_OK;
+}
+
+int ripples_advance(ripples_sim *h, uint64_t t, ripples_progress_fn progress, void *user)
+{
+    return advance(h, t, progress, user, 1);
+}
+
+int ripples_advance_unchecked(ripples_sim *h, uint64_t t, ripples_progress_fn progress,
+                              void *user)
+{
+    return advance(h, t, progress, user, 0);
+}
+
+void ripples_stop(ripples_sim *h)
+{
+    atomic_store_explicit(&h->stop, 1, memory_order_relaxed);
+}
+
+int ripples_stop_requested(const ripples_sim *h)
+{
+    return atomic_load_explicit(&((ripples_sim *)h)->stop, memory_order_relaxed);
+}
+
+void ripples_clear_stop(ripples_sim *h)
+{
+    atomic_store_explicit(&h->stop, 0, memory_order_relaxed);
+}
+
+/* Copies observe's measures into the public struct. */
+static void copy_stats(const observables *ob, ripples_stats *out)
+{
+    out->hmax = ob->hmax;
+    out->hmin = ob->hmin;
+    out->relief = ob->relief;
+    out->mean = ob->mean;
+    out->mass = ob->mass;
+    out->rough = ob->rough;
+    out->finite = ob->finite;
+}
+
+int ripples_lattice_stats(const ripples_sim *h, ripples_stats *out)
+{
+    if (!h->started)
+        return RIPPLES_ESTATE;
+    observables ob;
+    observe(&h->s.L, &ob);
+    copy_stats(&ob, out);
+    return RIPPLES_OK;
+}
+
+int ripples_check(ripples_sim *h, ripples_stats *out)
+{
+    h->err[0] = '\0';
+    if (!h->started)
+        return fail(h, RIPPLES_ESTATE, "ripples_check: call ripples_start first");
+    observables ob;
+    const int rc = check_live(h, &ob);
+    if (out)
+        copy_stats(&ob, out);
+    return rc;
+}
+
+int ripples_counters(const ripples_sim *h, ripples_counts *out)
+{
+    if (!h->started)
+        return RIPPLES_ESTATE;
+    const sim *s = &h->s;
+    memset(out, 0, sizeof *out);
+    out->t = s->t;
+    out->topples = s->topples;
+    out->relax_topples = s->relax_topples;
+    out->deferred = s->deferred;
+    out->phase = s->phase;
+    out->unstable = s->unstable;
+    out->blown = h->blown;
+    out->quiet = s->aval.quiet;
+    out->cascades = s->aval.cascades;
+    out->sum_size = s->aval.sum_size;
+    out->max_size = s->aval.max_size;
+    out->sum_sand = s->aval.sum_sand;
+    memcpy(out->size, s->aval.size, sizeof out->size);
+    memcpy(out->sand, s->aval.sand, sizeof out->sand);
+    return RIPPLES_OK;
+}
+
+/* The handle's keys resolved as ripples_start resolves them (a started
+ * handle's are already). */
+static ripples_params resolved(const ripples_sim *h)
+{
+    ripples_params p = h->p;
+    if (!h->started)
+        run_resolve(&p);
+    return p;
+}
+
+int ripples_geometry(const ripples_sim *h, int *bands, int *margin, uint64_t *phase_len)
+{
+    const ripples_params p = resolved(h);
+    if (p.scheme != SCHEME_COLOURED)
+        return RIPPLES_EINVAL;
+    return coloured_geometry(&p, bands, margin, phase_len) == 0 ? RIPPLES_OK : RIPPLES_EINVAL;
+}
+
+double ripples_memory_estimate(const ripples_sim *h)
+{
+    const ripples_params p = resolved(h);
+    return run_memory_estimate(&p);
 }
 
 uint64_t ripples_time(const ripples_sim *h)
@@ -349,7 +484,10 @@ int ripples_save(ripples_sim *h, const char *path)
     h->err[0] = '\0';
     if (!h->started)
         return fail(h, RIPPLES_ESTATE, "ripples_save: call ripples_start first");
-    const int state = h->blown ? CKPT_BLOWUP : h->s.t >= h->p.iters ? CKPT_FINISHED : CKPT_RUNNING;
+    const int state = h->blown                    ? CKPT_BLOWUP
+                      : ripples_stop_requested(h) ? CKPT_INTERRUPTED
+                      : h->s.t >= h->p.iters      ? CKPT_FINISHED
+                                                  : CKPT_RUNNING;
     return ckpt_save(&h->s, state, path, h->err, sizeof h->err) == 0 ? RIPPLES_OK : RIPPLES_EIO;
 }
 
@@ -387,7 +525,7 @@ ripples_sim *ripples_load(const char *path, const char *overrides, int *code, ch
         rc = ckpt_check(&d, &h->p, path, 0, h->err, sizeof h->err);
     }
     if (rc == 0) {
-        rc = ckpt_restore(&h->s, &h->p, &d, NULL);
+        rc = ckpt_restore(&h->s, &h->p, &d, &h->stop);
         if (rc != 0) {
             *code = RIPPLES_ENOMEM;
             snprintf(h->err, sizeof h->err, "%s", h->s.err);
@@ -402,6 +540,40 @@ ripples_sim *ripples_load(const char *path, const char *overrides, int *code, ch
     *code = RIPPLES_OK;
     h->started = 1;
     return h;
+}
+
+int ripples_restore(ripples_sim *h, const char *path)
+{
+    h->err[0] = '\0';
+    if (h->started)
+        return fail(h, RIPPLES_ESTATE, "ripples_restore: already started");
+    if (!path)
+        return fail(h, RIPPLES_EINVAL, "ripples_restore: path must not be NULL");
+    ripples_params p = h->p; /* a failed restore leaves the keys as they were set */
+    if (params_validate(&p, h->err, sizeof h->err) != 0)
+        return RIPPLES_EINVAL;
+    run_resolve(&p);
+    ckpt_data d;
+    if (ckpt_read(path, &d, h->err, sizeof h->err) != 0)
+        return RIPPLES_EIO;
+    int code = RIPPLES_OK;
+    if (ckpt_check(&d, &p, path, 0, h->err, sizeof h->err) != 0)
+        code = d.state == CKPT_BLOWUP ? RIPPLES_EIO : RIPPLES_EINVAL;
+    if (code == RIPPLES_OK) {
+        const ripples_params keep = h->p;
+        h->p = p;
+        const int rc = ckpt_restore(&h->s, &h->p, &d, &h->stop);
+        if (rc == 0) {
+            h->started = 1;
+        } else {
+            h->p = keep;
+            snprintf(h->err, sizeof h->err, "%s", h->s.err);
+            code = rc == SIM_STOPPED ? RIPPLES_STOPPED
+                   : rc == SIM_BLOWUP ? RIPPLES_EBLOWUP : RIPPLES_ENOMEM;
+        }
+    }
+    ckpt_data_free(&d);
+    return code;
 }
 
 const char *ripples_error(const ripples_sim *h)
