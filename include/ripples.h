@@ -80,8 +80,17 @@ RIPPLES_API int ripples_set_ini(ripples_sim *s, const char *text);
  * Returns 0, or RIPPLES_EINVAL for an unknown key or a buffer too small. */
 RIPPLES_API int ripples_get(const ripples_sim *s, const char *key, char *buf, size_t n);
 
+/* Gives a configured handle its initial heights: W*H doubles, row-major,
+ * copied.  ripples_start then starts from them in place of the file that the
+ * key init names (the key keeps its value, to be recorded as it was set) and
+ * of the noise, and fails with RIPPLES_EINVAL unless the keys W and H are W
+ * and H by then.  h = NULL withdraws them.  Returns 0, RIPPLES_EINVAL (W or H
+ * outside [3, 65535]), RIPPLES_ESTATE (started already) or RIPPLES_ENOMEM. */
+RIPPLES_API int ripples_set_heights(ripples_sim *s, const double *h, int W, int H);
+
 /* Checks the keys together (as `ripples run` does), reads `init` when it names
- * a .npy file, resolves the automatic values and builds the initial state:
+ * a .npy file (unless ripples_set_heights gave the heights), resolves the
+ * automatic values and builds the initial state:
  * t = 0.  Returns 0, RIPPLES_EINVAL, RIPPLES_EIO (init unreadable),
  * RIPPLES_ENOMEM, RIPPLES_EBLOWUP (SCA: the initial relaxation exceeded
  * max_topples or max_iter_seconds) or RIPPLES_STOPPED (ripples_stop before

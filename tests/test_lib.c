@@ -610,6 +610,48 @@ static void geometry_and_memory(test_ctx *ctx)
     ripples_free(ser);
 }
 
+/* ripples_set_heights: a handle started from another's heights has that
+ * lattice (SCA: a relaxed one stays as it is); a shape that differs from
+ * the keys is refused at start, withdrawn heights give the noise again. */
+static void heights_given(test_ctx *ctx)
+{
+    const char *kv[] = {"W", "40", "H", "30", "iters", "1e5", "seed", "3", NULL};
+    ripples_sim *a = make(kv), *n = make(kv);
+    CHECK(ctx, a && n);
+    if (!a || !n)
+        return;
+    CHECK(ctx, ripples_advance(a, 100000, NULL, NULL) == RIPPLES_OK);
+    double *h = malloc(40 * 30 * sizeof *h);
+    ripples_sim *b = ripples_new();
+    CHECK(ctx, h && b);
+    if (h && b) {
+        CHECK(ctx, ripples_copy_heights(a, h) == RIPPLES_OK);
+        CHECK(ctx, ripples_set_ini(b, "W = 40\nH = 30\niters = 1e5\n") == RIPPLES_OK);
+        CHECK(ctx, ripples_set_heights(b, h, 2, 30) == RIPPLES_EINVAL);
+        CHECK(ctx, ripples_set_heights(b, h, 30, 40) == RIPPLES_OK);
+        CHECK(ctx, ripples_start(b) == RIPPLES_EINVAL);
+        CHECK(ctx, strstr(ripples_error(b), "30 x 40") && strstr(ripples_error(b), "W = 40"));
+        CHECK(ctx, ripples_set_heights(b, h, 40, 30) == RIPPLES_OK);
+        h[0] = -1; /* copied: the caller's array is its own again */
+        CHECK(ctx, ripples_start(b) == RIPPLES_OK);
+        CHECK(ctx, ripples_checksum(b) == ripples_checksum(a) && ripples_time(b) == 0);
+        CHECK(ctx, ripples_set_heights(b, h, 40, 30) == RIPPLES_ESTATE);
+    }
+    ripples_free(b);
+    ripples_sim *c = ripples_new();
+    CHECK(ctx, c != NULL);
+    if (c && h) {
+        CHECK(ctx, ripples_set_ini(c, "W = 40\nH = 30\niters = 1e5\nseed = 3\n") == RIPPLES_OK);
+        CHECK(ctx, ripples_set_heights(c, h, 40, 30) == RIPPLES_OK);
+        CHECK(ctx, ripples_set_heights(c, NULL, 0, 0) == RIPPLES_OK);
+        CHECK(ctx, ripples_start(c) == RIPPLES_OK && ripples_checksum(c) == ripples_checksum(n));
+    }
+    free(h);
+    ripples_free(c);
+    ripples_free(a);
+    ripples_free(n);
+}
+
 int main(int argc, char **argv)
 {
     static const test_case cases[] = {
@@ -623,6 +665,7 @@ int main(int argc, char **argv)
         {"counters_kept", counters_kept},
         {"restore_into", restore_into},
         {"geometry_and_memory", geometry_and_memory},
+        {"heights_given", heights_given},
     };
     const int rc = test_run_all(cases, (int)(sizeof cases / sizeof cases[0]),
                                 argc > 1 ? argv[1] : NULL);

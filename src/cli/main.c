@@ -220,9 +220,10 @@ static int cmd_run_keys(int argc, char **argv, ripples_params *pp, run_opts *rop
         free(init);
         return EXIT_USAGE;
     }
-    free(init); /* read to check it and adopt its shape: the run reads it again */
     ro.restart = ck ? ck_path : NULL;
-    return run_simulation(&p, &ro);
+    int rc = run_simulation(&p, init, &ro);
+    free(init);
+    return rc;
 }
 
 /* The path given to --restart in argv, or NULL (the last one wins). */

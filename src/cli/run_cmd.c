@@ -853,10 +853,15 @@ static ripples_sim *configure(const ripples_params *p, char *err, size_t errlen)
     return h;
 }
 
-int run_simulation(const ripples_params *p, const run_opts *ro)
+int run_simulation(const ripples_params *p, const double *init, const run_opts *ro)
 {
     char err[2 * RIPPLES_PATH_MAX + 256];
     ripples_sim *h = configure(p, err, sizeof err);
+    if (h && init && ripples_set_heights(h, init, p->W, p->H) != RIPPLES_OK) {
+        snprintf(err, sizeof err, "%s", ripples_error(h));
+        ripples_free(h);
+        h = NULL;
+    }
     if (!h) {
         fprintf(stderr, "ripples: %s\n", err);
         return EXIT_FAIL;

@@ -19,7 +19,8 @@ typedef struct {
 
 /* Runs the simulation of *p (resolved, validated) into ro->out, starting from
  * the checkpoint file ro->restart (its keys checked against *p by the caller,
- * ckpt_check), else from p->init's heights, else from noise.  Writes
+ * ckpt_check), else from `init` (W*H heights, row-major: those of the file
+ * p->init names, or any), else from noise.  Writes
  * checkpoint.ckpt every checkpoint_every iterations and last.ckpt beside
  * last.npy when interrupted or blown up.  Prints the configuration, the time
  * breakdown, the rate and the checksum on stdout, errors on stderr.  Refuses
@@ -29,6 +30,6 @@ typedef struct {
  * <out> until after its final rename.  SIGINT and SIGTERM stop it within a
  * poll of the engine's loops (ripples_stop), keeping <out>.part with last.npy
  * and last.ini.  Returns one of the exit codes of run.h. */
-int run_simulation(const ripples_params *p, const run_opts *ro);
+int run_simulation(const ripples_params *p, const double *init, const run_opts *ro);
 
 #endif

@@ -22,6 +22,8 @@ struct ripples_sim {
     ripples_params p;  /* the keys; resolved once started (s.p points here) */
     sim s;
     int started, blown;
+    double *init;      /* ripples_set_heights' heights (init_W x init_H), or NULL */
+    int init_W, init_H;
     /* ripples_stop's request: the flag the engine's loops poll (s.c.stop
      * points here), lock-free so that a signal handler may set it */
     atomic_int stop;
@@ -137,24 +139,54 @@ int ripples_get(const ripples_sim *h, const char *key, char *buf, size_t n)
     return RIPPLES_OK;
 }
 
+int ripples_set_heights(ripples_sim *h, const double *heights, int W, int H)
+{
+    h->err[0] = '\0';
+    if (h->started)
+        return fail(h, RIPPLES_ESTATE, "ripples_set_heights: before ripples_start, not after");
+    if (heights && (W < 3 || H < 3 || W > 65535 || H > 65535))
+        return fail(h, RIPPLES_EINVAL, "ripples_set_heights: W and H must be in [3, 65535] "
+                    "(got W = %d, H = %d)", W, H);
+    double *copy = NULL;
+    if (heights) {
+        const size_t n = (size_t)W * (size_t)H;
+        copy = malloc(n * sizeof *copy);
+        if (!copy)
+            return fail(h, RIPPLES_ENOMEM, "out of memory for %d x %d heights", W, H);
+        memcpy(copy, heights, n * sizeof *copy);
+    }
+    free(h->init);
+    h->init = copy;
+    h->init_W = W;
+    h->init_H = H;
+    return RIPPLES_OK;
+}
+
 int ripples_start(ripples_sim *h)
 {
     h->err[0] = '\0';
     if (h->started)
         return fail(h, RIPPLES_ESTATE, "ripples_start: already started");
     ripples_params p = h->p; /* a failed start leaves the keys as they were set */
-    double *init = NULL;
-    if (p.init[0] && run_load_init(&p, &init, h->err, sizeof h->err) != 0)
+    double *loaded = NULL;
+    if (h->init && (p.W != h->init_W || p.H != h->init_H))
+        return fail(h, RIPPLES_EINVAL, "the initial heights (ripples_set_heights) are %d x %d, "
+                    "but W = %d, H = %d", h->init_W, h->init_H, p.W, p.H);
+    if (!h->init && p.init[0] && run_load_init(&p, &loaded, h->err, sizeof h->err) != 0)
         return RIPPLES_EIO;
     if (params_validate(&p, h->err, sizeof h->err) != 0) {
-        free(init);
+        free(loaded);
         return RIPPLES_EINVAL;
     }
     run_resolve(&p);
     const ripples_params keep = h->p;
     h->p = p;
-    const int rc = sim_init_stop(&h->s, &h->p, init, &h->stop);
-    free(init);
+    const int rc = sim_init_stop(&h->s, &h->p, h->init ? h->init : loaded, &h->stop);
+    free(loaded);
+    if (rc == 0) { /* the lattice has them now */
+        free(h->init);
+        h->init = NULL;
+    }
     if (rc != 0) {
         h->p = keep;
         if (rc == SIM_STOPPED)
@@ -587,5 +619,6 @@ void ripples_free(ripples_sim *h)
         return;
     if (h->started)
         sim_free(&h->s);
+    free(h->init);
     free(h);
 }
