@@ -12,9 +12,11 @@
  * Errors are returned, never printed, and never end the process: a function
  * that fails returns a negative RIPPLES_E* code (or NULL) and leaves its reason
  * in ripples_error(handle) (or in the caller's err buffer where no handle
- * exists yet).  A handle is used by one thread at a time; the coloured and
- * sync schemes run their own OpenMP threads inside ripples_advance.  Results
- * are bit for bit those of `ripples run` with the same keys and build.
+ * exists yet).  A handle is used by one thread at a time (ripples_stop and
+ * ripples_stop_requested excepted: any thread, or a signal handler); the
+ * coloured and sync schemes run their own OpenMP threads inside
+ * ripples_advance.  Results are bit for bit those of `ripples run` with the
+ * same keys and build: `ripples run` is a client of this API.
  */
 #ifndef RIPPLES_PUBLIC_H
 #define RIPPLES_PUBLIC_H
@@ -120,7 +122,7 @@ typedef int (*ripples_progress_fn)(uint64_t t, uint64_t target, void *user);
  * phases or steps and may pass t by less than one of them (ripples_time says
  * where they stopped), exactly as `ripples run` does, so that where a caller
  * stops never changes the run.  progress may be NULL.  Returns 0,
- * RIPPLES_STOPPED (the callback asked), RIPPLES_EINVAL (t > iters),
+ * RIPPLES_STOPPED (the callback or ripples_stop asked), RIPPLES_EINVAL (t > iters),
  * RIPPLES_ESTATE (not started, or blown up before) or RIPPLES_EBLOWUP
  * (the handle is then only good for reading and freeing). */
 RIPPLES_API int ripples_advance(ripples_sim *s, uint64_t t, ripples_progress_fn progress,
