@@ -34,7 +34,7 @@ check "unknown folder" 1 "$tmp/t/src"
 rm -rf "$tmp/t/src" && cp -R "$REPO/src" "$tmp/t/src"
 printf '#include "scheme.h"\n' >>"$tmp/t/src/io/snapshots.h"
 check "API client reaches the engine" 1 "$tmp/t/src"
-grep -q 'run_cmd.c, a client of the public API (ripples.h), reaches engine header scheme.h (via snapshots.h)' "$tmp/out" &&
+grep -q 'run_driver.c, a client of the public API (ripples.h), reaches engine header scheme.h (via snapshots.h)' "$tmp/out" &&
     pass=$((pass + 1)) ||
     { echo "FAIL the message names the client, the header and the includer"; cat "$tmp/out"; fail=$((fail + 1)); }
 echo "$pass passed, $fail failed"

@@ -14,7 +14,7 @@
 #include "harness.h"
 #include "png_out.h"
 #include "run.h"
-#include "run_cmd.h"
+#include "run_driver.h"
 #include "scheme.h"
 
 static const double PI = 3.14159265358979323846;

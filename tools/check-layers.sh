@@ -11,7 +11,7 @@
 set -u
 SRC=${1:-src}
 LAYERS="base engine analysis io lib cli"
-API_CLIENTS="cli/run_cmd.c cli/run_cmd.h"
+API_CLIENTS="cli/run_driver.c cli/run_driver.h"
 ROOT=$(cd "$SRC/.." && pwd)
 
 # rank LAYER: its position in LAYERS (1 is the lowest), 0 if unknown

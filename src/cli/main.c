@@ -18,7 +18,7 @@
 #include "render_cmd.h"
 #include "reproduce.h"
 #include "run.h"
-#include "run_cmd.h"
+#include "run_driver.h"
 #include "sweep.h"
 #include "version.h"
 

@@ -1,6 +1,6 @@
 /* run.c - what a run needs below the public API: the automatic values of the
  * keys, the --init heights and the memory estimate (contracts in run.h); the
- * run driver itself is src/cli/run_cmd.c, a client of ripples.h. */
+ * run driver itself is src/cli/run_driver.c, a client of ripples.h. */
 #include "run.h"
 
 #include <math.h>

@@ -1,6 +1,6 @@
 /* run.h - what a run needs below the public API (ripples.h): the exit codes of
  * `ripples run`, the automatic values of the keys, the --init heights and the
- * memory estimate.  The run driver is src/cli/run_cmd.h.
+ * memory estimate.  The run driver is src/cli/run_driver.h.
  */
 #ifndef RIPPLES_RUN_H
 #define RIPPLES_RUN_H

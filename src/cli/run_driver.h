@@ -1,12 +1,12 @@
-/* run_cmd.h - one `ripples run`: from resolved parameters to a finished run
+/* run_driver.h - one `ripples run`: from resolved parameters to a finished run
  * folder, driving the simulation through the public API (ripples.h) alone.
  *
  * The folder is built under "<out>.part" and renamed to <out> only when every
  * output is complete, so a folder named <out> is always a finished run and an
  * earlier run is never lost to a failed or interrupted one.
  */
-#ifndef RIPPLES_RUN_CMD_H
-#define RIPPLES_RUN_CMD_H
+#ifndef RIPPLES_RUN_DRIVER_H
+#define RIPPLES_RUN_DRIVER_H
 
 #include "params.h"
 

@@ -1,8 +1,8 @@
-/* run_cmd.c - the run driver of `ripples run`: folder, phases of a run,
+/* run_driver.c - the run driver of `ripples run`: folder, phases of a run,
  * outputs, time breakdown.  A client of the public API (ripples.h) alone for
  * the simulation: it includes no engine header (tools/check-layers.sh), and
  * the outputs are drawn and measured from the heights the API exports. */
-#include "run_cmd.h"
+#include "run_driver.h"
 
 #include <errno.h>
 #include <math.h>
