@@ -63,20 +63,20 @@ uint64_t sampler_next_stop(const sampler *sm, uint64_t t)
     return next;
 }
 
-/* Appends one observables.csv row for the heights h at s->t, crests of at
+/* Appends one observables.csv row for the heights h at iteration t, crests of at
  * least prominence prom, and leaves the crests measured in *cr (the caller
  * frees them).  With a drift snapshot, the wavelength comes from the row
  * transforms the drift makes of h anyway (pattern_shift_spectrum): the same
  * row as measuring each apart. */
-static int sample_row(sampler *sm, const sim *s, const double *h, double prom,
+static int sample_row(sampler *sm, uint64_t t, const double *h, double prom,
                       crests_result *cr, char *err, size_t errlen)
 {
-    const int W = s->L.W, H = s->L.H;
+    const int W = sm->p->W, H = sm->p->H;
     double k = 0, sig = NAN, sd = 0, lambda = 0;
     int nrip = 0, rc_drift = -1, have_power = 0;
     double density;
     double drift = NAN, q;
-    const int lagged = sm->have_pre && sm->t_pre < s->t;
+    const int lagged = sm->have_pre && sm->t_pre < t;
     if (lagged)
         rc_drift = pattern_shift_spectrum(sm->pre, h, W, H, &drift, &q, sm->power, &have_power);
     lambda = have_power ? analysis_wavelength_of(sm->power, h, W, H, &k)
@@ -94,15 +94,15 @@ static int sample_row(sampler *sm, const sim *s, const double *h, double prom,
     if (lagged) {
         if (rc_drift == 0) {
             from = sm->t_pre;
-            speed = drift / (double)(s->t - sm->t_pre);
+            speed = drift / (double)(t - sm->t_pre);
             sm->drift_sum += drift;
-            sm->drift_time += (double)(s->t - sm->t_pre);
+            sm->drift_time += (double)(t - sm->t_pre);
         } else {
             drift = NAN;
         }
     }
     fprintf(sm->csv.f, "%llu,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.6g,%.6g,%d,%d,%.6g,",
-            (unsigned long long)s->t, (double)s->t / ((double)W * H), prom, lambda, density,
+            (unsigned long long)t, (double)t / ((double)W * H), prom, lambda, density,
             density * W, sig, cr->nlines, cr->mean_length, cr->orientation, cr->nkinks,
             cr->nantikinks, cr->defect_density);
     if (isnan(drift))
@@ -127,17 +127,16 @@ int sampler_due(const sampler *sm, uint64_t t)
     return due_mask(sm, t) != 0;
 }
 
-int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char *err,
+int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *err,
                  size_t errlen)
 {
     const ripples_params *p = sm->p;
-    const uint64_t t = s->t;
     const int due = due_mask(sm, t);
     const double prom = 0.5 * rough; /* ripples analyze's default */
     crests_result cr;
     int have_cr = 0; /* the sample's crests, which a tracker update due too reuses */
     if (due & 1) {
-        const int rc = sample_row(sm, s, h, prom, &cr, err, errlen);
+        const int rc = sample_row(sm, t, h, prom, &cr, err, errlen);
         have_cr = rc == 0;
         if (rc != 0) {
             crests_result_free(&cr);
@@ -146,7 +145,7 @@ int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char 
         sm->have_pre = 0;
         sm->next_obs = (t / p->observe_every + 1) * p->observe_every;
     } else if (due & 4) {
-        memcpy(sm->pre, h, (size_t)s->L.W * (size_t)s->L.H * sizeof *sm->pre);
+        memcpy(sm->pre, h, (size_t)p->W * (size_t)p->H * sizeof *sm->pre);
         sm->t_pre = t;
         sm->have_pre = 1;
     }
@@ -155,7 +154,7 @@ int sampler_step(sampler *sm, const sim *s, const double *h, double rough, char 
          * the defaults: docs/observables.md) */
         if (sm->drift_time > 0)
             sm->tr.opts.drift = sm->drift_sum / sm->drift_time;
-        if ((!have_cr && crests_measure(h, s->L.W, s->L.H, prom, &cr) != 0) ||
+        if ((!have_cr && crests_measure(h, p->W, p->H, prom, &cr) != 0) ||
             tracker_update(&sm->tr, &cr, (double)t) != 0) {
             crests_result_free(&cr);
             snprintf(err, errlen, "defect tracking failed at iteration %llu (out of memory?)",

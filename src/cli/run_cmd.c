@@ -15,6 +15,7 @@
 #include "cliopt.h"
 #include "config.h"
 #include "run.h"
+#include "run_driver.h"
 
 /* The options of `ripples run`.  The short forms (--model ... --init) are
  * named after their keys and set them through config_set. */
@@ -184,7 +185,7 @@ static int cmd_run_keys(const cli_args *a, ripples_params *pp, run_opts *rop,
         free(init);
         return EXIT_USAGE;
     }
-    ro.restart = ck;
+    ro.restart = ck ? ck_path : NULL;
     int rc = run_simulation(&p, init, &ro);
     free(init);
     return rc;
