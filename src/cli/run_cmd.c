@@ -11,7 +11,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "checkpoint.h"
 #include "cliopt.h"
 #include "config.h"
 #include "run.h"
@@ -121,7 +120,7 @@ static void set_size(ripples_params *p, const char *v, err_list *e)
  * run.  Returns the run's exit status, or EXIT_USAGE after naming every bad
  * value. */
 static int cmd_run_keys(const cli_args *a, ripples_params *pp, run_opts *rop,
-                        const ckpt_data *ck, const char *ck_path)
+                        const ripples_params *ck, const char *ck_path)
 {
     ripples_params p = *pp;
     run_opts ro = *rop;
@@ -160,7 +159,7 @@ static int cmd_run_keys(const cli_args *a, ripples_params *pp, run_opts *rop,
     if (e.n > 0) /* the rules between keys would only repeat what is wrong */
         return EXIT_USAGE;
 
-    if (ck && strcmp(p.init, ck->p.init) != 0) {
+    if (ck && strcmp(p.init, ck->init) != 0) {
         fprintf(stderr, "ripples run: --restart continues the lattice of %s; --init %s would be "
                 "ignored: drop one of the two\n", ck_path, p.init);
         return EXIT_USAGE;
@@ -180,7 +179,7 @@ static int cmd_run_keys(const cli_args *a, ripples_params *pp, run_opts *rop,
         snprintf(ro.out, sizeof ro.out, "runs/%s-%dx%d-s%llu", p.model == MODEL_NO ? "no" : "sca",
                  p.W, p.H, (unsigned long long)p.seed);
     run_resolve(&p);
-    if (ck && ckpt_check(ck, &p, ck_path, 1, err, sizeof err) != 0) {
+    if (ck && run_restart_check(ck_path, &p, err, sizeof err) != 0) {
         fprintf(stderr, "ripples run: %s\n", err);
         free(init);
         return EXIT_USAGE;
@@ -210,19 +209,17 @@ int run_main(int argc, char **argv)
     /* a restart's base is the checkpoint's keys, not the defaults */
     const cli_item *restart = cli_last(&a, "restart");
     const char *ck_path = restart ? restart->arg : NULL;
-    ckpt_data ck;
+    ripples_params ck; /* the checkpoint's keys */
     if (ck_path) {
-        if (ckpt_read(ck_path, &ck, err, sizeof err) != 0) {
+        if (run_restart_keys(ck_path, &ck, err, sizeof err) != 0) {
             fprintf(stderr, "ripples run: %s\n", err);
             cli_free(&a);
             return EXIT_USAGE;
         }
-        p = ck.p;
+        p = ck;
         p.threads = 0; /* this machine's cores, unless set again: results do not depend on it */
     }
     rc = cmd_run_keys(&a, &p, &ro, ck_path ? &ck : NULL, ck_path);
-    if (ck_path)
-        ckpt_data_free(&ck);
     cli_free(&a);
     return rc;
 }

@@ -11,6 +11,7 @@
 #include <omp.h>
 #endif
 
+#include "checkpoint.h"
 #include "npy.h"
 #include "scheme.h"
 
@@ -104,4 +105,26 @@ double run_memory_estimate(const ripples_params *p)
     if (p->capture > 0)
         b += 8.0 * n * (p->capture_before + 1.0);  /* the snapshot ring */
     return b;
+}
+
+/* Contract in run.h. */
+int run_restart_keys(const char *path, ripples_params *keys, char *err, size_t n)
+{
+    ckpt_data d;
+    if (ckpt_read(path, &d, err, n) != 0)
+        return -1;
+    *keys = d.p;
+    ckpt_data_free(&d);
+    return 0;
+}
+
+/* Contract in run.h. */
+int run_restart_check(const char *path, const ripples_params *p, char *err, size_t n)
+{
+    ckpt_data d;
+    if (ckpt_read(path, &d, err, n) != 0)
+        return -1;
+    const int rc = ckpt_check(&d, p, path, 1, err, n);
+    ckpt_data_free(&d);
+    return rc;
 }

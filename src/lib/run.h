@@ -21,6 +21,17 @@ void run_resolve(ripples_params *p);
  * something else (then it is an error).  Returns 0, or -1 with a message. */
 int run_load_init(ripples_params *p, double **init, char *err, size_t n);
 
+/* The keys of checkpoint `path` into *keys, for a restart's command line to
+ * change (ckpt_read; the file is not kept).  Returns 0, or -1 with a message
+ * naming the file and what is wrong. */
+int run_restart_keys(const char *path, ripples_params *keys, char *err, size_t n);
+
+/* Whether the resolved keys *p may continue checkpoint `path` as a run
+ * (ckpt_check with to_run = 1: only iters, threads, max_topples and the
+ * output keys may differ, and the run must advance).  Returns 0, or -1 with
+ * a message naming the first key that differs and how to proceed. */
+int run_restart_check(const char *path, const ripples_params *p, char *err, size_t n);
+
 /* The bytes a run of *p (resolved) allocates, estimated from the lattice
  * size, scheme and outputs: heights and flags, worklists, the dense export,
  * the analyses' buffers, frame images and the capture ring. */
