@@ -4,15 +4,16 @@
 # folders of src/ (README.md, "Layout"); include/ripples.h, the public API,
 # belongs to lib.  A quoted include that names no header of the tree is an
 # error too: a file included from elsewhere would escape the check.
-# The clients of the public API (API_CLIENTS: ripples run, its command line
-# and its driver) must moreover reach no engine header at all, through their
-# includes or their includes' includes: they drive the simulation through
-# ripples.h alone.
+# The clients of the public API (API_CLIENTS: every file of src/cli/ but the
+# benchmark's, bench*, which times the engine's kernels themselves) must
+# moreover reach no engine header at all, through their includes or their
+# includes' includes: they drive the simulation through ripples.h alone, or
+# by running `ripples run`.
 # Prints one line per offence and "N passed, N failed"; exits 1 on an offence.
 set -u
 SRC=${1:-src}
 LAYERS="base engine analysis io lib cli"
-API_CLIENTS="cli/run_driver.c cli/run_driver.h cli/run_cmd.c cli/run_cmd.h"
+API_CLIENTS=$(cd "$SRC" && ls cli/*.c cli/*.h 2>/dev/null | grep -v '^cli/bench')
 ROOT=$(cd "$SRC/.." && pwd)
 
 # rank LAYER: its position in LAYERS (1 is the lowest), 0 if unknown
