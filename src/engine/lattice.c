@@ -1,29 +1,15 @@
 /* lattice.c - allocation, dense copies and the checksum of the height field. */
-#define _DEFAULT_SOURCE 1 /* madvise's MADV_HUGEPAGE (Linux) */
 #include "lattice.h"
 
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
-
-/* Arrays from this size up are placed on 2 MiB boundaries and offered to
- * the kernel's transparent huge pages: the random site draws of a large
- * lattice otherwise miss the TLB on nearly every update. */
-#define HUGE_BYTES ((size_t)4 << 20)
-#define HUGE_ALIGN ((size_t)2 << 20)
 
 void *calloc_lines(size_t bytes)
 {
-    const size_t align = bytes >= HUGE_BYTES ? HUGE_ALIGN : 64;
-    size_t rounded = (bytes + align - 1) / align * align;
-    void *p = aligned_alloc(align, rounded ? rounded : 64);
-    if (!p)
-        return NULL;
-#ifdef MADV_HUGEPAGE
-    if (align == HUGE_ALIGN)
-        (void)madvise(p, rounded, MADV_HUGEPAGE); /* a hint: refusal changes nothing */
-#endif
-    memset(p, 0, rounded ? rounded : 64);
+    size_t rounded = (bytes + 63) / 64 * 64;
+    void *p = aligned_alloc(64, rounded ? rounded : 64);
+    if (p)
+        memset(p, 0, rounded ? rounded : 64);
     return p;
 }
 
