@@ -296,9 +296,11 @@ int analysis_sigma_density(const double *h, int W, int H, double min_prominence,
     if (!h || W < 3 || H < 1)
         return -1;
     int *xs = malloc(((size_t)W / 2 + 1) * sizeof *xs);
+    int *tr = malloc(((size_t)W / 2 + 1) * sizeof *tr);
     double *s = malloc((size_t)W * sizeof *s);
-    if (!xs || !s) {
+    if (!xs || !tr || !s) {
         free(xs);
+        free(tr);
         free(s);
         return -1;
     }
@@ -309,11 +311,14 @@ int analysis_sigma_density(const double *h, int W, int H, double min_prominence,
         const double *r = h + (size_t)y * (size_t)W;
         int nc = crests_all(r, W, min_prominence, xs, s);
         total += nc;
+        /* tr[i]: the trough between crests i and i + 1, the downwind trough
+         * of crest i and the upwind one of crest i + 1 (one search each) */
+        for (int i = 0; i < nc; i++)
+            tr[i] = argmin_between(r, W, xs[i], xs[(i + 1) % nc]);
         for (int i = 0; i < nc; i++) {
             int c = xs[i];
-            int prev = xs[(i + nc - 1) % nc], next = xs[(i + 1) % nc];
-            int tu = argmin_between(r, W, prev, c);
-            int td = argmin_between(r, W, c, next);
+            int tu = tr[(i + nc - 1) % nc];
+            int td = tr[i];
             if (tu < 0 || td < 0)
                 continue;
             double pc = c + refine(r, W, c, 1.0);
@@ -334,6 +339,7 @@ int analysis_sigma_density(const double *h, int W, int H, double min_prominence,
         }
     }
     free(xs);
+    free(tr);
     free(s);
     if (density)
         *density = total / ((double)H * (double)W);
