@@ -132,7 +132,7 @@ int bench_frames(int repeats, double sca_rate, char *err, size_t n)
     merge_detector_free(&md);
     const double cap = median(t, repeats);
 
-    /* the default scene: 20 frames over 1e7 iterations */
+    /* the README's scene (data/paper-default.ini): 20 frames over 1e7 iterations */
     const double run_s = 1e7 / sca_rate, frames_s = 20 * f_run;
     printf("=== frames (150x150 developed SCA lattice, zoom %d, shaded; median of %d) ===\n",
            p.zoom, repeats);
