@@ -160,8 +160,11 @@ static inline int inc(int i, int W)
  * doubles) as scratch.  Returns the count. */
 static int crests_all(const double *row, int W, double min_prom, int *xs, double *s)
 {
-    for (int x = 0; x < W; x++)
-        s[x] = 0.25 * (row[dec(x, W)] + 2.0 * row[x] + row[inc(x, W)]);
+    /* the seam cells apart, so that the inner loop has no wrap test */
+    s[0] = 0.25 * (row[W - 1] + 2.0 * row[0] + row[1]);
+    for (int x = 1; x < W - 1; x++)
+        s[x] = 0.25 * (row[x - 1] + 2.0 * row[x] + row[x + 1]);
+    s[W - 1] = 0.25 * (row[W - 2] + 2.0 * row[W - 1] + row[0]);
     int n = 0;
     for (int x = 0; x < W; x++) {
         if (!(s[x] > s[dec(x, W)]))
