@@ -51,7 +51,7 @@ enum {
     RIPPLES_EBLOWUP = -5  /* the run blew up: cascade past max_topples, or non-finite heights */
 };
 
-/* The library's RIPPLES_API_VERSION, version ("0.1.0") and build (compiler,
+/* The library's RIPPLES_API_VERSION, version ("0.2.0") and build (compiler,
  * flags, commit): a checkpoint is read only by the build that wrote it. */
 RIPPLES_API int ripples_api_version(void);
 RIPPLES_API const char *ripples_version(void);
