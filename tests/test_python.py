@@ -49,6 +49,17 @@ class TestSim(unittest.TestCase):
                     final = np.load(os.path.join(out, "final.npy"))
                     self.assertTrue(np.array_equal(s.heights_copy(), final))
                     self.assertEqual(s.t, 400000)
+                    c = s.counters()
+                    self.assertEqual(c["t"], 400000)
+                    self.assertEqual(c["topples"], int(summ["topples"]))
+                    self.assertFalse(c["blown"] or c["unstable"])
+                    st = s.stats()
+                    self.assertTrue(st["finite"])
+                    self.assertAlmostEqual(st["relief"], st["hmax"] - st["hmin"], places=12)
+                    self.assertEqual(st["hmax"], float(final.max()))
+                    if model == "sca":
+                        self.assertEqual(c["quiet"], int(summ["quiet_iterations"]))
+                        self.assertEqual(sum(c["size"]), c["cascades"])
 
     def test_heights_view(self):
         s = ripples.Sim(**KEYS)

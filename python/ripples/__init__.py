@@ -252,6 +252,33 @@ class Sim:
             _raise(rc, _L.ripples_error(self._h))
         return _measures(m)
 
+    def stats(self):
+        """The whole-lattice measures of series.csv's rows on the live heights:
+        a dict of hmax, hmin, relief, mean, mass, rough and finite (bool)."""
+        st = _lib.Stats()
+        rc = _L.ripples_lattice_stats(self._check(), ctypes.byref(st))
+        if rc != 0:
+            _raise(rc, _L.ripples_error(self._h))
+        d = {name: getattr(st, name) for name, _ in st._fields_}
+        d["finite"] = bool(d["finite"])
+        return d
+
+    def counters(self):
+        """The counters a run accumulates (ripples_counters; summary.ini's
+        topples, quiet_iterations, ... of `ripples run`): a dict of ints and
+        floats, the avalanche histograms `size` and `sand` as lists, and
+        `unstable` and `blown` as bools."""
+        c = _lib.Counts()
+        rc = _L.ripples_counters(self._check(), ctypes.byref(c))
+        if rc != 0:
+            _raise(rc, _L.ripples_error(self._h))
+        d = {}
+        for name, _ in c._fields_:
+            v = getattr(c, name)
+            d[name] = list(v) if name in ("size", "sand") else v
+        d["unstable"], d["blown"] = bool(d["unstable"]), bool(d["blown"])
+        return d
+
     def save(self, path):
         """Writes a checkpoint of the whole state to `path` (atomically)."""
         rc = _L.ripples_save(self._check(), str(path).encode())

@@ -29,6 +29,28 @@ class Measures(ctypes.Structure):
     _fields_ = [("n", ctypes.c_int), ("m", Measure * MEASURES_MAX)]
 
 
+AVAL_BINS = 40  # RIPPLES_AVAL_BINS
+
+
+class Stats(ctypes.Structure):
+    """ripples_stats."""
+    _fields_ = [("hmax", ctypes.c_double), ("hmin", ctypes.c_double),
+                ("relief", ctypes.c_double), ("mean", ctypes.c_double),
+                ("mass", ctypes.c_double), ("rough", ctypes.c_double),
+                ("finite", ctypes.c_int)]
+
+
+class Counts(ctypes.Structure):
+    """ripples_counts."""
+    _fields_ = [("t", ctypes.c_uint64), ("topples", ctypes.c_uint64),
+                ("relax_topples", ctypes.c_uint64), ("deferred", ctypes.c_uint64),
+                ("phase", ctypes.c_uint64), ("unstable", ctypes.c_int), ("blown", ctypes.c_int),
+                ("quiet", ctypes.c_uint64), ("cascades", ctypes.c_uint64),
+                ("sum_size", ctypes.c_uint64), ("max_size", ctypes.c_uint64),
+                ("sum_sand", ctypes.c_double),
+                ("size", ctypes.c_uint64 * AVAL_BINS), ("sand", ctypes.c_uint64 * AVAL_BINS)]
+
+
 PROGRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_uint64, ctypes.c_uint64, ctypes.c_void_p)
 
 
@@ -90,6 +112,8 @@ def _declare(lib):
         "ripples_save": (I, [P, S]),
         "ripples_load": (P, [S, S, ctypes.POINTER(I), ctypes.c_char_p, SZ]),
         "ripples_error": (S, [P]),
+        "ripples_lattice_stats": (I, [P, ctypes.POINTER(Stats)]),
+        "ripples_counters": (I, [P, ctypes.POINTER(Counts)]),
         "ripples_free": (None, [P]),
     }
     for name, (res, args) in sigs.items():
