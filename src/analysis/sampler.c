@@ -72,14 +72,14 @@ static int sample_row(sampler *sm, uint64_t t, const double *h, double prom,
                       crests_result *cr, char *err, size_t errlen)
 {
     const int W = sm->p->W, H = sm->p->H;
-    double k = 0, sig = NAN, sd = 0, lambda = 0;
+    double k = 0, sig = NAN, sd = 0;
     int nrip = 0, rc_drift = -1, have_power = 0;
     double density;
     double drift = NAN, q;
     const int lagged = sm->have_pre && sm->t_pre < t;
     if (lagged)
         rc_drift = pattern_shift_spectrum(sm->pre, h, W, H, &drift, &q, sm->power, &have_power);
-    lambda = have_power ? analysis_wavelength_of(sm->power, h, W, H, &k)
+    const double lambda = have_power ? analysis_wavelength_of(sm->power, h, W, H, &k)
                         : analysis_wavelength(h, W, H, &k);
     const int rc_sig = analysis_sigma_density(h, W, H, prom, &sig, &sd, &nrip, &density);
     const int rc_cr = crests_measure(h, W, H, prom, cr);
@@ -136,12 +136,11 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
     crests_result cr;
     int have_cr = 0; /* the sample's crests, which a tracker update due too reuses */
     if (due & 1) {
-        const int rc = sample_row(sm, t, h, prom, &cr, err, errlen);
-        have_cr = rc == 0;
-        if (rc != 0) {
+        if (sample_row(sm, t, h, prom, &cr, err, errlen) != 0) {
             crests_result_free(&cr);
             return -1;
         }
+        have_cr = 1;
         sm->have_pre = 0;
         sm->next_obs = (t / p->observe_every + 1) * p->observe_every;
     } else if (due & 4) {

@@ -116,11 +116,12 @@ static void set_size(ripples_params *p, const char *v, err_list *e)
 }
 
 /* The keys and options of `ripples run` (the arguments a, as read) on top of
- * *p (the defaults, or a checkpoint's keys when ck is not NULL), then the
+ * *p (the defaults, or the keys of checkpoint *ck when ck is not NULL, read
+ * from ck_path: ck_keys), then the run.  Frees *ck once checked, before the
  * run.  Returns the run's exit status, or EXIT_USAGE after naming every bad
  * value. */
 static int cmd_run_keys(const cli_args *a, ripples_params *pp, run_opts *rop,
-                        const ripples_params *ck, const char *ck_path)
+                        struct ckpt_data **ck, const ripples_params *ck_keys, const char *ck_path)
 {
     ripples_params p = *pp;
     run_opts ro = *rop;
@@ -159,13 +160,13 @@ static int cmd_run_keys(const cli_args *a, ripples_params *pp, run_opts *rop,
     if (e.n > 0) /* the rules between keys would only repeat what is wrong */
         return EXIT_USAGE;
 
-    if (ck && strcmp(p.init, ck->init) != 0) {
+    if (*ck && strcmp(p.init, ck_keys->init) != 0) {
         fprintf(stderr, "ripples run: --restart continues the lattice of %s; --init %s would be "
                 "ignored: drop one of the two\n", ck_path, p.init);
         return EXIT_USAGE;
     }
     double *init = NULL;
-    if (!ck && p.init[0] && run_load_init(&p, &init, err, sizeof err) != 0)
+    if (!*ck && p.init[0] && run_load_init(&p, &init, err, sizeof err) != 0)
         report(&e, err);
     if (params_validate_all(&p, err, sizeof err) != 0)
         report(&e, err);
@@ -179,12 +180,14 @@ static int cmd_run_keys(const cli_args *a, ripples_params *pp, run_opts *rop,
         snprintf(ro.out, sizeof ro.out, "runs/%s-%dx%d-s%llu", p.model == MODEL_NO ? "no" : "sca",
                  p.W, p.H, (unsigned long long)p.seed);
     run_resolve(&p);
-    if (ck && run_restart_check(ck_path, &p, err, sizeof err) != 0) {
+    if (*ck && run_restart_check(*ck, &p, ck_path, err, sizeof err) != 0) {
         fprintf(stderr, "ripples run: %s\n", err);
         free(init);
         return EXIT_USAGE;
     }
-    ro.restart = ck ? ck_path : NULL;
+    ro.restart = *ck ? ck_path : NULL;
+    run_restart_free(*ck); /* the driver reads the file itself (ripples_restore) */
+    *ck = NULL;
     int rc = run_simulation(&p, init, &ro);
     free(init);
     return rc;
@@ -209,17 +212,19 @@ int run_main(int argc, char **argv)
     /* a restart's base is the checkpoint's keys, not the defaults */
     const cli_item *restart = cli_last(&a, "restart");
     const char *ck_path = restart ? restart->arg : NULL;
-    ripples_params ck; /* the checkpoint's keys */
+    ripples_params ck_keys;
+    struct ckpt_data *ck = NULL;
     if (ck_path) {
-        if (run_restart_keys(ck_path, &ck, err, sizeof err) != 0) {
+        if (!(ck = run_restart_read(ck_path, &ck_keys, err, sizeof err))) {
             fprintf(stderr, "ripples run: %s\n", err);
             cli_free(&a);
             return EXIT_USAGE;
         }
-        p = ck;
+        p = ck_keys;
         p.threads = 0; /* this machine's cores, unless set again: results do not depend on it */
     }
-    rc = cmd_run_keys(&a, &p, &ro, ck_path ? &ck : NULL, ck_path);
+    rc = cmd_run_keys(&a, &p, &ro, &ck, &ck_keys, ck_path);
+    run_restart_free(ck); /* still held when a bad option ended it early */
     cli_free(&a);
     return rc;
 }

@@ -108,23 +108,32 @@ double run_memory_estimate(const ripples_params *p)
 }
 
 /* Contract in run.h. */
-int run_restart_keys(const char *path, ripples_params *keys, char *err, size_t n)
+ckpt_data *run_restart_read(const char *path, ripples_params *keys, char *err, size_t n)
 {
-    ckpt_data d;
-    if (ckpt_read(path, &d, err, n) != 0)
-        return -1;
-    *keys = d.p;
-    ckpt_data_free(&d);
-    return 0;
+    ckpt_data *d = malloc(sizeof *d);
+    if (!d) {
+        snprintf(err, n, "out of memory reading %s", path);
+        return NULL;
+    }
+    if (ckpt_read(path, d, err, n) != 0) {
+        free(d);
+        return NULL;
+    }
+    *keys = d->p;
+    return d;
 }
 
 /* Contract in run.h. */
-int run_restart_check(const char *path, const ripples_params *p, char *err, size_t n)
+int run_restart_check(const ckpt_data *d, const ripples_params *p, const char *path, char *err,
+                      size_t n)
 {
-    ckpt_data d;
-    if (ckpt_read(path, &d, err, n) != 0)
-        return -1;
-    const int rc = ckpt_check(&d, p, path, 1, err, n);
-    ckpt_data_free(&d);
-    return rc;
+    return ckpt_check(d, p, path, 1, err, n);
+}
+
+/* Contract in run.h. */
+void run_restart_free(ckpt_data *d)
+{
+    if (d)
+        ckpt_data_free(d);
+    free(d);
 }

@@ -21,16 +21,25 @@ void run_resolve(ripples_params *p);
  * something else (then it is an error).  Returns 0, or -1 with a message. */
 int run_load_init(ripples_params *p, double **init, char *err, size_t n);
 
-/* The keys of checkpoint `path` into *keys, for a restart's command line to
- * change (ckpt_read; the file is not kept).  Returns 0, or -1 with a message
- * naming the file and what is wrong. */
-int run_restart_keys(const char *path, ripples_params *keys, char *err, size_t n);
+/* A checkpoint read for a restart's command line (checkpoint.h's ckpt_data,
+ * opaque here so that the command line reaches no engine header). */
+struct ckpt_data;
 
-/* Whether the resolved keys *p may continue checkpoint `path` as a run
- * (ckpt_check with to_run = 1: only iters, threads, max_topples and the
- * output keys may differ, and the run must advance).  Returns 0, or -1 with
- * a message naming the first key that differs and how to proceed. */
-int run_restart_check(const char *path, const ripples_params *p, char *err, size_t n);
+/* Reads checkpoint `path` and gives its keys in *keys, for the command line
+ * to change.  Returns the file's contents for run_restart_check (free with
+ * run_restart_free), or NULL with a message naming the file and what is
+ * wrong. */
+struct ckpt_data *run_restart_read(const char *path, ripples_params *keys, char *err, size_t n);
+
+/* Whether the resolved keys *p may continue checkpoint d (read from `path`)
+ * as a run (ckpt_check with to_run = 1: only iters, threads, max_topples and
+ * the output keys may differ, and the run must advance).  Returns 0, or -1
+ * with a message naming the first key that differs and how to proceed. */
+int run_restart_check(const struct ckpt_data *d, const ripples_params *p, const char *path,
+                      char *err, size_t n);
+
+/* Frees what run_restart_read returned (NULL is fine). */
+void run_restart_free(struct ckpt_data *d);
 
 /* The bytes a run of *p (resolved) allocates, estimated from the lattice
  * size, scheme and outputs: heights and flags, worklists, the dense export,
