@@ -321,6 +321,65 @@ static void test_cascade_quiet(test_ctx *t)
     sim_free(&s);
 }
 
+/* cascade_quiet's interior test (cascade_quiet_interior: the bonds without
+ * wrap lookups) gives the answer of the one-site-at-a-time test
+ * (cascade_quiet_sites) on the same touched sites: after each of 20000
+ * updates on a 23 x 17 lattice (reading E, q0 = 0.5: quiet and toppling
+ * updates alike), with window marks on a random pair of whole rows in a
+ * tenth of them and a NaN height in the 5 x 5 block around the site in
+ * another tenth.  The interior test must be used in most updates, and give
+ * both answers. */
+static void test_cascade_quiet_interior(test_ctx *t)
+{
+    ripples_params p = base_params(MODEL_SCA, 23, 17);
+    p.q0 = 0.5;
+    sim s;
+    CHECK(t, sim_init(&s, &p, NULL) == 0);
+    lattice *L = &s.L;
+    rng_t r;
+    rng_derive(&r, 7, 8, 9);
+    int interior = 0, quiet = 0, wrong = 0;
+    for (int it = 0; it < 20000; it++) {
+        int x, y;
+        scheme_draw_site(&r, 23, 0, 17, 17, &x, &y);
+        touched_sites ts;
+        model_update(L, &s.c, x, y, &ts);
+        const uint64_t u = rng_next(&r);
+        const int mark = u % 10 == 0, nan = u % 10 == 1;
+        const int y1 = (int)((u >> 8) % 17), y2 = (y1 + 1 + (int)((u >> 16) % 8)) % 17;
+        uint8_t *f1 = L->flags + (ptrdiff_t)y1 * L->stride, *f2 = L->flags + (ptrdiff_t)y2 * L->stride;
+        height_t *hn = lat_at(L, (x + (int)((u >> 24) % 5) - 2 + 23) % 23,
+                              (y + (int)((u >> 32) % 5) - 2 + 17) % 17);
+        const height_t hsave = *hn;
+        for (int i = 0; mark && i < L->W; i++) {
+            f1[i] |= LAT_EDGE_YM;
+            f2[i] |= LAT_EDGE_YP;
+        }
+        if (nan)
+            *hn = NAN;
+        const int a = cascade_quiet(L, &s.c, &ts), b = cascade_quiet_sites(L, &s.c, &ts);
+        wrong += a != b;
+        interior += x >= 2 && x <= L->W - 3 && y >= 2 && y <= L->H - 3 && ts.k0 >= 1 &&
+                    ts.k0 <= L->W - 3;
+        quiet += a;
+        *hn = hsave;
+        for (int i = 0; mark && i < L->W; i++) {
+            f1[i] &= (uint8_t)~LAT_EDGE_YM;
+            f2[i] &= (uint8_t)~LAT_EDGE_YP;
+        }
+        if (!b) { /* relax, so that later updates find quiet neighbourhoods too */
+            uint64_t n = 0;
+            worklist_push_all(&s.wl, L->flags, ts.i, ts.n);
+            CHECK(t, cascade_run(&s.wl, L, &s.c, &n) == 0);
+        }
+    }
+    CHECK(t, wrong == 0);
+    CHECK(t, interior > 8000 && quiet > 2000 && quiet < 18000);
+    if (wrong || interior <= 8000 || quiet <= 2000 || quiet >= 18000)
+        printf("  wrong %d interior %d quiet %d of 20000\n", wrong, interior, quiet);
+    sim_free(&s);
+}
+
 /* A single peak: the first served site topples its 4 bonds in the order
  * +x, -x, +y, -y (hand-computed), then the cascade runs to a stable state. */
 static void test_cascade(test_ctx *t)
@@ -1049,6 +1108,7 @@ static const test_case cases[] = {
     {"rule_one_topple", test_one_topple},
     {"rule_cascade", test_cascade},
     {"rule_cascade_quiet", test_cascade_quiet},
+    {"rule_cascade_quiet_interior", test_cascade_quiet_interior},
     {"rule_cascade_wraps", test_cascade_wraps},
     {"rule_site_bits", test_site_bits},
     {"rule_no_batch_identical", test_no_batch_identical},

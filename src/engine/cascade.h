@@ -191,18 +191,10 @@ static inline void worklist_push(worklist *w, const lattice *L, int x, int y)
     worklist_push_index(w, L->flags, (uint32_t)((ptrdiff_t)y * L->stride + x));
 }
 
-/* 1 if a cascade from the sites of ts (an update's touched sites, with the
- * worklist empty) would topple nothing: none of their 4-neighbour bonds is
- * steeper than c->thresh and none of them lies on a coloured band's window
- * edge (whose serve defers it).  cascade_run on them would then only queue
- * and serve them and change nothing, so skipping it gives the same lattice,
- * topples and statistics (a quiet cascade, aval_record(.., 0, 0)).  The
- * test is the serve's own, |h_i - h_j| > thresh on the same doubles; a bond
- * is symmetric, so it does not matter from which end it is tested.  At the
- * calibrated defaults most iterations topple nothing (docs/performance.md):
- * one pass over the 44 bond ends costs less than serving 11 sites. */
-RIPPLES_HOT_INLINE int cascade_quiet(const lattice *L, const model_coeffs *c,
-                                     const touched_sites *ts)
+/* cascade_quiet on any touched sites: one pass over their 44 bond ends,
+ * each found through the site's position bits (the wraps included). */
+RIPPLES_HOT_INLINE int cascade_quiet_sites(const lattice *L, const model_coeffs *c,
+                                           const touched_sites *ts)
 {
     const height_t *const h = L->h;
     const uint8_t *const flags = L->flags;
@@ -223,6 +215,82 @@ RIPPLES_HOT_INLINE int cascade_quiet(const lattice *L, const model_coeffs *c,
             return 0;
     }
     return 1;
+}
+
+#if defined(__SSE2__) && !defined(RIPPLES_FLOAT)
+#include <emmintrin.h>
+#define CASCADE_QUIET_VECTOR 1
+
+/* All ones in the lanes k with |a[k] - b[k]| > t (t: the threshold in both
+ * lanes): the serve's comparison on the same doubles, two at a time, |d|
+ * being d with its sign bit cleared (NaN compares false either way). */
+static inline __m128d cq_steep2(const double *a, const double *b, __m128d t)
+{
+    const __m128d d = _mm_sub_pd(_mm_loadu_pd(a), _mm_loadu_pd(b));
+    return _mm_cmpgt_pd(_mm_andnot_pd(_mm_set1_pd(-0.0), d), t);
+}
+
+/* cascade_quiet_sites on an update's touched sites (model_apply_k's 3 x 3
+ * block and landing pair) when none of the bonds involved wraps: the block's
+ * 24 bonds and the pair's 7, two at a time (where three neighbouring
+ * bonds are wanted, two overlapping pairs cover them, so that no bond
+ * outside the set is tested).  Needs
+ * 2 <= x <= W - 3, 2 <= y <= H - 3 and 1 <= k0 <= W - 3, so that every
+ * load stays in the lattice's rows.  The window marks are set on whole rows
+ * (lattice.h), so the block's middle column stands for rows y - 1 .. y + 1. */
+RIPPLES_HOT_INLINE int cascade_quiet_interior(const lattice *L, const model_coeffs *c,
+                                              const touched_sites *ts)
+{
+    const ptrdiff_t st = L->stride;
+    const double *const r = L->h + (ptrdiff_t)ts->y * st; /* row y */
+    const uint8_t *const fr = L->flags + (ptrdiff_t)ts->y * st + ts->x;
+    if ((fr[-st] | fr[0] | fr[st]) & (LAT_EDGE_YP | LAT_EDGE_YM))
+        return 0;
+    const __m128d t = _mm_set1_pd(c->thresh);
+    const double *const b = r + ts->x - 1; /* column x - 1 of row y */
+    /* first the bonds an update steepens most (the landing pair's and
+     * those of row y), so that a toppling update is told after a third of
+     * the tests: the landing pair's k0-1|k0, k0|k1, k1|k1+1 and y+-1 at k0,
+     * k1, and row y's x-2|x-1 .. x+1|x+2 */
+    const double *const k = r + ts->k0;
+    __m128d m = _mm_or_pd(_mm_or_pd(cq_steep2(k - 1, k, t), cq_steep2(k, k + 1, t)),
+                          _mm_or_pd(cq_steep2(k, k - st, t), cq_steep2(k, k + st, t)));
+    m = _mm_or_pd(m, _mm_or_pd(cq_steep2(b - 1, b, t), cq_steep2(b + 1, b + 2, t)));
+    if (_mm_movemask_pd(m) != 0)
+        return 0;
+    for (int dy = -1; dy <= 1; dy += 2) { /* +-x bonds of rows y-1, y+1 */
+        const double *const row = b + dy * st;
+        m = _mm_or_pd(m, _mm_or_pd(cq_steep2(row - 1, row, t), cq_steep2(row + 1, row + 2, t)));
+    }
+    for (int dy = -2; dy <= 1; dy++) { /* +-y bonds of the block's columns x-1 .. x+1 */
+        const double *const row = b + dy * st;
+        m = _mm_or_pd(m, _mm_or_pd(cq_steep2(row, row + st, t), cq_steep2(row + 1, row + 1 + st, t)));
+    }
+    return _mm_movemask_pd(m) == 0;
+}
+#endif
+
+/* 1 if a cascade from the sites of ts (an update's touched sites, with the
+ * worklist empty) would topple nothing: none of their 4-neighbour bonds is
+ * steeper than c->thresh and none of them lies on a coloured band's window
+ * edge (whose serve defers it).  cascade_run on them would then only queue
+ * and serve them and change nothing, so skipping it gives the same lattice,
+ * topples and statistics (a quiet cascade, aval_record(.., 0, 0)).  The
+ * test is the serve's own, |h_i - h_j| > thresh on the same doubles; a bond
+ * is symmetric, so it does not matter from which end it is tested.  At the
+ * calibrated defaults most iterations topple nothing (docs/performance.md),
+ * and testing their bonds costs less than serving 11 sites.  Away from the
+ * lattice's edges the bonds are tested without wrap lookups, each once
+ * (cascade_quiet_interior); the answer is the same either way. */
+RIPPLES_HOT_INLINE int cascade_quiet(const lattice *L, const model_coeffs *c,
+                                     const touched_sites *ts)
+{
+#ifdef CASCADE_QUIET_VECTOR
+    if (L->W >= 5 && L->H >= 5 && (unsigned)(ts->x - 2) <= (unsigned)(L->W - 5) &&
+        (unsigned)(ts->y - 2) <= (unsigned)(L->H - 5) && (unsigned)(ts->k0 - 1) <= (unsigned)(L->W - 4))
+        return cascade_quiet_interior(L, c, ts);
+#endif
+    return cascade_quiet_sites(L, c, ts);
 }
 
 /* Runs the cascade until the worklist is empty.  Adds the number of topples to

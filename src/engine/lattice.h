@@ -12,8 +12,8 @@
  *          site lies (LAT_X_LAST ... LAT_Y_FIRST below), set by lattice_init
  *          and never changed, so that the cascade finds a neighbour by one
  *          compare-and-select on bits it has loaded anyway; bits 6-7 the
- *          edges of a coloured band's window (LAT_EDGE_*), set only while
- *          the band runs.
+ *          edges of a coloured band's window (LAT_EDGE_*), set on whole
+ *          rows and only while the band runs.
  *   xp, xm [W] int32: x+1 and x-1 wrapped periodically,
  *   yp, ym [H] int32: y+1 and y-1 wrapped periodically, so that the hot loops do
  *          no modulo arithmetic (one load replaces a compare-and-wrap).

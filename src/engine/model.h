@@ -56,10 +56,14 @@ void model_coeffs_init(model_coeffs *c, const ripples_params *p);
 const char *model_flux_name(int flux);
 
 /* Sites an update changed, as flat indices (y * stride + x): the schemes
- * hand them to the cascade. */
+ * hand them to the cascade.  They are the 3 x 3 block around the updated
+ * site (x, y) and the landing sites k0, k0 + 1 (mod W) of row y, in the
+ * order of i[]; x, y and k0 say where the block and the landing pair lie
+ * (cascade_quiet's interior test reads them). */
 typedef struct {
     int n;
     uint32_t i[11];
+    int x, y, k0;
 } touched_sites;
 
 /* Bound on |tanh_fast(x) - tanh(x)| over all real x, as tests/test_accuracy.c
@@ -221,6 +225,9 @@ RIPPLES_HOT_INLINE void model_apply_k(const lattice *L, const model_coeffs *c, i
         for (int i = 0; i < 11; i++)
             touched->i[i] = ti[i];
         touched->n = 11;
+        touched->x = x;
+        touched->y = y;
+        touched->k0 = k0;
     }
 }
 
