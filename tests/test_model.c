@@ -1026,9 +1026,10 @@ static int lanes_of(int k, model_kind m, int fast, char *err, size_t n)
     return lanes_resolve(&p, err, n);
 }
 
-/* lanes_resolve: off is the scalar loop; auto the widest width granted for
- * NO with tanh = fast, else the scalar loop; a width is granted only with
- * every narrower one, whatever the model and tanh. */
+/* lanes_resolve: off is the scalar loop; auto, with tanh = fast, the
+ * widest width granted for NO and at most 4 lanes for SCA, and the scalar
+ * loop with tanh = exact; a width is granted only with every narrower one,
+ * whatever the model and tanh. */
 static void test_parallel_lanes_resolve(test_ctx *t)
 {
     char err[256] = "";
@@ -1038,7 +1039,8 @@ static void test_parallel_lanes_resolve(test_ctx *t)
     printf("     avx2 %d, avx512 %d, auto %d (NO, tanh fast)\n", avx2, avx512, aut);
     CHECK(t, lanes_of(SIMD_OFF, MODEL_NO, 1, err, sizeof err) == 1);
     CHECK(t, lanes_of(SIMD_AUTO, MODEL_NO, 0, err, sizeof err) == 1);
-    CHECK(t, lanes_of(SIMD_AUTO, MODEL_SCA, 1, err, sizeof err) == 1);
+    CHECK(t, lanes_of(SIMD_AUTO, MODEL_SCA, 0, err, sizeof err) == 1);
+    CHECK(t, lanes_of(SIMD_AUTO, MODEL_SCA, 1, err, sizeof err) == (avx2 == 4 ? 4 : 1));
     CHECK(t, avx2 == 4 || avx2 == -1);
     CHECK(t, avx512 == 8 || avx512 == -1);
     CHECK(t, aut == (avx512 == 8 ? 8 : avx2 == 4 ? 4 : 1));

@@ -45,7 +45,9 @@ int lanes_resolve(const ripples_params *p, char *err, size_t errlen)
         return -1;
     }
     default: /* auto: where the lanes paid (docs/performance.md) */
-        return p->model == MODEL_NO && p->tanh_mode == TANH_FAST ? widest : 1;
+        if (p->tanh_mode != TANH_FAST)
+            return 1;
+        return p->model == MODEL_NO || widest < 4 ? widest : 4;
     }
 }
 

@@ -138,14 +138,19 @@ LANES_OP vd lanes_tanh(vd slope, unsigned bits, const int fast)
     return vd_load(tl);
 }
 
-/* Lane l's SCA cascade after its update at step `step` touched tsd, as
- * sca_updates_k runs it; a cascade that fails (a blow-up, or the stop flag
- * found set) stops the band after this update. */
+/* Lane l's SCA cascade after its update at step `step` touched *ts, as
+ * sca_updates_k runs it (skipped when cascade_quiet says it would topple
+ * nothing); a cascade that fails (a blow-up, or the stop flag found set)
+ * stops the band after this update. */
 LANES_OP void lanes_cascade(const lattice *L, const model_coeffs *c, lane_band *b,
-                            lanes_state *st, int l, int64_t step, const uint32_t *ti)
+                            lanes_state *st, int l, int64_t step, const touched_sites *ts)
 {
+    if (cascade_quiet(L, c, ts)) {
+        aval_record(b->aval, 0, 0.0);
+        return;
+    }
     worklist *w = b->w;
-    worklist_push_all(w, L->flags, ti, 11);
+    worklist_push_all(w, L->flags, ts->i, ts->n);
     uint64_t tp = b->topples;
     const int failed = cascade_run(w, L, c, &tp);
     aval_record(b->aval, tp - b->topples, w->moved);
@@ -294,17 +299,24 @@ LANES_OP void lanes_loop(const lattice *L, const model_coeffs *c, lane_band *lb,
         vd_scatter(h, idxr, vdxr, act);
 
         if (sca) { /* the touched sites in model_apply_k's order */
-            int64_t ti[11][LANES_W];
+            int64_t ti[11][LANES_W], xs[LANES_W], ys[LANES_W], ks[LANES_W];
             const vi order[11] = {ix, ik0, ik1, ixr, ixl, iux, idx, iuxr, iuxl, idxr, idxl};
             for (int k = 0; k < 11; k++)
                 vi_store(ti[k], order[k]);
+            vi_store(xs, x);
+            vi_store(ys, s.y);
+            vi_store(ks, k0);
             for (int l = 0; l < LANES_W; l++) {
                 if (!(bits >> l & 1u))
                     continue;
-                uint32_t ts[11];
+                touched_sites ts;
                 for (int k = 0; k < 11; k++)
-                    ts[k] = (uint32_t)ti[k][l];
-                lanes_cascade(L, c, &lb[l], &st, l, step, ts);
+                    ts.i[k] = (uint32_t)ti[k][l];
+                ts.n = 11;
+                ts.x = (int)xs[l];
+                ts.y = (int)ys[l];
+                ts.k0 = (int)ks[l];
+                lanes_cascade(L, c, &lb[l], &st, l, step, &ts);
             }
         }
     }
@@ -373,7 +385,7 @@ LANES_OP void lanes_loop(const lattice *L, const model_coeffs *c, lane_band *lb,
                 }
                 touched_sites tsd;
                 model_update_pre_k(&Lc, &cc, x, y, 1, sb, ts[j][l], &tsd, fast);
-                lanes_cascade(L, c, &lb[l], &st, l, step0 + j, tsd.i);
+                lanes_cascade(L, c, &lb[l], &st, l, step0 + j, &tsd);
             }
         }
     }
