@@ -192,7 +192,10 @@ static inline void worklist_push(worklist *w, const lattice *L, int x, int y)
 }
 
 /* cascade_quiet on any touched sites: one pass over their 44 bond ends,
- * each found through the site's position bits (the wraps included). */
+ * each found through the site's position bits (the wraps included).  A
+ * site's window marks are looked at before its neighbours' heights: a
+ * neighbour across a mark lies outside the band's window, where another
+ * band may be writing. */
 RIPPLES_HOT_INLINE int cascade_quiet_sites(const lattice *L, const model_coeffs *c,
                                            const touched_sites *ts)
 {
@@ -204,6 +207,8 @@ RIPPLES_HOT_INLINE int cascade_quiet_sites(const lattice *L, const model_coeffs 
     for (int k = 0; k < ts->n; k++) {
         const uint32_t i = ts->i[k];
         const unsigned f = flags[i];
+        if (f & (LAT_EDGE_YP | LAT_EDGE_YM))
+            return 0;
         const double hi = h[i];
         const uint32_t jxp = f & LAT_X_LAST ? i - wrap_x : i + 1;
         const uint32_t jxm = f & LAT_X_FIRST ? i + wrap_x : i - 1;
@@ -211,7 +216,7 @@ RIPPLES_HOT_INLINE int cascade_quiet_sites(const lattice *L, const model_coeffs 
         const uint32_t jym = f & LAT_Y_FIRST ? i + wrap_y : i - st;
         const int steep = (fabs(hi - h[jxp]) > thresh) | (fabs(hi - h[jxm]) > thresh) |
                           (fabs(hi - h[jyp]) > thresh) | (fabs(hi - h[jym]) > thresh);
-        if (steep | ((f & (LAT_EDGE_YP | LAT_EDGE_YM)) != 0))
+        if (steep)
             return 0;
     }
     return 1;
@@ -237,7 +242,9 @@ static inline __m128d cq_steep2(const double *a, const double *b, __m128d t)
  * outside the set is tested).  Needs
  * 2 <= x <= W - 3, 2 <= y <= H - 3 and 1 <= k0 <= W - 3, so that every
  * load stays in the lattice's rows.  The window marks are set on whole rows
- * (lattice.h), so the block's middle column stands for rows y - 1 .. y + 1. */
+ * (lattice.h), so the block's middle column stands for rows y - 1 .. y + 1,
+ * and they are looked at first: with none on those rows, rows y - 2 .. y + 2
+ * lie in the band's window. */
 RIPPLES_HOT_INLINE int cascade_quiet_interior(const lattice *L, const model_coeffs *c,
                                               const touched_sites *ts)
 {
