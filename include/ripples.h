@@ -51,7 +51,7 @@ enum {
     RIPPLES_EBLOWUP = -5  /* the run blew up: cascade past max_topples, or non-finite heights */
 };
 
-/* The library's RIPPLES_API_VERSION, version ("0.2.0") and build (compiler,
+/* The library's RIPPLES_API_VERSION, version ("0.3.0") and build (compiler,
  * flags, commit): a checkpoint is read only by the build that wrote it. */
 RIPPLES_API int ripples_api_version(void);
 RIPPLES_API const char *ripples_version(void);
@@ -214,6 +214,14 @@ RIPPLES_API int ripples_counters(const ripples_sim *s, ripples_counts *out);
  * 0, or RIPPLES_EINVAL when the scheme is not coloured or H is too small. */
 RIPPLES_API int ripples_geometry(const ripples_sim *s, int *bands, int *margin,
                                  uint64_t *phase_len);
+
+/* The SIMD lanes the coloured scheme advances its bands in, key simd
+ * resolved as ripples_start resolves it (configured or started) for this
+ * CPU, the lattice and the model: 1 (one band at a time), 4 or 8.  No
+ * width changes a result.  Returns the count, or RIPPLES_EINVAL when the
+ * scheme is not coloured, H is too small, or simd asks for a width this
+ * CPU lacks (ripples_error says which). */
+RIPPLES_API int ripples_simd_lanes(ripples_sim *s);
 
 /* The bytes a run of the handle's keys (resolved as ripples_start resolves
  * them) allocates, `ripples run`'s outputs included: heights and flags,

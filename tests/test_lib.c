@@ -578,8 +578,9 @@ static void restore_into(test_ctx *ctx)
     ripples_free(c);
 }
 
-/* The geometry of the coloured scheme and the memory estimate are there
- * before ripples_start and agree with the started handle. */
+/* The geometry of the coloured scheme, its SIMD lanes and the memory
+ * estimate are there before ripples_start and agree with the started
+ * handle; simd = off is one lane, and a serial handle has none. */
 static void geometry_and_memory(test_ctx *ctx)
 {
     ripples_sim *s = ripples_new();
@@ -589,11 +590,13 @@ static void geometry_and_memory(test_ctx *ctx)
     int nb = 0, m = 0, nb2 = 0, m2 = 0;
     uint64_t pl = 0, pl2 = 0;
     CHECK(ctx, ripples_geometry(s, &nb, &m, &pl) == RIPPLES_OK && nb >= 2 && m >= 1 && pl > 0);
+    const int lanes = ripples_simd_lanes(s);
+    CHECK(ctx, lanes == 1 || lanes == 4 || lanes == 8);
     const double before = ripples_memory_estimate(s);
     CHECK(ctx, before > 64.0 * 96 * 8);
     CHECK(ctx, ripples_start(s) == RIPPLES_OK);
     CHECK(ctx, ripples_geometry(s, &nb2, &m2, &pl2) == RIPPLES_OK);
-    CHECK(ctx, nb == nb2 && m == m2 && pl == pl2);
+    CHECK(ctx, nb == nb2 && m == m2 && pl == pl2 && ripples_simd_lanes(s) == lanes);
     char buf[32];
     CHECK(ctx, ripples_get(s, "bands", buf, sizeof buf) == RIPPLES_OK && atoi(buf) == nb);
     CHECK(ctx, ripples_memory_estimate(s) == before);
@@ -605,6 +608,8 @@ static void geometry_and_memory(test_ctx *ctx)
         CHECK(ctx, ripples_memory_estimate(big) > 50 * before);
         CHECK(ctx, ripples_set(ser, "scheme", "serial") == RIPPLES_OK);
         CHECK(ctx, ripples_geometry(ser, &nb, &m, &pl) == RIPPLES_EINVAL);
+        CHECK(ctx, ripples_simd_lanes(ser) == RIPPLES_EINVAL && strstr(ripples_error(ser), "serial"));
+        CHECK(ctx, ripples_set(big, "simd", "off") == RIPPLES_OK && ripples_simd_lanes(big) == 1);
     }
     ripples_free(big);
     ripples_free(ser);

@@ -929,7 +929,7 @@ static int check_lanes(test_ctx *t, ripples_params p, const char *what)
     int compared = 0;
     for (int w = 0; w < 2; w++) {
         p.simd = widths[w];
-        if (lanes_resolve(&p, err, sizeof err) < 0)
+        if (lanes_resolve(&p, 0, err, sizeof err) < 0)
             continue;
         for (int th = 1; th <= 2; th++) {
             p.simd = widths[w];
@@ -1017,19 +1017,27 @@ static void test_parallel_lanes_edges(test_ctx *t)
     CHECK(t, n == 0 || run_to_end(p).rc == -1); /* the blow-up did happen */
 }
 
-/* The lane count of simd = k for model m and tanh `fast`. */
-static int lanes_of(int k, model_kind m, int fast, char *err, size_t n)
+/* The lane count of simd = k for model m and tanh `fast`, with band
+ * windows of `window` bytes. */
+static int lanes_of_window(int k, model_kind m, int fast, size_t window, char *err, size_t n)
 {
     ripples_params p = base_params(m, 64, 64);
     p.simd = k;
     p.tanh_mode = fast ? TANH_FAST : TANH_EXACT;
-    return lanes_resolve(&p, err, n);
+    return lanes_resolve(&p, window, err, n);
+}
+
+/* lanes_of_window with windows that fit any cache. */
+static int lanes_of(int k, model_kind m, int fast, char *err, size_t n)
+{
+    return lanes_of_window(k, m, fast, 0, err, n);
 }
 
 /* lanes_resolve: off is the scalar loop; auto, with tanh = fast, the
  * widest width granted for NO and at most 4 lanes for SCA, and the scalar
- * loop with tanh = exact; a width is granted only with every narrower one,
- * whatever the model and tanh. */
+ * loop with tanh = exact or with windows of 1 GiB (past any L2 cache),
+ * where a forced width is still granted; a width is granted only with
+ * every narrower one, whatever the model and tanh. */
 static void test_parallel_lanes_resolve(test_ctx *t)
 {
     char err[256] = "";
@@ -1044,6 +1052,11 @@ static void test_parallel_lanes_resolve(test_ctx *t)
     CHECK(t, avx2 == 4 || avx2 == -1);
     CHECK(t, avx512 == 8 || avx512 == -1);
     CHECK(t, aut == (avx512 == 8 ? 8 : avx2 == 4 ? 4 : 1));
+    const size_t gib = (size_t)1 << 30;
+    CHECK(t, lanes_of_window(SIMD_AUTO, MODEL_NO, 1, gib, err, sizeof err) == 1);
+    CHECK(t, lanes_of_window(SIMD_AUTO, MODEL_SCA, 1, gib, err, sizeof err) == 1);
+    CHECK(t, lanes_of_window(SIMD_AVX2, MODEL_NO, 1, gib, err, sizeof err) == avx2);
+    CHECK(t, lanes_of_window(SIMD_AUTO, MODEL_NO, 1, 4096, err, sizeof err) == aut);
     CHECK(t, avx512 == -1 || avx2 == 4);
     if (avx512 < 0)
         CHECK(t, strstr(err, "simd") != NULL);

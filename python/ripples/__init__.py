@@ -47,7 +47,7 @@ def _raise(code, msg):
 
 
 def version():
-    """The library's version string ("0.2.0")."""
+    """The library's version string ("0.3.0")."""
     return _L.ripples_version().decode()
 
 

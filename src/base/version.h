@@ -2,7 +2,7 @@
 #ifndef RIPPLES_VERSION_H
 #define RIPPLES_VERSION_H
 
-#define RIPPLES_VERSION "0.2.0"
+#define RIPPLES_VERSION "0.3.0"
 
 /* "compiler version; flags; commit", fixed at build time by the Makefile. */
 const char *ripples_build(void);

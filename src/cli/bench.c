@@ -723,10 +723,12 @@ static void print_banner(const bench_opts *o, const bench_env *e, const bench_ca
         int nb, m;
         uint64_t pl;
         coloured_geometry(&p, &nb, &m, &pl);
+        p.model = c->model;
+        char err[256];
         printf("group     %-3s %5dx%-5d N = %.4g iterations/repeat (%.3g MCS), warm-up %.4g, "
-               "coloured: %d bands, %llu it/band/phase\n", model_name(c->model), c->W, c->H,
-               (double)c->n_repeat, (double)c->n_repeat / ((double)c->W * c->H), (double)c->warm,
-               nb, (unsigned long long)pl);
+               "coloured: %d bands, %llu it/band/phase, SIMD lanes %d\n", model_name(c->model),
+               c->W, c->H, (double)c->n_repeat, (double)c->n_repeat / ((double)c->W * c->H),
+               (double)c->warm, nb, (unsigned long long)pl, coloured_lanes(&p, err, sizeof err));
     }
 #ifndef _OPENMP
     printf("note      built without OpenMP: the 2-thread cases run on 1 thread\n");

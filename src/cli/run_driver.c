@@ -507,8 +507,12 @@ static void print_banner(const ripples_params *p, ripples_sim *h, const run_opts
         uint64_t pl;
         ripples_geometry(h, &nb, &m, &pl);
         printf("coloured geometry: %d bands of %d-%d rows, margin %d rows, %llu iterations per "
-               "band per phase, %d threads\n", nb, p->H / nb, (p->H + nb - 1) / nb, m,
+               "band per phase, %d threads", nb, p->H / nb, (p->H + nb - 1) / nb, m,
                (unsigned long long)pl, p->threads);
+        const int lanes = ripples_simd_lanes(h); /* < 0: the start says why */
+        if (lanes > 0)
+            printf(", SIMD lanes %d", lanes);
+        printf("\n");
     }
     printf("------------------------------\n");
     fflush(stdout);

@@ -285,4 +285,10 @@ void sync_free(sim *s);
  * iterations per band per phase.  Returns 0, or -1 if H is too small. */
 int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t *phase_len);
 
+/* The SIMD lanes (lanes.h: 1, 4 or 8) the coloured scheme of *p advances
+ * its bands in on this CPU, as coloured_init resolves key simd for the
+ * geometry's band windows.  Returns -1 with the reason in err when the
+ * geometry does not fit H or simd forces a width this CPU lacks. */
+int coloured_lanes(const ripples_params *p, char *err, size_t errlen);
+
 #endif

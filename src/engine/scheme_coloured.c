@@ -82,27 +82,38 @@ int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t
     return 0;
 }
 
-int coloured_init(sim *s)
+int coloured_lanes(const ripples_params *p, char *err, size_t errlen)
 {
-    const ripples_params *p = s->p;
     int nb, margin;
     uint64_t pl;
     if (coloured_geometry(p, &nb, &margin, &pl) != 0) {
-        snprintf(s->err, sizeof s->err,
+        snprintf(err, errlen,
                  "coloured scheme: bands = %d does not fit H = %d (need an even number of "
                  "bands of at least 2 rows each); use --set bands=N or --scheme serial",
                  p->bands, p->H);
         return -1;
     }
+    /* a window: the band's largest row count and the margins, heights and flags */
+    const size_t window_rows = (size_t)((p->H + nb - 1) / nb + 2 * margin);
+    return lanes_resolve(p, window_rows * (size_t)p->W * (sizeof(height_t) + 1), err, errlen);
+}
+
+int coloured_init(sim *s)
+{
+    const ripples_params *p = s->p;
+    int nb, margin;
+    uint64_t pl;
+    const int lanes = coloured_lanes(p, s->err, sizeof s->err);
+    if (lanes < 0)
+        return -1;
+    coloured_geometry(p, &nb, &margin, &pl); /* it fits: coloured_lanes asked */
     struct coloured *C = calloc(1, sizeof *C);
     if (!C)
         goto oom;
     s->col = C;
     C->nb = nb;
     C->margin = margin;
-    C->lanes = lanes_resolve(p, s->err, sizeof s->err);
-    if (C->lanes < 0)
-        return -1; /* s->err says why; sim_init frees C */
+    C->lanes = lanes;
 #ifdef _OPENMP
     C->nthreads = p->threads > 0 ? p->threads : omp_get_max_threads();
 #else

@@ -418,6 +418,17 @@ int ripples_geometry(const ripples_sim *h, int *bands, int *margin, uint64_t *ph
     return coloured_geometry(&p, bands, margin, phase_len) == 0 ? RIPPLES_OK : RIPPLES_EINVAL;
 }
 
+int ripples_simd_lanes(ripples_sim *h)
+{
+    const ripples_params p = resolved(h);
+    if (p.scheme != SCHEME_COLOURED)
+        return fail(h, RIPPLES_EINVAL, "the scheme is %s: only the coloured scheme has lanes",
+                    sim_scheme_name(p.scheme));
+    char err[256];
+    const int lanes = coloured_lanes(&p, err, sizeof err);
+    return lanes > 0 ? lanes : fail(h, RIPPLES_EINVAL, "%s", err);
+}
+
 double ripples_memory_estimate(const ripples_sim *h)
 {
     const ripples_params p = resolved(h);
