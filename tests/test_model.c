@@ -271,6 +271,31 @@ static void test_one_topple(test_ctx *t)
     lattice_free(&L);
 }
 
+/* row_prefetch_step walks its rows line by line, per_step lines a step,
+ * wrapping from row H - 1 to row 0, and stops once every row is asked for:
+ * 4 rows of a 13-column lattice from row 7 of 9 (2 lines of doubles or 1
+ * of floats each) take 3 steps of 3 lines (doubles) and end on row 2. */
+static void test_row_prefetch(test_ctx *t)
+{
+    lattice L;
+    CHECK(t, lattice_init(&L, 13, 9) == 0);
+    row_prefetch pf = {&L, 7, 4, 3, 0};
+    int steps = 0;
+    while (pf.rows_left > 0 && steps < 100) {
+        row_prefetch_step(&pf);
+        steps++;
+    }
+#ifdef __GNUC__
+    const int lines = 4 * (int)((13 * sizeof(height_t) + 63) / 64);
+    CHECK(t, steps == (lines + 2) / 3 && pf.y == 2 && pf.off == 0);
+#else
+    CHECK(t, steps == 1);
+#endif
+    row_prefetch_step(&pf); /* nothing left: no change */
+    CHECK(t, pf.rows_left == 0);
+    lattice_free(&L);
+}
+
 /* cascade_quiet says "nothing to topple" exactly when the cascade from an
  * update's touched sites would topple nothing: after each of 3000 updates
  * on a 13 x 9 lattice (sites on every edge, so every wrap
@@ -506,7 +531,8 @@ static void test_no_batch_identical(test_ctx *t)
             rng_t ra, rb;
             twin_sims(t, &p, &a, &b, &ra, &rb);
             const uint64_t n = 100003;
-            no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, fast, 1);
+            row_prefetch pf = {&a.L, 1, p.H, 2, 0}; /* a hint: changes nothing */
+            no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, fast, 1, &pf);
             for (uint64_t i = 0; i < n; i++) {
                 int x, y;
                 scheme_draw_site(&rb, (uint32_t)p.W, 0, (uint32_t)p.H, p.H, &x, &y);
@@ -612,7 +638,9 @@ static void test_sca_lookahead_identical(test_ctx *t)
                 const uint64_t n = 20011;
                 aval_stats va = {0}, vb = {0};
                 uint64_t ta = 0, tb = 0, da = 0, db = 0;
-                const int rca = sca_updates_k(&a.L, &a.c, &ra, n, 0, p.H, &a.wl, &va, &ta, &da, fast, 1);
+                row_prefetch pf = {&a.L, 1, p.H, 2, 0};
+                const int rca = sca_updates_k(&a.L, &a.c, &ra, n, 0, p.H, &a.wl, &va, &ta, &da, fast,
+                                              1, &pf);
                 const int rcb = sca_plain(&b, &rb, n, &vb, &tb, &db, fast);
                 CHECK(t, rca == rcb && rca == (fail ? -1 : 0));
                 CHECK(t, da == db && (fail ? da < n : da == n));
@@ -1122,6 +1150,7 @@ static const test_case cases[] = {
     {"rule_creep_weights", test_creep_weights},
     {"rule_one_topple", test_one_topple},
     {"rule_cascade", test_cascade},
+    {"rule_row_prefetch", test_row_prefetch},
     {"rule_cascade_quiet", test_cascade_quiet},
     {"rule_cascade_quiet_interior", test_cascade_quiet_interior},
     {"rule_cascade_wraps", test_cascade_wraps},

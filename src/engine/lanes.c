@@ -3,7 +3,6 @@
 #include "lanes.h"
 
 #include <stdio.h>
-#include <unistd.h>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(RIPPLES_FLOAT)
 #define LANES_X86 1
@@ -25,18 +24,6 @@ static int lanes_widest(void)
     return __builtin_cpu_supports("avx512f") ? 8 : 4;
 #endif
     return 1;
-}
-
-/* The per-core L2 cache in bytes as the C library reports it, or 512 KiB
- * (a small one) when it does not say. */
-static size_t lanes_l2_bytes(void)
-{
-#ifdef _SC_LEVEL2_CACHE_SIZE
-    const long l2 = sysconf(_SC_LEVEL2_CACHE_SIZE);
-    if (l2 > 0)
-        return (size_t)l2;
-#endif
-    return (size_t)512 << 10;
 }
 
 int lanes_resolve(const ripples_params *p, size_t window_bytes, char *err, size_t errlen)
@@ -63,7 +50,7 @@ int lanes_resolve(const ripples_params *p, size_t window_bytes, char *err, size_
         const int w = p->model == MODEL_NO || widest < 4 ? widest : 4;
         /* a group keeps w windows in use at once, where the scalar loop
          * works in one: past the L2 cache the lanes lost to it */
-        return w > 1 && (size_t)w * window_bytes > lanes_l2_bytes() ? 1 : w;
+        return w > 1 && (size_t)w * window_bytes > cache_l2_bytes() ? 1 : w;
     }
 }
 

@@ -3,6 +3,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 void *calloc_lines(size_t bytes)
 {
@@ -109,4 +110,14 @@ uint64_t lattice_checksum(const lattice *L)
         }
     }
     return hash;
+}
+
+size_t cache_l2_bytes(void)
+{
+#ifdef _SC_LEVEL2_CACHE_SIZE
+    const long l2 = sysconf(_SC_LEVEL2_CACHE_SIZE);
+    if (l2 > 0)
+        return (size_t)l2;
+#endif
+    return (size_t)512 << 10;
 }

@@ -87,4 +87,42 @@ void lattice_import(lattice *L, const double *dense);
  * checksums are never comparable with a double build's (nor meant to be). */
 uint64_t lattice_checksum(const lattice *L);
 
+/* The per-core L2 cache in bytes as the C library reports it, or 512 KiB
+ * (a small one) when it does not say: what the schemes size their working
+ * sets against (lanes.c, scheme_coloured.c). */
+size_t cache_l2_bytes(void);
+
+/* Rows to be brought into the cache a few lines at a time while a band
+ * runs (the coloured scheme's next band: scheme_coloured.c): rows
+ * [y, y + rows_left) (mod H) of L's heights, per_step lines a step.  The
+ * scalar band loops (scheme.h) take a step every ROW_PREFETCH_EVERY
+ * updates of the band. */
+#define ROW_PREFETCH_EVERY 8
+typedef struct {
+    const lattice *L;
+    int y, rows_left, per_step;
+    size_t off; /* bytes of row y asked for so far */
+} row_prefetch;
+
+/* Asks for the next pf->per_step lines of *pf's rows (nothing once all
+ * are asked for).  Only a hint: it changes no result. */
+static inline void row_prefetch_step(row_prefetch *pf)
+{
+#ifdef __GNUC__
+    const size_t row_bytes = (size_t)pf->L->W * sizeof(height_t);
+    for (int k = 0; k < pf->per_step && pf->rows_left > 0; k++) {
+        const char *row = (const char *)(pf->L->h + (ptrdiff_t)pf->y * pf->L->stride);
+        __builtin_prefetch(row + pf->off, 1, 3);
+        pf->off += 64;
+        if (pf->off >= row_bytes) {
+            pf->off = 0;
+            pf->y = pf->y + 1 < pf->L->H ? pf->y + 1 : 0;
+            pf->rows_left--;
+        }
+    }
+#else
+    pf->rows_left = 0;
+#endif
+}
+
 #endif

@@ -146,11 +146,13 @@ static inline void scheme_draw_site(rng_t *r, uint32_t W, int y0, uint32_t nr, i
  * multiple of NO_BATCH: the updates done, the stream just past them) when it
  * was set; else it returns n.  The coloured scheme does not poll here: a
  * band cut short would leave its phase half done, a state no checkpoint can
- * continue, and a phase is short enough to finish. */
+ * continue, and a phase is short enough to finish.
+ * With pf (NULL for none) it takes a row_prefetch_step every
+ * ROW_PREFETCH_EVERY updates (lattice.h). */
 #define NO_BATCH 8
 RIPPLES_HOT_INLINE uint64_t no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
                                          uint64_t n, int y0, int nr, const int fast,
-                                         const int poll)
+                                         const int poll, row_prefetch *pf)
 {
     const lattice Lc = *L;
     const model_coeffs cc = *c;
@@ -163,6 +165,8 @@ RIPPLES_HOT_INLINE uint64_t no_updates_k(const lattice *L, const model_coeffs *c
             *rs = r;
             return it;
         }
+        if (pf && it % ROW_PREFETCH_EVERY == 0)
+            row_prefetch_step(pf);
         int xs[NO_BATCH], ys[NO_BATCH];
         uint64_t sb[NO_BATCH];
         double s[NO_BATCH], tb[NO_BATCH];
@@ -213,11 +217,12 @@ RIPPLES_HOT_INLINE void sca_draw_ahead(rng_t *r, const lattice *L, int y0, uint3
  * used only if the slope still has the same bits when its update comes
  * (model_update_pre_k), so the result is bit for bit that of the plain loop,
  * with glibc's tanh computed while the cascade's first serves run.  Both
- * schemes' SCA loops are this one function. */
+ * schemes' SCA loops are this one function.  With pf (NULL for none) it
+ * takes a row_prefetch_step every ROW_PREFETCH_EVERY iterations. */
 RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
                                      uint64_t n, int y0, int nr, worklist *w, aval_stats *aval,
                                      uint64_t *topples, uint64_t *done, const int fast,
-                                     const int poll)
+                                     const int poll, row_prefetch *pf)
 {
     rng_t r = *rs;
     uint64_t it = 0, tp = *topples;
@@ -227,6 +232,8 @@ RIPPLES_HOT_INLINE int sca_updates_k(const lattice *L, const model_coeffs *c, rn
     if (n > 0)
         sca_draw_ahead(&r, L, y0, (uint32_t)nr, &x, &y, &s, &T, fast);
     while (it < n) {
+        if (pf && it % ROW_PREFETCH_EVERY == 0)
+            row_prefetch_step(pf);
         model_update_pre_k(L, c, x, y, 1, model_bits(s), T, &ts, fast);
         /* the stop is looked for before the next draw, so a stop leaves the
          * stream just past the draws of the iterations done */

@@ -45,6 +45,7 @@ _Static_assert(sizeof(worklist) <= 128, "padded_worklist must hold a worklist");
 struct coloured {
     int nb, margin, nthreads;
     int lanes;               /* bands one thread advances at once (lanes.h): 1, 4 or 8 */
+    int stream_next;         /* 1: a band asks for its successor's rows (next_band_rows) */
     int *lo, *rows;          /* [nb] first row (before the shift) and row count */
     uint64_t *len;           /* [nb] iterations per full phase */
     uint64_t plen[2];        /* iterations of a full phase of each colour */
@@ -119,6 +120,11 @@ int coloured_init(sim *s)
 #else
     C->nthreads = 1;
 #endif
+    /* a thread's share of the lattice past its L2 cache leaves each band's
+     * rows to be fetched again every phase; within it the hints would only
+     * cost instructions */
+    C->stream_next = (double)p->W * p->H * (sizeof(height_t) + 1) / C->nthreads >
+                     (double)cache_l2_bytes();
     C->lo = calloc((size_t)nb, sizeof *C->lo);
     C->rows = calloc((size_t)nb, sizeof *C->rows);
     C->len = calloc((size_t)nb, sizeof *C->len);
@@ -205,9 +211,8 @@ static void mark_window(const lattice *L, int first, int rows, int on)
 /* Asks for the `rows` rows from row `first` (mod H) to be brought into the
  * cache, one prefetch per line.  A band's updates hit its rows at random,
  * which the hardware prefetcher cannot follow: on a lattice that does not
- * fit the caches (2048^2: 32 MB) each band started with a cache miss per
- * line it touched.  Measured with `ripples bench --sizes 2048`: NO on 2
- * threads 4.1-4.3e7 it/s against 3.1-3.3e7 without; 150^2 unchanged. */
+ * fit the caches each band started with a cache miss per line it touched
+ * (docs/performance.md). */
 static void prefetch_rows(const lattice *L, int first, int rows)
 {
 #ifdef __GNUC__
@@ -264,12 +269,35 @@ static void band_sca_close(const lattice *L, struct coloured *C, int b, const ba
     mark_window(L, bp->wfirst, bp->wrows, 0);
 }
 
+/* The rows of band `next` (its rows and one on each side, placed with the
+ * shift off) to be asked for over the n iterations of the band that runs
+ * before it on the same thread, so that they are in the cache when it
+ * starts: prefetch_rows asks for them all at once, and past the L2 cache
+ * that many misses at once were not taken in time (docs/performance.md).
+ * rows_left is 0 when there is no next band or too few iterations to
+ * spread them over.  Only the scalar band loop takes them: lanes overlap
+ * their bands' misses, and the hints cost them more than they saved. */
+static row_prefetch next_band_rows(const struct coloured *C, const lattice *L, int next, int off,
+                                   uint64_t n)
+{
+    row_prefetch pf = {L, 0, 0, 0, 0};
+    if (next < 0 || n < 2 * ROW_PREFETCH_EVERY)
+        return pf;
+    const band_place nx = band_place_of(C, L->H, next, off);
+    pf.y = nx.y0 > 0 ? nx.y0 - 1 : L->H - 1;
+    pf.rows_left = C->rows[next] + 2;
+    const uint64_t lines = (uint64_t)pf.rows_left * (((uint64_t)L->W * sizeof(height_t) + 63) / 64);
+    pf.per_step = (int)(lines / (n / ROW_PREFETCH_EVERY)) + 1; /* all asked for within the band */
+    return pf;
+}
+
 /* Runs band b for C->budget[b] iterations of phase `phase` with its rows
- * starting at lo + off (mod H), using the calling thread's worklist.
- * Touches only the band's window; records deferred sites, topples and failure
- * in the band's own slots. */
+ * starting at lo + off (mod H), using the calling thread's worklist, while
+ * asking for the rows of band `next` (the one this thread runs after it;
+ * -1: none).  Touches only the band's window; records deferred sites,
+ * topples and failure in the band's own slots. */
 RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint64_t phase, int off,
-                                   worklist *w, const int fast)
+                                   worklist *w, int next, const int fast)
 {
     const lattice *L = &s->L;
     const model_coeffs *c = &s->c;
@@ -279,24 +307,27 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     rng_derive(&r, s->p->seed, phase, (uint64_t)b);
     const uint64_t n = C->budget[b];
     prefetch_rows(L, bp.y0 - 1, nr + 2);
+    row_prefetch pf = next_band_rows(C, L, next, off, n);
+    row_prefetch *const ppf = pf.rows_left > 0 ? &pf : NULL;
     if (!c->sca) { /* C->topples[b] and C->ndefer[b] stay 0; no poll: all n run */
-        no_updates_k(L, c, &r, n, bp.y0, nr, fast, 0);
+        no_updates_k(L, c, &r, n, bp.y0, nr, fast, 0, ppf);
         return;
     }
     band_sca_open(L, C, b, &bp, w);
     uint64_t topples = 0, done;
-    const int failed = sca_updates_k(L, c, &r, n, bp.y0, nr, w, &C->aval[b], &topples, &done, fast, 0);
+    const int failed = sca_updates_k(L, c, &r, n, bp.y0, nr, w, &C->aval[b], &topples, &done, fast,
+                                     0, ppf);
     band_sca_close(L, C, b, &bp, w, topples, failed);
 }
 
 /* run_band_k for the coefficients' tanh, each instantiation branch-free on it. */
 static void run_band(const sim *s, struct coloured *C, int b, uint64_t phase, int off,
-                     worklist *w)
+                     worklist *w, int next)
 {
     if (s->c.fast_tanh)
-        run_band_k(s, C, b, phase, off, w, 1);
+        run_band_k(s, C, b, phase, off, w, next, 1);
     else
-        run_band_k(s, C, b, phase, off, w, 0);
+        run_band_k(s, C, b, phase, off, w, next, 0);
 }
 
 /* Runs the n bands bands[0..n) of phase `phase` (2 <= n <= C->lanes) at
@@ -392,13 +423,14 @@ static void run_phase_share(const sim *s, struct coloured *C, uint64_t phase, in
     padded_worklist *tw = &C->twl[(size_t)tid * (size_t)C->lanes];
     for (int u = (int)((int64_t)tid * nbc / T); u < u1; u += C->lanes) {
         const int g = u1 - u < C->lanes ? u1 - u : C->lanes;
-        int bands[LANES_MAX];
-        for (int i = 0; i < g; i++) {
+        int bands[LANES_MAX + 1];
+        for (int i = 0; i <= g; i++) { /* and the band after them */
             const int j = u + i + j0 < nbc ? u + i + j0 : u + i + j0 - nbc;
             bands[i] = 2 * j + colour;
         }
         if (g == 1)
-            run_band(s, C, bands[0], phase, off, &tw[0].w);
+            run_band(s, C, bands[0], phase, off, &tw[0].w,
+                     C->stream_next && u + 1 < u1 ? bands[1] : -1);
         else
             run_bands_in_lanes(s, C, bands, g, phase, off, tw);
     }

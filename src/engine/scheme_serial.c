@@ -22,14 +22,14 @@ RIPPLES_HOT_INLINE int serial_loop(sim *s, uint64_t t_stop, const int fast)
     int rc = 0;
 
     if (!c->sca) {
-        const uint64_t done = no_updates_k(L, c, &r, t_stop - t, 0, (int)H, fast, 1);
+        const uint64_t done = no_updates_k(L, c, &r, t_stop - t, 0, (int)H, fast, 1, NULL);
         rc = t + done < t_stop ? SIM_STOPPED : 0;
         t += done;
     } else {
         const uint64_t n = t_stop - t;
         uint64_t done;
         const int outcome = sca_updates_k(L, c, &r, n, 0, (int)H, &s->wl, &s->aval, &s->topples,
-                                          &done, fast, 1);
+                                          &done, fast, 1, NULL);
         t += done;
         rc = sim_outcome(s, outcome, t - 1);
     }
