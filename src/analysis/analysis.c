@@ -7,6 +7,19 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_fft_real.h>
 
+/* 1: crests_all tests every cell with the full crest test, and smooths
+ * cell by cell; the reference that tests/test_crests_row.c compiles this
+ * file with.  0: the cells that cannot start a crest are skipped by two
+ * compares first, and the smoothing runs on SSE2 pairs where there is SSE2:
+ * the same crests. */
+#ifndef ANALYSIS_PLAIN_SCAN
+#define ANALYSIS_PLAIN_SCAN 0
+#endif
+#if !ANALYSIS_PLAIN_SCAN && defined(__SSE2__)
+#include <emmintrin.h>
+#define ANALYSIS_SSE2 1
+#endif
+
 /* x reduced into [0, W) for |x| < 2W or so (any int, really). */
 static int wrap(int x, int W)
 {
@@ -156,53 +169,84 @@ static inline int inc(int i, int W)
     return i == W - 1 ? 0 : i + 1;
 }
 
+/* s[x] = (row[x - 1] + 2 row[x] + row[x + 1]) / 4 for 0 < x < W - 1, the sums
+ * in that order (in SSE2 pairs: the same operations on each element). */
+static void smooth_inner(const double *row, int W, double *s)
+{
+    int x = 1;
+#ifdef ANALYSIS_SSE2
+    const __m128d two = _mm_set1_pd(2.0), quarter = _mm_set1_pd(0.25);
+    for (; x + 2 <= W - 1; x += 2) {
+        const __m128d l = _mm_loadu_pd(row + x - 1), c = _mm_loadu_pd(row + x);
+        const __m128d r = _mm_loadu_pd(row + x + 1);
+        _mm_storeu_pd(s + x, _mm_mul_pd(quarter, _mm_add_pd(_mm_add_pd(l, _mm_mul_pd(two, c)), r)));
+    }
+#endif
+    for (; x < W - 1; x++)
+        s[x] = 0.25 * (row[x - 1] + 2.0 * row[x] + row[x + 1]);
+}
+
+/* The crest test of cell x of the smoothed row s (crests_all): when x starts
+ * a maximum (or a plateau that is one) of prominence >= min_prom, appends the
+ * raw row's argmax within one cell of its middle to xs[*n]. */
+static void crest_at(const double *row, const double *s, int W, double min_prom, int x,
+                     int *xs, int *n)
+{
+    if (!(s[x] > s[dec(x, W)]))
+        return;
+    int j = x, len = 1; /* plateau x .. j (periodic) */
+    while (len < W && s[inc(j, W)] == s[j]) {
+        j = inc(j, W);
+        len++;
+    }
+    if (!(s[inc(j, W)] < s[j]))
+        return; /* a step up, not a maximum */
+    /* The prominence pk - max(minl, minr) is min(pk - minl, pk - minr)
+     * exactly (rounding is monotone), and each side's pk - min only
+     * grows along its walk: so a side is settled as soon as it reaches
+     * min_prom, and the other side is walked only if the first one
+     * reached it.  The same crests as walking both sides to their ends,
+     * without the full-row walks of the tallest peaks. */
+    const double pk = s[x];
+    double minl = pk, minr = pk;
+    for (int i = dec(x, W), step = 0;
+         !(pk - minl >= min_prom) && step < W - len && !(s[i] > pk); i = dec(i, W), step++)
+        minl = s[i] < minl ? s[i] : minl;
+    if (!(pk - minl >= min_prom))
+        return;
+    for (int i = inc(j, W), step = 0;
+         !(pk - minr >= min_prom) && step < W - len && !(s[i] > pk); i = inc(i, W), step++)
+        minr = s[i] < minr ? s[i] : minr;
+    if (!(pk - minr >= min_prom))
+        return;
+    int mid = wrap(x + (len - 1) / 2, W);
+    int best = mid;
+    for (int d = -1; d <= 1; d++) {
+        int c = wrap(mid + d, W);
+        if (row[c] > row[best])
+            best = c;
+    }
+    xs[(*n)++] = best;
+}
+
 /* Crest detection into xs (all of them: xs must hold W/2 + 1), using s (W
- * doubles) as scratch.  Returns the count. */
+ * doubles) as scratch.  Returns the count.  An inner cell x can start a
+ * maximum only if s[x] > s[x - 1] and s[x + 1] <= s[x] (it falls or stays
+ * level after it): the cells that fail these two compares are the ones
+ * crest_at returns from without a crest, so skipping them finds the same
+ * crests. */
 static int crests_all(const double *row, int W, double min_prom, int *xs, double *s)
 {
     /* the seam cells apart, so that the inner loop has no wrap test */
     s[0] = 0.25 * (row[W - 1] + 2.0 * row[0] + row[1]);
-    for (int x = 1; x < W - 1; x++)
-        s[x] = 0.25 * (row[x - 1] + 2.0 * row[x] + row[x + 1]);
+    smooth_inner(row, W, s);
     s[W - 1] = 0.25 * (row[W - 2] + 2.0 * row[W - 1] + row[0]);
     int n = 0;
-    for (int x = 0; x < W; x++) {
-        if (!(s[x] > s[dec(x, W)]))
-            continue;
-        int j = x, len = 1; /* plateau x .. j (periodic) */
-        while (len < W && s[inc(j, W)] == s[j]) {
-            j = inc(j, W);
-            len++;
-        }
-        if (!(s[inc(j, W)] < s[j]))
-            continue; /* a step up, not a maximum */
-        /* The prominence pk - max(minl, minr) is min(pk - minl, pk - minr)
-         * exactly (rounding is monotone), and each side's pk - min only
-         * grows along its walk: so a side is settled as soon as it reaches
-         * min_prom, and the other side is walked only if the first one
-         * reached it.  The same crests as walking both sides to their ends,
-         * without the full-row walks of the tallest peaks. */
-        const double pk = s[x];
-        double minl = pk, minr = pk;
-        for (int i = dec(x, W), step = 0;
-             !(pk - minl >= min_prom) && step < W - len && !(s[i] > pk); i = dec(i, W), step++)
-            minl = s[i] < minl ? s[i] : minl;
-        if (!(pk - minl >= min_prom))
-            continue;
-        for (int i = inc(j, W), step = 0;
-             !(pk - minr >= min_prom) && step < W - len && !(s[i] > pk); i = inc(i, W), step++)
-            minr = s[i] < minr ? s[i] : minr;
-        if (!(pk - minr >= min_prom))
-            continue;
-        int mid = wrap(x + (len - 1) / 2, W);
-        int best = mid;
-        for (int d = -1; d <= 1; d++) {
-            int c = wrap(mid + d, W);
-            if (row[c] > row[best])
-                best = c;
-        }
-        xs[n++] = best;
-    }
+    crest_at(row, s, W, min_prom, 0, xs, &n);
+    for (int x = 1; x < W - 1; x++)
+        if (ANALYSIS_PLAIN_SCAN || (s[x] > s[x - 1] && s[x + 1] <= s[x]))
+            crest_at(row, s, W, min_prom, x, xs, &n);
+    crest_at(row, s, W, min_prom, W - 1, xs, &n);
     /* sort (insertion; n is small) and drop duplicates */
     for (int i = 1; i < n; i++) {
         int v = xs[i], k = i - 1;

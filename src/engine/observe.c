@@ -3,6 +3,11 @@
 
 #include <math.h>
 
+#if defined(__SSE2__) && !defined(RIPPLES_FLOAT)
+#include <emmintrin.h>
+#define OBS_SSE2 1
+#endif
+
 /* The row scans keep OBS_LANES partial sums (and minima, maxima) side by
  * side: element x goes to lane x % OBS_LANES, the lanes are combined in
  * lane order, the last W % OBS_LANES elements are added after.  The order of
@@ -13,16 +18,40 @@
  * -ffast-math. */
 #define OBS_LANES 8
 
-/* Sum, maximum and minimum of r[0..n-1], in the fixed order above. */
+/* Sum, maximum and minimum of r[0..n-1], in the fixed order above.  With
+ * SSE2 (double heights) the lanes are four pairs of doubles: the same adds
+ * on the same lanes, and maxpd(v, m) / minpd(v, m) give m unless v > m
+ * (v < m), as the scalar tests do, NaN and signed zeros alike. */
 static void row_stats(const height_t *r, int n, double *sum, double *rmax, double *rmin)
 {
     double s[OBS_LANES], mx[OBS_LANES], mn[OBS_LANES];
+    int x = 0;
+#ifdef OBS_SSE2
+    __m128d s0 = _mm_setzero_pd(), s1 = s0, s2 = s0, s3 = s0;
+    __m128d x0 = _mm_set1_pd(-HUGE_VAL), x1 = x0, x2 = x0, x3 = x0;
+    __m128d n0 = _mm_set1_pd(HUGE_VAL), n1 = n0, n2 = n0, n3 = n0;
+    for (; x + OBS_LANES <= n; x += OBS_LANES) {
+        const __m128d v0 = _mm_loadu_pd(r + x), v1 = _mm_loadu_pd(r + x + 2);
+        const __m128d v2 = _mm_loadu_pd(r + x + 4), v3 = _mm_loadu_pd(r + x + 6);
+        s0 = _mm_add_pd(s0, v0), s1 = _mm_add_pd(s1, v1);
+        s2 = _mm_add_pd(s2, v2), s3 = _mm_add_pd(s3, v3);
+        x0 = _mm_max_pd(v0, x0), x1 = _mm_max_pd(v1, x1);
+        x2 = _mm_max_pd(v2, x2), x3 = _mm_max_pd(v3, x3);
+        n0 = _mm_min_pd(v0, n0), n1 = _mm_min_pd(v1, n1);
+        n2 = _mm_min_pd(v2, n2), n3 = _mm_min_pd(v3, n3);
+    }
+    _mm_storeu_pd(s, s0), _mm_storeu_pd(s + 2, s1), _mm_storeu_pd(s + 4, s2);
+    _mm_storeu_pd(s + 6, s3);
+    _mm_storeu_pd(mx, x0), _mm_storeu_pd(mx + 2, x1), _mm_storeu_pd(mx + 4, x2);
+    _mm_storeu_pd(mx + 6, x3);
+    _mm_storeu_pd(mn, n0), _mm_storeu_pd(mn + 2, n1), _mm_storeu_pd(mn + 4, n2);
+    _mm_storeu_pd(mn + 6, n3);
+#else
     for (int k = 0; k < OBS_LANES; k++) {
         s[k] = 0.0;
         mx[k] = -HUGE_VAL;
         mn[k] = HUGE_VAL;
     }
-    int x = 0;
     for (; x + OBS_LANES <= n; x += OBS_LANES)
         for (int k = 0; k < OBS_LANES; k++) {
             const double v = r[x + k];
@@ -30,6 +59,7 @@ static void row_stats(const height_t *r, int n, double *sum, double *rmax, doubl
             mx[k] = v > mx[k] ? v : mx[k];
             mn[k] = v < mn[k] ? v : mn[k];
         }
+#endif
     double t = 0.0, hi = -HUGE_VAL, lo = HUGE_VAL;
     for (int k = 0; k < OBS_LANES; k++) {
         t += s[k];
@@ -51,14 +81,29 @@ static void row_stats(const height_t *r, int n, double *sum, double *rmax, doubl
 static double row_sq_dev(const height_t *r, int n, double mean)
 {
     double s[OBS_LANES];
+    int x = 0;
+#ifdef OBS_SSE2
+    const __m128d m = _mm_set1_pd(mean);
+    __m128d s0 = _mm_setzero_pd(), s1 = s0, s2 = s0, s3 = s0;
+    for (; x + OBS_LANES <= n; x += OBS_LANES) {
+        const __m128d d0 = _mm_sub_pd(_mm_loadu_pd(r + x), m);
+        const __m128d d1 = _mm_sub_pd(_mm_loadu_pd(r + x + 2), m);
+        const __m128d d2 = _mm_sub_pd(_mm_loadu_pd(r + x + 4), m);
+        const __m128d d3 = _mm_sub_pd(_mm_loadu_pd(r + x + 6), m);
+        s0 = _mm_add_pd(s0, _mm_mul_pd(d0, d0)), s1 = _mm_add_pd(s1, _mm_mul_pd(d1, d1));
+        s2 = _mm_add_pd(s2, _mm_mul_pd(d2, d2)), s3 = _mm_add_pd(s3, _mm_mul_pd(d3, d3));
+    }
+    _mm_storeu_pd(s, s0), _mm_storeu_pd(s + 2, s1), _mm_storeu_pd(s + 4, s2);
+    _mm_storeu_pd(s + 6, s3);
+#else
     for (int k = 0; k < OBS_LANES; k++)
         s[k] = 0.0;
-    int x = 0;
     for (; x + OBS_LANES <= n; x += OBS_LANES)
         for (int k = 0; k < OBS_LANES; k++) {
             const double d = r[x + k] - mean;
             s[k] += d * d;
         }
+#endif
     double t = 0.0;
     for (int k = 0; k < OBS_LANES; k++)
         t += s[k];

@@ -18,6 +18,10 @@
 #include <string.h>
 #include <zlib.h>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include "colormap.h"
 #include "fsutil.h"
 
@@ -301,8 +305,14 @@ static inline void zb_bits(zbuf *b, uint32_t v, int n)
     b->bits |= (uint64_t)v << b->nbits;
     b->nbits += n;
     if (b->nbits >= 32) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+        const uint32_t w = (uint32_t)b->bits; /* its bytes low first, as below */
+        memcpy(b->p + b->n, &w, 4);
+        b->n += 4;
+#else
         for (int i = 0; i < 4; i++)
             b->p[b->n++] = (unsigned char)(b->bits >> (8 * i));
+#endif
         b->bits >>= 32;
         b->nbits -= 32;
     }
@@ -368,6 +378,27 @@ static inline void fixed_run(zbuf *b, const fixed_code *fc, int len)
     zb_bits(b, fc->run[len], fc->run_len[len]);
 }
 
+/* The length of the run of bytes equal to f[i] that starts at i (at least 1,
+ * at most n - i). */
+static size_t same_run(const unsigned char *f, size_t i, size_t n)
+{
+    size_t k = 1;
+#ifdef __SSE2__
+    const __m128i v = _mm_set1_epi8((char)f[i]);
+    while (i + k + 16 <= n) {
+        const int ne = ~_mm_movemask_epi8(_mm_cmpeq_epi8(
+                           _mm_loadu_si128((const __m128i *)(const void *)(f + i + k)), v)) &
+                       0xFFFF;
+        if (ne)
+            return k + (size_t)__builtin_ctz((unsigned)ne);
+        k += 16;
+    }
+#endif
+    while (i + k < n && f[i + k] == f[i])
+        k++;
+    return k;
+}
+
 /* Codes n bytes of the filtered stream: literals, and every run of 3 or more
  * bytes equal to the byte before them (*last: that byte, -1 at the start) as
  * matches at distance 1.  The caller reserved n * 9 / 8 + 8 bytes. */
@@ -376,9 +407,7 @@ static void fixed_bytes(zbuf *b, const fixed_code *fc, const unsigned char *f, s
     size_t i = 0;
     while (i < n) {
         if (f[i] == *last) {
-            size_t k = 1;
-            while (i + k < n && f[i + k] == f[i])
-                k++;
+            size_t k = same_run(f, i, n);
             if (k >= 3) {
                 i += k;
                 for (; k >= 3; k -= k < 258 ? k : 258)
@@ -394,10 +423,17 @@ static void fixed_bytes(zbuf *b, const fixed_code *fc, const unsigned char *f, s
 }
 
 /* out[i] = row[i] - row[i - 3] for i in [3, rb) (PNG's SUB filter on RGB);
- * the buffers do not overlap, so the loop vectorises. */
+ * the buffers do not overlap. */
 static void sub_filter(unsigned char *restrict out, const unsigned char *restrict row, size_t rb)
 {
-    for (size_t i = 3; i < rb; i++)
+    size_t i = 3;
+#ifdef __SSE2__
+    for (; i + 16 <= rb; i += 16) /* the same bytes, 16 at a time */
+        _mm_storeu_si128((__m128i *)(void *)(out + i),
+                         _mm_sub_epi8(_mm_loadu_si128((const __m128i *)(const void *)(row + i)),
+                                      _mm_loadu_si128((const __m128i *)(const void *)(row + i - 3))));
+#endif
+    for (; i < rb; i++)
         out[i] = (unsigned char)(row[i] - row[i - 3]);
 }
 
