@@ -263,6 +263,12 @@ static int crests_all(const double *row, int W, double min_prom, int *xs, double
     return m;
 }
 
+int analysis_crests_row_into(const double *row, int W, double min_prominence, int *xs,
+                             double *scratch)
+{
+    return row && W >= 3 && xs && scratch ? crests_all(row, W, min_prominence, xs, scratch) : -1;
+}
+
 int analysis_crests_row(const double *row, int W, double min_prominence, int *xs, int max)
 {
     if (!row || W < 3 || max < 0 || (!xs && max > 0))

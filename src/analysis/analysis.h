@@ -56,6 +56,13 @@ double analysis_coherence(const double *h, int W, int H, int lag);
  * NULL with max > 0) or no memory. */
 int analysis_crests_row(const double *row, int W, double min_prominence, int *xs, int max);
 
+/* analysis_crests_row into caller's memory, for a caller that scans many
+ * rows: all the crests go to xs, which must hold W / 2 + 1 ints (a row has
+ * no more), and scratch holds W doubles.  Returns their number, or -1 on
+ * bad arguments (a NULL pointer, W < 3). */
+int analysis_crests_row_into(const double *row, int W, double min_prominence, int *xs,
+                             double *scratch);
+
 /* Aspect ratio sigma = x_s / x_l of every ripple of every row.  For each
  * crest c (analysis_crests_row) the upwind trough is the raw argmin strictly
  * between the previous crest (smaller x, periodic) and c, the downwind trough

@@ -10,6 +10,10 @@
 #include "analysis.h"
 #include "periodic.h"
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 /* ---- the crest graph ------------------------------------------------------
  * Nodes are the crest cells of every row, edges link a node of row y (ea) to
  * one of row y + dy (eb, dy = 1, or 2 for a bridged gap), periodic in y.
@@ -138,15 +142,16 @@ static int find_crests(graph *g, const double *h, double prom)
 {
     const int W = g->W, H = g->H;
     int *xs = malloc((size_t)W * sizeof *xs);
+    double *scratch = malloc((size_t)W * sizeof *scratch);
     g->row0 = malloc((size_t)(H + 1) * sizeof *g->row0);
     int cap = 0, rc = 0;
-    if (!xs || !g->row0) {
+    if (!xs || !scratch || !g->row0) {
         rc = -1;
         goto done;
     }
     for (int y = 0; y < H; y++) {
         g->row0[y] = g->nn;
-        int n = analysis_crests_row(h + (size_t)y * (size_t)W, W, prom, xs, W);
+        int n = analysis_crests_row_into(h + (size_t)y * (size_t)W, W, prom, xs, scratch);
         if (n < 0) {
             rc = -1;
             goto done;
@@ -182,6 +187,7 @@ static int find_crests(graph *g, const double *h, double prom)
             g->alive[i] = 1;
 done:
     free(xs);
+    free(scratch);
     return rc;
 }
 
@@ -664,6 +670,24 @@ static double half_rough(const double *h, size_t n)
     return 0.5 * sqrt(ss / (double)n);
 }
 
+/* o[x] = (u[x] + 2 c[x] + d[x]) / 4 for x < W, the sums in that order (in
+ * SSE2 pairs where there is SSE2: the same operations on each element). */
+static void smooth_row3(const double *u, const double *c, const double *d, int W, double *o)
+{
+    int x = 0;
+#ifdef __SSE2__
+    const __m128d two = _mm_set1_pd(2.0), quarter = _mm_set1_pd(0.25);
+    for (; x + 2 <= W; x += 2) {
+        const __m128d s = _mm_add_pd(_mm_add_pd(_mm_loadu_pd(u + x),
+                                                _mm_mul_pd(two, _mm_loadu_pd(c + x))),
+                                     _mm_loadu_pd(d + x));
+        _mm_storeu_pd(o + x, _mm_mul_pd(quarter, s));
+    }
+#endif
+    for (; x < W; x++)
+        o[x] = 0.25 * (u[x] + 2.0 * c[x] + d[x]);
+}
+
 /* A copy of h smoothed `passes` times along y with the periodic [1 2 1] / 4
  * kernel; NULL when out of memory. */
 static double *smooth_y(const double *h, int W, int H, int passes)
@@ -674,18 +698,19 @@ static double *smooth_y(const double *h, int W, int H, int passes)
         free(a), free(b);
         return NULL;
     }
-    memcpy(a, h, n * sizeof *a);
+    const double *src = h; /* the first pass reads h itself */
     for (int p = 0; p < passes; p++) {
         for (int y = 0; y < H; y++) {
-            const double *u = a + (size_t)wrap(y - 1, H) * W, *c = a + (size_t)y * W;
-            const double *d = a + (size_t)wrap(y + 1, H) * W;
-            double *o = b + (size_t)y * W;
-            for (int x = 0; x < W; x++)
-                o[x] = 0.25 * (u[x] + 2.0 * c[x] + d[x]);
+            const double *u = src + (size_t)wrap(y - 1, H) * W, *c = src + (size_t)y * W;
+            const double *d = src + (size_t)wrap(y + 1, H) * W;
+            smooth_row3(u, c, d, W, b + (size_t)y * W);
         }
         double *t = a;
         a = b, b = t;
+        src = a;
     }
+    if (passes == 0)
+        memcpy(a, h, n * sizeof *a);
     free(b);
     return a;
 }
