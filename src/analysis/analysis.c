@@ -27,6 +27,13 @@ static int wrap(int x, int W)
     return x < 0 ? x + W : x;
 }
 
+/* wrap(x, W) for -W <= x < 2W (a cell's near neighbour), without the
+ * division. */
+static inline int wrap_near(int x, int W)
+{
+    return x < 0 ? x + W : x >= W ? x - W : x;
+}
+
 int analysis_spectrum_x(const double *h, int W, int H, double *power)
 {
     if (!h || !power || W < 2 || H < 1)
@@ -222,7 +229,7 @@ static void crest_at(const double *row, const double *s, int W, double min_prom,
     int mid = wrap(x + (len - 1) / 2, W);
     int best = mid;
     for (int d = -1; d <= 1; d++) {
-        int c = wrap(mid + d, W);
+        int c = wrap_near(mid + d, W);
         if (row[c] > row[best])
             best = c;
     }
@@ -299,13 +306,14 @@ int analysis_crests_row(const double *row, int W, double min_prominence, int *xs
  * degenerate model: the other one, or 0). */
 static double refine(const double *row, int W, int c, double sign)
 {
-    double a = sign * row[wrap(c - 1, W)], b = sign * row[c], d = sign * row[wrap(c + 1, W)];
+    double a = sign * row[wrap_near(c - 1, W)], b = sign * row[c],
+           d = sign * row[wrap_near(c + 1, W)];
     double A = 0.5 * (a + d) - b, B = 0.5 * (d - a); /* parabola b + B t + A t^2 */
     int par_ok = A < 0.0;
     double tp = par_ok ? -B / (2.0 * A) : 0.0;
     if (W < 5)
         return par_ok ? (tp > 0.5 ? 0.5 : tp < -0.5 ? -0.5 : tp) : 0.0;
-    double a2 = sign * row[wrap(c - 2, W)], d2 = sign * row[wrap(c + 2, W)];
+    double a2 = sign * row[wrap_near(c - 2, W)], d2 = sign * row[wrap_near(c + 2, W)];
     double res_p = par_ok ? fabs(b - 2.0 * B + 4.0 * A - a2) + fabs(b + 2.0 * B + 4.0 * A - d2)
                           : HUGE_VAL;
     double sl = a - a2, sr = d2 - d; /* left and right flank slopes */

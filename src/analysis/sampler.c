@@ -127,6 +127,11 @@ int sampler_due(const sampler *sm, uint64_t t)
     return due_mask(sm, t) != 0;
 }
 
+int sampler_measures(const sampler *sm, uint64_t t)
+{
+    return (due_mask(sm, t) & 3) != 0;
+}
+
 int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *err,
                  size_t errlen)
 {

@@ -52,10 +52,15 @@ uint64_t sampler_next_stop(const sampler *sm, uint64_t t);
  * (always at the run's last iteration) or a tracker update; else 0. */
 int sampler_due(const sampler *sm, uint64_t t);
 
+/* 1 if sampler_step at iteration t measures the heights (a sample row or a
+ * tracker update) and so reads its rough; 0 when only the drift snapshot, or
+ * nothing, is due. */
+int sampler_measures(const sampler *sm, uint64_t t);
+
 /* Does whatever is due at iteration t, from h, the heights at t (W*H of the
  * run's parameters, row-major), and rough, their rms roughness (observe.h;
- * crests are traced with half of it as prominence).  Returns 0, or -1 with
- * err. */
+ * crests are traced with half of it as prominence; not read, so any value,
+ * where sampler_measures gives 0).  Returns 0, or -1 with err. */
 int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *err,
                  size_t errlen);
 

@@ -638,8 +638,11 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
             frames_left--;
             next_frame = frames_left > 0 ? frame_time(p, p->frames - frames_left) : UINT64_MAX;
         }
+        /* a drift snapshot alone needs the heights, not their observables */
         if (rc == EXIT_OK && !ripples_stop_requested(h) && sampler_due(&o.sm, t) &&
-            sampler_step(&o.sm, t, dense_now(&o), ob_now(&o)->rough, o.err, sizeof o.err) != 0)
+            sampler_step(&o.sm, t, dense_now(&o),
+                         sampler_measures(&o.sm, t) ? ob_now(&o)->rough : 0.0, o.err,
+                         sizeof o.err) != 0)
             rc = EXIT_FAIL;
         if (rc == EXIT_OK && !ripples_stop_requested(h) && t >= next_capture) {
             if (capture_check(&o) != 0)

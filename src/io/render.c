@@ -54,6 +54,13 @@ static int wrap(int i, int n)
     return i < 0 ? i + n : i;
 }
 
+/* wrap(i, n) for -n <= i < 2n, without the division: a neighbour's index
+ * (x - 1, x + 1 of a cell), or an offset cell (x + k, both below n). */
+static inline int wrap_near(int i, int n)
+{
+    return i < 0 ? i + n : i >= n ? i - n : i;
+}
+
 /* Hillshade of cell (x, y), GDAL's Horn gradient on the periodic lattice,
  * cell size 1.  Window  a b c / d e f / g h i  with row y-1 on top:
  *   hx = ((c + 2f + i) - (a + 2d + g)) / 8,  hy = ((g + 2h + i) - (a + 2b + c)) / 8
@@ -67,9 +74,9 @@ static int wrap(int i, int n)
 static double hillshade(const double *h, int W, int H, int x, int y, double z, double cz,
                         double sz, double ca, double sa)
 {
-    const double *up = h + (size_t)wrap(y - 1, H) * W, *mid = h + (size_t)y * W,
-                 *dn = h + (size_t)wrap(y + 1, H) * W;
-    int xl = wrap(x - 1, W), xr = wrap(x + 1, W);
+    const double *up = h + (size_t)wrap_near(y - 1, H) * W, *mid = h + (size_t)y * W,
+                 *dn = h + (size_t)wrap_near(y + 1, H) * W;
+    int xl = wrap_near(x - 1, W), xr = wrap_near(x + 1, W);
     double a = up[xl], b = up[x], c = up[xr], d = mid[xl], f = mid[xr], g = dn[xl], hh = dn[x],
            i = dn[xr];
     double p = z * ((c + 2 * f + i) - (a + 2 * d + g)) / 8;
@@ -425,12 +432,12 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
     const size_t rowbytes = (size_t)iw * 3;
     const size_t mapbytes = (size_t)cw * z * 3;
     for (int j = 0; j < ch; j++) {
-        int y = wrap(cy + j, H);
+        int y = wrap_near(cy + j, H);
         unsigned char *out = img + (size_t)j * z * rowbytes + (size_t)gx * 3, *p = out;
         for (int r = 0; r < z && gx > 0; r++)
             memset(out - (size_t)gx * 3 + (size_t)r * rowbytes, 255, (size_t)gx * 3);
         for (int k = 0; k < cw; k++) {
-            int x = wrap(cx + k, W);
+            int x = wrap_near(cx + k, W);
             const unsigned char *c = viridis_rgb[colour_index(h[(size_t)y * W + x], vmin, range)];
             unsigned char px[3] = {c[0], c[1], c[2]};
             if (o->shade) {
