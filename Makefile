@@ -54,7 +54,7 @@ SRC  := $(filter-out src/cli/main.c,$(foreach l,$(LAYERS),$(wildcard src/$(l)/*.
 OBJ  := $(SRC:src/%.c=$(BUILD)/%.o)
 PIC_OBJ := $(SRC:src/%.c=$(BUILD)/pic/%.o)
 TESTS := $(BUILD)/test_model $(BUILD)/test_io $(BUILD)/test_stats $(BUILD)/test_analysis $(BUILD)/test_fit $(BUILD)/test_render $(BUILD)/test_capture \
-         $(BUILD)/test_crests $(BUILD)/test_crests_window $(BUILD)/test_plot \
+         $(BUILD)/test_crests $(BUILD)/test_crests_window $(BUILD)/test_crests_row $(BUILD)/test_plot \
          $(BUILD)/test_accuracy $(BUILD)/test_lib $(BUILD)/test_reference $(BUILD)/test_cli
 
 # the library: soname libripples.so.MAJOR, MAJOR.MINOR.PATCH from version.h

@@ -9,7 +9,7 @@ build=${1:-build}
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 total_p=0
 total_f=0
-for t in "$build/test_model" "$build/test_stats" "$build/test_io" "$build/test_analysis" "$build/test_fit" "$build/test_render" "$build/test_capture" "$build/test_crests" "$build/test_crests_window" "$build/test_plot" "$build/test_accuracy" "$build/test_lib" "$build/test_reference" "$build/test_cli" "tests/cli.sh $build/ripples" "tests/restart.sh $build/ripples" "tests/install.sh $build" "tests/python.sh $build" "tests/sweep.sh $build/ripples" "tests/reliability.sh $build/ripples" "tests/reproduce.sh $build/ripples" "tests/stability.sh $build/ripples" "tests/docs.sh $build" "tests/layers.sh" "tests/slurm.sh $build/ripples"; do
+for t in "$build/test_model" "$build/test_stats" "$build/test_io" "$build/test_analysis" "$build/test_fit" "$build/test_render" "$build/test_capture" "$build/test_crests" "$build/test_crests_window" "$build/test_crests_row" "$build/test_plot" "$build/test_accuracy" "$build/test_lib" "$build/test_reference" "$build/test_cli" "tests/cli.sh $build/ripples" "tests/restart.sh $build/ripples" "tests/install.sh $build" "tests/python.sh $build" "tests/sweep.sh $build/ripples" "tests/reliability.sh $build/ripples" "tests/reproduce.sh $build/ripples" "tests/stability.sh $build/ripples" "tests/docs.sh $build" "tests/layers.sh" "tests/slurm.sh $build/ripples"; do
     echo "== $t"
     log=$(mktemp)
     t0=$(date +%s)
