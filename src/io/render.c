@@ -62,7 +62,9 @@ static inline int wrap_near(int i, int n)
 }
 
 /* Hillshade of cell (x, y), GDAL's Horn gradient on the periodic lattice,
- * cell size 1.  Window  a b c / d e f / g h i  with row y-1 on top:
+ * cell size 1, from rows y - 1, y, y + 1 (up, mid, dn) and the columns
+ * x - 1, x, x + 1 (xl, x, xr), wrapped by the caller.
+ * Window  a b c / d e f / g h i  with row y-1 on top:
  *   hx = ((c + 2f + i) - (a + 2d + g)) / 8,  hy = ((g + 2h + i) - (a + 2b + c)) / 8
  * (hy along +y, i.e. down the image).  With p = z hx, q = z hy:
  *   slope  = atan(sqrt(p^2 + q^2)),  aspect = atan2(-p, q)  (compass direction
@@ -71,12 +73,9 @@ static inline int wrap_near(int i, int n)
  * Evaluated without trig per cell through the identity
  *   shade = (cos(zen) + sin(zen) (q cos(az) - p sin(az))) / sqrt(1 + p^2 + q^2),
  * clamped at 0.  Non-finite neighbourhoods give 1 (unshaded). */
-static double hillshade(const double *h, int W, int H, int x, int y, double z, double cz,
-                        double sz, double ca, double sa)
+static double hillshade(const double *up, const double *mid, const double *dn, int xl, int x,
+                        int xr, double z, double cz, double sz, double ca, double sa)
 {
-    const double *up = h + (size_t)wrap_near(y - 1, H) * W, *mid = h + (size_t)y * W,
-                 *dn = h + (size_t)wrap_near(y + 1, H) * W;
-    int xl = wrap_near(x - 1, W), xr = wrap_near(x + 1, W);
     double a = up[xl], b = up[x], c = up[xr], d = mid[xl], f = mid[xr], g = dn[xl], hh = dn[x],
            i = dn[xr];
     double p = z * ((c + 2 * f + i) - (a + 2 * d + g)) / 8;
@@ -436,14 +435,17 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
         unsigned char *out = img + (size_t)j * z * rowbytes + (size_t)gx * 3, *p = out;
         for (int r = 0; r < z && gx > 0; r++)
             memset(out - (size_t)gx * 3 + (size_t)r * rowbytes, 255, (size_t)gx * 3);
+        const double *up = h + (size_t)wrap_near(y - 1, H) * W, *mid = h + (size_t)y * W,
+                     *dn = h + (size_t)wrap_near(y + 1, H) * W;
         for (int k = 0; k < cw; k++) {
             int x = wrap_near(cx + k, W);
-            const unsigned char *c = viridis_rgb[colour_index(h[(size_t)y * W + x], vmin, range)];
+            const unsigned char *c = viridis_rgb[colour_index(mid[x], vmin, range)];
             unsigned char px[3] = {c[0], c[1], c[2]};
             if (o->shade) {
                 double f = SHADE_AMBIENT +
-                           (1 - SHADE_AMBIENT) * hillshade(h, W, H, x, y, o->z_factor, czen, szen,
-                                                           caz, saz);
+                           (1 - SHADE_AMBIENT) * hillshade(up, mid, dn, wrap_near(x - 1, W), x,
+                                                           wrap_near(x + 1, W), o->z_factor, czen,
+                                                           szen, caz, saz);
                 for (int m = 0; m < 3; m++)
                     px[m] = (unsigned char)(c[m] * f + 0.5);
             }
