@@ -7,24 +7,79 @@
 #include <emmintrin.h>
 #define OBS_SSE2 1
 #endif
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(RIPPLES_FLOAT)
+#include <immintrin.h>
+#define OBS_AVX 1
+#endif
 
 /* The row scans keep OBS_LANES partial sums (and minima, maxima) side by
  * side: element x goes to lane x % OBS_LANES, the lanes are combined in
  * lane order, the last W % OBS_LANES elements are added after.  The order of
  * the additions is then fixed by this source, not by the compiler, so the
- * result is the same in every build (SSE2, AVX, any -O), and the lane loop
- * is one that gcc -O2 vectorises as it stands, where a single running sum
- * is a chain of dependent adds that no compiler may reorder without
- * -ffast-math. */
+ * result is the same in every build and on every CPU (scalar, SSE2 pairs,
+ * AVX quads, any -O), where a single running sum is a chain of dependent
+ * adds that no compiler may reorder without -ffast-math. */
 #define OBS_LANES 8
 
-/* Sum, maximum and minimum of r[0..n-1], in the fixed order above.  With
- * SSE2 (double heights) the lanes are four pairs of doubles: the same adds
- * on the same lanes, and maxpd(v, m) / minpd(v, m) give m unless v > m
- * (v < m), as the scalar tests do, NaN and signed zeros alike. */
-static void row_stats(const height_t *r, int n, double *sum, double *rmax, double *rmin)
+#ifdef OBS_AVX
+/* The lane loops of row_stats and row_sq_dev with the lanes as two quads of
+ * doubles (AVX, chosen at run time: obs_avx): the same operations on the
+ * same lanes as the pairs and the scalar loop.  They fill s (and mx, mn)
+ * and return the first element they left. */
+__attribute__((target("avx"))) static int lanes_stats_avx(const double *r, int n, double *s,
+                                                          double *mx, double *mn)
 {
-    double s[OBS_LANES], mx[OBS_LANES], mn[OBS_LANES];
+    __m256d s0 = _mm256_setzero_pd(), s1 = s0;
+    __m256d x0 = _mm256_set1_pd(-HUGE_VAL), x1 = x0;
+    __m256d n0 = _mm256_set1_pd(HUGE_VAL), n1 = n0;
+    int x = 0;
+    for (; x + OBS_LANES <= n; x += OBS_LANES) {
+        const __m256d v0 = _mm256_loadu_pd(r + x), v1 = _mm256_loadu_pd(r + x + 4);
+        s0 = _mm256_add_pd(s0, v0), s1 = _mm256_add_pd(s1, v1);
+        x0 = _mm256_max_pd(v0, x0), x1 = _mm256_max_pd(v1, x1);
+        n0 = _mm256_min_pd(v0, n0), n1 = _mm256_min_pd(v1, n1);
+    }
+    _mm256_storeu_pd(s, s0), _mm256_storeu_pd(s + 4, s1);
+    _mm256_storeu_pd(mx, x0), _mm256_storeu_pd(mx + 4, x1);
+    _mm256_storeu_pd(mn, n0), _mm256_storeu_pd(mn + 4, n1);
+    return x;
+}
+
+__attribute__((target("avx"))) static int lanes_sq_avx(const double *r, int n, double mean,
+                                                       double *s)
+{
+    const __m256d m = _mm256_set1_pd(mean);
+    __m256d s0 = _mm256_setzero_pd(), s1 = s0;
+    int x = 0;
+    for (; x + OBS_LANES <= n; x += OBS_LANES) {
+        const __m256d d0 = _mm256_sub_pd(_mm256_loadu_pd(r + x), m);
+        const __m256d d1 = _mm256_sub_pd(_mm256_loadu_pd(r + x + 4), m);
+        s0 = _mm256_add_pd(s0, _mm256_mul_pd(d0, d0));
+        s1 = _mm256_add_pd(s1, _mm256_mul_pd(d1, d1));
+    }
+    _mm256_storeu_pd(s, s0), _mm256_storeu_pd(s + 4, s1);
+    return x;
+}
+#endif
+
+/* 1 if this CPU (and its OS) runs AVX, for the lane loops above; else 0. */
+static int obs_avx(void)
+{
+#ifdef OBS_AVX
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx") != 0;
+#else
+    return 0;
+#endif
+}
+
+/* The lane loop of row_stats: fills the lanes' sums, maxima and minima and
+ * returns the first element it left.  With SSE2 (double heights) the lanes
+ * are four pairs of doubles: the same adds on the same lanes, and
+ * maxpd(v, m) / minpd(v, m) give m unless v > m (v < m), as the scalar
+ * tests do, NaN and signed zeros alike. */
+static int lanes_stats(const height_t *r, int n, double *s, double *mx, double *mn)
+{
     int x = 0;
 #ifdef OBS_SSE2
     __m128d s0 = _mm_setzero_pd(), s1 = s0, s2 = s0, s3 = s0;
@@ -60,27 +115,12 @@ static void row_stats(const height_t *r, int n, double *sum, double *rmax, doubl
             mn[k] = v < mn[k] ? v : mn[k];
         }
 #endif
-    double t = 0.0, hi = -HUGE_VAL, lo = HUGE_VAL;
-    for (int k = 0; k < OBS_LANES; k++) {
-        t += s[k];
-        hi = mx[k] > hi ? mx[k] : hi;
-        lo = mn[k] < lo ? mn[k] : lo;
-    }
-    for (; x < n; x++) {
-        const double v = r[x];
-        t += v;
-        hi = v > hi ? v : hi;
-        lo = v < lo ? v : lo;
-    }
-    *sum = t;
-    *rmax = hi;
-    *rmin = lo;
+    return x;
 }
 
-/* Sum of (r[x] - mean)^2 over x < n, in the same fixed order. */
-static double row_sq_dev(const height_t *r, int n, double mean)
+/* The lane loop of row_sq_dev, as lanes_stats. */
+static int lanes_sq(const height_t *r, int n, double mean, double *s)
 {
-    double s[OBS_LANES];
     int x = 0;
 #ifdef OBS_SSE2
     const __m128d m = _mm_set1_pd(mean);
@@ -104,6 +144,48 @@ static double row_sq_dev(const height_t *r, int n, double mean)
             s[k] += d * d;
         }
 #endif
+    return x;
+}
+
+/* Sum, maximum and minimum of r[0..n-1], in the fixed order above; avx:
+ * the lane loop on AVX quads (obs_avx). */
+static void row_stats(const height_t *r, int n, int avx, double *sum, double *rmax,
+                      double *rmin)
+{
+    double s[OBS_LANES], mx[OBS_LANES], mn[OBS_LANES];
+#ifdef OBS_AVX
+    int x = avx ? lanes_stats_avx(r, n, s, mx, mn) : lanes_stats(r, n, s, mx, mn);
+#else
+    (void)avx;
+    int x = lanes_stats(r, n, s, mx, mn);
+#endif
+    double t = 0.0, hi = -HUGE_VAL, lo = HUGE_VAL;
+    for (int k = 0; k < OBS_LANES; k++) {
+        t += s[k];
+        hi = mx[k] > hi ? mx[k] : hi;
+        lo = mn[k] < lo ? mn[k] : lo;
+    }
+    for (; x < n; x++) {
+        const double v = r[x];
+        t += v;
+        hi = v > hi ? v : hi;
+        lo = v < lo ? v : lo;
+    }
+    *sum = t;
+    *rmax = hi;
+    *rmin = lo;
+}
+
+/* Sum of (r[x] - mean)^2 over x < n, in the same fixed order. */
+static double row_sq_dev(const height_t *r, int n, int avx, double mean)
+{
+    double s[OBS_LANES];
+#ifdef OBS_AVX
+    int x = avx ? lanes_sq_avx(r, n, mean, s) : lanes_sq(r, n, mean, s);
+#else
+    (void)avx;
+    int x = lanes_sq(r, n, mean, s);
+#endif
     double t = 0.0;
     for (int k = 0; k < OBS_LANES; k++)
         t += s[k];
@@ -116,12 +198,13 @@ static double row_sq_dev(const height_t *r, int n, double mean)
 
 void observe(const lattice *L, observables *o)
 {
+    const int avx = obs_avx();
     double hmax = -HUGE_VAL, hmin = HUGE_VAL;
     double sum = 0.0, comp = 0.0;  /* Kahan sum over row sums: mass drift is a test */
     int finite = 1;
     for (int y = 0; y < L->H; y++) {
         double rs, rmax, rmin;
-        row_stats(lat_at(L, 0, y), L->W, &rs, &rmax, &rmin);
+        row_stats(lat_at(L, 0, y), L->W, avx, &rs, &rmax, &rmin);
         if (!isfinite(rs))
             finite = 0;
         double yk = rs - comp;
@@ -135,7 +218,7 @@ void observe(const lattice *L, observables *o)
     const double mean = sum / n;
     double ss = 0.0;
     for (int y = 0; y < L->H; y++)
-        ss += row_sq_dev(lat_at(L, 0, y), L->W, mean);
+        ss += row_sq_dev(lat_at(L, 0, y), L->W, avx, mean);
     o->hmax = hmax;
     o->hmin = hmin;
     o->relief = hmax - hmin;
