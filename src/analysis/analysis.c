@@ -8,10 +8,11 @@
 #include <gsl/gsl_fft_real.h>
 
 /* 1: crests_all tests every cell with the full crest test, and smooths
- * cell by cell; the reference that tests/test_crests_row.c compiles this
- * file with.  0: the cells that cannot start a crest are skipped by two
- * compares first, and the smoothing runs on SSE2 pairs where there is SSE2:
- * the same crests. */
+ * cell by cell, and analysis_sigma_density refines each trough for both of
+ * its crests; the reference that tests/test_crests_row.c compiles this file
+ * with.  0: the cells that cannot start a crest are skipped by two compares
+ * first, the smoothing runs on SSE2 pairs where there is SSE2, and a trough
+ * is refined once: the same crests and the same sigma. */
 #ifndef ANALYSIS_PLAIN_SCAN
 #define ANALYSIS_PLAIN_SCAN 0
 #endif
@@ -358,10 +359,12 @@ int analysis_sigma_density(const double *h, int W, int H, double min_prominence,
         return -1;
     int *xs = malloc(((size_t)W / 2 + 1) * sizeof *xs);
     int *tr = malloc(((size_t)W / 2 + 1) * sizeof *tr);
+    double *pt = malloc(((size_t)W / 2 + 1) * sizeof *pt);
     double *s = malloc((size_t)W * sizeof *s);
-    if (!xs || !tr || !s) {
+    if (!xs || !tr || !pt || !s) {
         free(xs);
         free(tr);
+        free(pt);
         free(s);
         return -1;
     }
@@ -374,17 +377,23 @@ int analysis_sigma_density(const double *h, int W, int H, double min_prominence,
         total += nc;
         /* tr[i]: the trough between crests i and i + 1, the downwind trough
          * of crest i and the upwind one of crest i + 1 (one search each) */
-        for (int i = 0; i < nc; i++)
+        /* pt[i]: its refined position, shared by both crests (the plain
+         * scan refines it for each, the same value) */
+        for (int i = 0; i < nc; i++) {
             tr[i] = argmin_between(r, W, xs[i], xs[(i + 1) % nc]);
+            if (!ANALYSIS_PLAIN_SCAN && tr[i] >= 0)
+                pt[i] = tr[i] + refine(r, W, tr[i], -1.0);
+        }
         for (int i = 0; i < nc; i++) {
             int c = xs[i];
-            int tu = tr[(i + nc - 1) % nc];
+            const int iu = (i + nc - 1) % nc;
+            int tu = tr[iu];
             int td = tr[i];
             if (tu < 0 || td < 0)
                 continue;
             double pc = c + refine(r, W, c, 1.0);
-            double pu = tu + refine(r, W, tu, -1.0);
-            double pd = td + refine(r, W, td, -1.0);
+            double pu = ANALYSIS_PLAIN_SCAN ? tu + refine(r, W, tu, -1.0) : pt[iu];
+            double pd = ANALYSIS_PLAIN_SCAN ? td + refine(r, W, td, -1.0) : pt[i];
             double xsd = pc - pu, xld = pd - pc;
             if (tu > c)
                 xsd += W; /* the upwind trough lies across the periodic seam */
@@ -401,6 +410,7 @@ int analysis_sigma_density(const double *h, int W, int H, double min_prominence,
     }
     free(xs);
     free(tr);
+    free(pt);
     free(s);
     if (density)
         *density = total / ((double)H * (double)W);
