@@ -402,24 +402,32 @@ static size_t same_run(const unsigned char *f, size_t i, size_t n)
 /* Codes n bytes of the filtered stream: literals, and every run of 3 or more
  * bytes equal to the byte before them (*last: that byte, -1 at the start) as
  * matches at distance 1.  The caller reserved n * 9 / 8 + 8 bytes. */
-static void fixed_bytes(zbuf *b, const fixed_code *fc, const unsigned char *f, size_t n, int *last)
+static void fixed_bytes(zbuf *zb, const fixed_code *fc, const unsigned char *f, size_t n,
+                        int *last)
 {
+    /* the writer in a local copy, whose fields the compiler keeps in
+     * registers: through zb, every byte stored to zb->p might have changed
+     * them, so each symbol would reload and store them */
+    zbuf w = *zb, *b = &w;
+    int lastb = *last;
     size_t i = 0;
     while (i < n) {
-        if (f[i] == *last) {
+        if (f[i] == lastb) {
             size_t k = same_run(f, i, n);
             if (k >= 3) {
                 i += k;
                 for (; k >= 3; k -= k < 258 ? k : 258)
                     fixed_run(b, fc, k < 258 ? (int)k : 258);
                 for (; k > 0; k--) /* 1 or 2 left over */
-                    zb_bits(b, fc->code[*last], fc->len[*last]);
+                    zb_bits(b, fc->code[lastb], fc->len[lastb]);
                 continue;
             }
         }
         zb_bits(b, fc->code[f[i]], fc->len[f[i]]);
-        *last = f[i++];
+        lastb = f[i++];
     }
+    *zb = w;
+    *last = lastb;
 }
 
 /* out[i] = row[i] - row[i - 3] for i in [3, rb) (PNG's SUB filter on RGB);

@@ -440,17 +440,21 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
         for (int k = 0; k < cw; k++) {
             int x = wrap_near(cx + k, W);
             const unsigned char *c = viridis_rgb[colour_index(mid[x], vmin, range)];
-            unsigned char px[3] = {c[0], c[1], c[2]};
+            /* the pixel's three bytes stay in registers: copied from a
+             * stack array just written byte by byte, each copy waited for
+             * the stores to reach the cache (no store forwarding) */
+            unsigned char pr = c[0], pg = c[1], pb = c[2];
             if (o->shade) {
                 double f = SHADE_AMBIENT +
                            (1 - SHADE_AMBIENT) * hillshade(up, mid, dn, wrap_near(x - 1, W), x,
                                                            wrap_near(x + 1, W), o->z_factor, czen,
                                                            szen, caz, saz);
-                for (int m = 0; m < 3; m++)
-                    px[m] = (unsigned char)(c[m] * f + 0.5);
+                pr = (unsigned char)(c[0] * f + 0.5);
+                pg = (unsigned char)(c[1] * f + 0.5);
+                pb = (unsigned char)(c[2] * f + 0.5);
             }
             for (int r = 0; r < z; r++, p += 3)
-                memcpy(p, px, 3);
+                p[0] = pr, p[1] = pg, p[2] = pb;
         }
         for (int r = 1; r < z; r++)
             memcpy(out + (size_t)r * rowbytes, out, mapbytes);
