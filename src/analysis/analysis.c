@@ -7,11 +7,32 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_fft_real.h>
 
+/* 1: crests_all tests every cell with the full crest test, and smooths
+ * cell by cell, and analysis_sigma_density refines each trough for both of
+ * its crests; the reference that tests/test_crests_row.c compiles this file
+ * with.  0: the cells that cannot start a crest are skipped by two compares
+ * first, the smoothing runs on SSE2 pairs where there is SSE2, and a trough
+ * is refined once: the same crests and the same sigma. */
+#ifndef ANALYSIS_PLAIN_SCAN
+#define ANALYSIS_PLAIN_SCAN 0
+#endif
+#if !ANALYSIS_PLAIN_SCAN && defined(__SSE2__)
+#include <emmintrin.h>
+#define ANALYSIS_SSE2 1
+#endif
+
 /* x reduced into [0, W) for |x| < 2W or so (any int, really). */
 static int wrap(int x, int W)
 {
     x %= W;
     return x < 0 ? x + W : x;
+}
+
+/* wrap(x, W) for -W <= x < 2W (a cell's near neighbour), without the
+ * division. */
+static inline int wrap_near(int x, int W)
+{
+    return x < 0 ? x + W : x >= W ? x - W : x;
 }
 
 int analysis_spectrum_x(const double *h, int W, int H, double *power)
@@ -156,53 +177,84 @@ static inline int inc(int i, int W)
     return i == W - 1 ? 0 : i + 1;
 }
 
+/* s[x] = (row[x - 1] + 2 row[x] + row[x + 1]) / 4 for 0 < x < W - 1, the sums
+ * in that order (in SSE2 pairs: the same operations on each element). */
+static void smooth_inner(const double *row, int W, double *s)
+{
+    int x = 1;
+#ifdef ANALYSIS_SSE2
+    const __m128d two = _mm_set1_pd(2.0), quarter = _mm_set1_pd(0.25);
+    for (; x + 2 <= W - 1; x += 2) {
+        const __m128d l = _mm_loadu_pd(row + x - 1), c = _mm_loadu_pd(row + x);
+        const __m128d r = _mm_loadu_pd(row + x + 1);
+        _mm_storeu_pd(s + x, _mm_mul_pd(quarter, _mm_add_pd(_mm_add_pd(l, _mm_mul_pd(two, c)), r)));
+    }
+#endif
+    for (; x < W - 1; x++)
+        s[x] = 0.25 * (row[x - 1] + 2.0 * row[x] + row[x + 1]);
+}
+
+/* The crest test of cell x of the smoothed row s (crests_all): when x starts
+ * a maximum (or a plateau that is one) of prominence >= min_prom, appends the
+ * raw row's argmax within one cell of its middle to xs[*n]. */
+static void crest_at(const double *row, const double *s, int W, double min_prom, int x,
+                     int *xs, int *n)
+{
+    if (!(s[x] > s[dec(x, W)]))
+        return;
+    int j = x, len = 1; /* plateau x .. j (periodic) */
+    while (len < W && s[inc(j, W)] == s[j]) {
+        j = inc(j, W);
+        len++;
+    }
+    if (!(s[inc(j, W)] < s[j]))
+        return; /* a step up, not a maximum */
+    /* The prominence pk - max(minl, minr) is min(pk - minl, pk - minr)
+     * exactly (rounding is monotone), and each side's pk - min only
+     * grows along its walk: so a side is settled as soon as it reaches
+     * min_prom, and the other side is walked only if the first one
+     * reached it.  The same crests as walking both sides to their ends,
+     * without the full-row walks of the tallest peaks. */
+    const double pk = s[x];
+    double minl = pk, minr = pk;
+    for (int i = dec(x, W), step = 0;
+         !(pk - minl >= min_prom) && step < W - len && !(s[i] > pk); i = dec(i, W), step++)
+        minl = s[i] < minl ? s[i] : minl;
+    if (!(pk - minl >= min_prom))
+        return;
+    for (int i = inc(j, W), step = 0;
+         !(pk - minr >= min_prom) && step < W - len && !(s[i] > pk); i = inc(i, W), step++)
+        minr = s[i] < minr ? s[i] : minr;
+    if (!(pk - minr >= min_prom))
+        return;
+    int mid = wrap(x + (len - 1) / 2, W);
+    int best = mid;
+    for (int d = -1; d <= 1; d++) {
+        int c = wrap_near(mid + d, W);
+        if (row[c] > row[best])
+            best = c;
+    }
+    xs[(*n)++] = best;
+}
+
 /* Crest detection into xs (all of them: xs must hold W/2 + 1), using s (W
- * doubles) as scratch.  Returns the count. */
+ * doubles) as scratch.  Returns the count.  An inner cell x can start a
+ * maximum only if s[x] > s[x - 1] and s[x + 1] <= s[x] (it falls or stays
+ * level after it): the cells that fail these two compares are the ones
+ * crest_at returns from without a crest, so skipping them finds the same
+ * crests. */
 static int crests_all(const double *row, int W, double min_prom, int *xs, double *s)
 {
     /* the seam cells apart, so that the inner loop has no wrap test */
     s[0] = 0.25 * (row[W - 1] + 2.0 * row[0] + row[1]);
-    for (int x = 1; x < W - 1; x++)
-        s[x] = 0.25 * (row[x - 1] + 2.0 * row[x] + row[x + 1]);
+    smooth_inner(row, W, s);
     s[W - 1] = 0.25 * (row[W - 2] + 2.0 * row[W - 1] + row[0]);
     int n = 0;
-    for (int x = 0; x < W; x++) {
-        if (!(s[x] > s[dec(x, W)]))
-            continue;
-        int j = x, len = 1; /* plateau x .. j (periodic) */
-        while (len < W && s[inc(j, W)] == s[j]) {
-            j = inc(j, W);
-            len++;
-        }
-        if (!(s[inc(j, W)] < s[j]))
-            continue; /* a step up, not a maximum */
-        /* The prominence pk - max(minl, minr) is min(pk - minl, pk - minr)
-         * exactly (rounding is monotone), and each side's pk - min only
-         * grows along its walk: so a side is settled as soon as it reaches
-         * min_prom, and the other side is walked only if the first one
-         * reached it.  The same crests as walking both sides to their ends,
-         * without the full-row walks of the tallest peaks. */
-        const double pk = s[x];
-        double minl = pk, minr = pk;
-        for (int i = dec(x, W), step = 0;
-             !(pk - minl >= min_prom) && step < W - len && !(s[i] > pk); i = dec(i, W), step++)
-            minl = s[i] < minl ? s[i] : minl;
-        if (!(pk - minl >= min_prom))
-            continue;
-        for (int i = inc(j, W), step = 0;
-             !(pk - minr >= min_prom) && step < W - len && !(s[i] > pk); i = inc(i, W), step++)
-            minr = s[i] < minr ? s[i] : minr;
-        if (!(pk - minr >= min_prom))
-            continue;
-        int mid = wrap(x + (len - 1) / 2, W);
-        int best = mid;
-        for (int d = -1; d <= 1; d++) {
-            int c = wrap(mid + d, W);
-            if (row[c] > row[best])
-                best = c;
-        }
-        xs[n++] = best;
-    }
+    crest_at(row, s, W, min_prom, 0, xs, &n);
+    for (int x = 1; x < W - 1; x++)
+        if (ANALYSIS_PLAIN_SCAN || (s[x] > s[x - 1] && s[x + 1] <= s[x]))
+            crest_at(row, s, W, min_prom, x, xs, &n);
+    crest_at(row, s, W, min_prom, W - 1, xs, &n);
     /* sort (insertion; n is small) and drop duplicates */
     for (int i = 1; i < n; i++) {
         int v = xs[i], k = i - 1;
@@ -217,6 +269,12 @@ static int crests_all(const double *row, int W, double min_prom, int *xs, double
         if (m == 0 || xs[i] != xs[m - 1])
             xs[m++] = xs[i];
     return m;
+}
+
+int analysis_crests_row_into(const double *row, int W, double min_prominence, int *xs,
+                             double *scratch)
+{
+    return row && W >= 3 && xs && scratch ? crests_all(row, W, min_prominence, xs, scratch) : -1;
 }
 
 int analysis_crests_row(const double *row, int W, double min_prominence, int *xs, int max)
@@ -249,13 +307,14 @@ int analysis_crests_row(const double *row, int W, double min_prominence, int *xs
  * degenerate model: the other one, or 0). */
 static double refine(const double *row, int W, int c, double sign)
 {
-    double a = sign * row[wrap(c - 1, W)], b = sign * row[c], d = sign * row[wrap(c + 1, W)];
+    double a = sign * row[wrap_near(c - 1, W)], b = sign * row[c],
+           d = sign * row[wrap_near(c + 1, W)];
     double A = 0.5 * (a + d) - b, B = 0.5 * (d - a); /* parabola b + B t + A t^2 */
     int par_ok = A < 0.0;
     double tp = par_ok ? -B / (2.0 * A) : 0.0;
     if (W < 5)
         return par_ok ? (tp > 0.5 ? 0.5 : tp < -0.5 ? -0.5 : tp) : 0.0;
-    double a2 = sign * row[wrap(c - 2, W)], d2 = sign * row[wrap(c + 2, W)];
+    double a2 = sign * row[wrap_near(c - 2, W)], d2 = sign * row[wrap_near(c + 2, W)];
     double res_p = par_ok ? fabs(b - 2.0 * B + 4.0 * A - a2) + fabs(b + 2.0 * B + 4.0 * A - d2)
                           : HUGE_VAL;
     double sl = a - a2, sr = d2 - d; /* left and right flank slopes */
@@ -300,10 +359,12 @@ int analysis_sigma_density(const double *h, int W, int H, double min_prominence,
         return -1;
     int *xs = malloc(((size_t)W / 2 + 1) * sizeof *xs);
     int *tr = malloc(((size_t)W / 2 + 1) * sizeof *tr);
+    double *pt = malloc(((size_t)W / 2 + 1) * sizeof *pt);
     double *s = malloc((size_t)W * sizeof *s);
-    if (!xs || !tr || !s) {
+    if (!xs || !tr || !pt || !s) {
         free(xs);
         free(tr);
+        free(pt);
         free(s);
         return -1;
     }
@@ -316,17 +377,23 @@ int analysis_sigma_density(const double *h, int W, int H, double min_prominence,
         total += nc;
         /* tr[i]: the trough between crests i and i + 1, the downwind trough
          * of crest i and the upwind one of crest i + 1 (one search each) */
-        for (int i = 0; i < nc; i++)
+        /* pt[i]: its refined position, shared by both crests (the plain
+         * scan refines it for each, the same value) */
+        for (int i = 0; i < nc; i++) {
             tr[i] = argmin_between(r, W, xs[i], xs[(i + 1) % nc]);
+            if (!ANALYSIS_PLAIN_SCAN && tr[i] >= 0)
+                pt[i] = tr[i] + refine(r, W, tr[i], -1.0);
+        }
         for (int i = 0; i < nc; i++) {
             int c = xs[i];
-            int tu = tr[(i + nc - 1) % nc];
+            const int iu = (i + nc - 1) % nc;
+            int tu = tr[iu];
             int td = tr[i];
             if (tu < 0 || td < 0)
                 continue;
             double pc = c + refine(r, W, c, 1.0);
-            double pu = tu + refine(r, W, tu, -1.0);
-            double pd = td + refine(r, W, td, -1.0);
+            double pu = ANALYSIS_PLAIN_SCAN ? tu + refine(r, W, tu, -1.0) : pt[iu];
+            double pd = ANALYSIS_PLAIN_SCAN ? td + refine(r, W, td, -1.0) : pt[i];
             double xsd = pc - pu, xld = pd - pc;
             if (tu > c)
                 xsd += W; /* the upwind trough lies across the periodic seam */
@@ -343,6 +410,7 @@ int analysis_sigma_density(const double *h, int W, int H, double min_prominence,
     }
     free(xs);
     free(tr);
+    free(pt);
     free(s);
     if (density)
         *density = total / ((double)H * (double)W);
