@@ -54,12 +54,11 @@ typedef struct {
 } lane_band;
 
 /* The lane count that key `simd` of *p asks for on this CPU and build: 1
- * (the scalar band loop), 4 or 8.  auto gives, with tanh = fast, the
- * widest available for NO and at most 4 for SCA (whose cascades stay
- * scalar; the 4-lane kernel is the one measured to pay for SCA), but 1
- * when that many band windows of `window_bytes` each (heights and flags)
- * exceed the per-core L2 cache, and 1 with libm's tanh (called lane by
- * lane): where the lanes did not pay (docs/performance.md).  off gives 1;
+ * (the scalar band loop), 4 or 8.  auto gives the widest available for NO
+ * with tanh = fast, but 1 when that many band windows of `window_bytes`
+ * each (heights and flags) exceed the per-core L2 cache, and 1 for SCA
+ * (whose cascades stay scalar) and with libm's tanh (called lane by lane):
+ * where the lanes did not pay (docs/performance.md).  off gives 1;
  * avx2 or avx512 give 4 or 8, or -1 with the reason in err when this CPU
  * or build lacks it.  No width changes a result. */
 int lanes_resolve(const ripples_params *p, size_t window_bytes, char *err, size_t errlen);
