@@ -61,6 +61,20 @@ class TestSim(unittest.TestCase):
                         self.assertEqual(c["quiet"], int(summ["quiet_iterations"]))
                         self.assertEqual(sum(c["size"]), c["cascades"])
 
+    def test_geometry(self):
+        s = ripples.Sim(**KEYS)
+        g = s.geometry()
+        self.assertEqual(g["bands"], int(s.get("bands")))
+        self.assertTrue(g["bands"] >= 2 and g["margin"] >= 1 and g["phase_len"] > 0)
+        self.assertIn(g["lanes"], (1, 4, 8))
+        s.advance(1000)
+        self.assertEqual(s.geometry(), g)
+        off = ripples.Sim(simd="off", **KEYS)
+        self.assertEqual(off.geometry()["lanes"], 1)
+        ser = ripples.Sim(scheme="serial", **{k: v for k, v in KEYS.items() if k != "scheme"})
+        with self.assertRaises(ValueError):
+            ser.geometry()
+
     def test_heights_view(self):
         s = ripples.Sim(**KEYS)
         h = s.heights

@@ -279,6 +279,21 @@ class Sim:
         d["unstable"], d["blown"] = bool(d["unstable"]), bool(d["blown"])
         return d
 
+    def geometry(self):
+        """The coloured scheme's bands (ripples_geometry: the keys resolved as
+        the start resolves them): a dict of bands, margin (rows) and
+        phase_len (iterations per band per phase), and lanes, the SIMD lanes
+        key simd resolves to on this CPU (ripples_simd_lanes: 1, 4 or 8).
+        Raises ValueError for another scheme."""
+        nb, m, pl = ctypes.c_int(), ctypes.c_int(), ctypes.c_uint64()
+        rc = _L.ripples_geometry(self._check(), ctypes.byref(nb), ctypes.byref(m), ctypes.byref(pl))
+        if rc != 0:
+            _raise(rc, "the coloured scheme's geometry: the scheme is not coloured, or H is too small")
+        lanes = _L.ripples_simd_lanes(self._h)
+        if lanes < 0:
+            _raise(lanes, _L.ripples_error(self._h))
+        return {"bands": nb.value, "margin": m.value, "phase_len": pl.value, "lanes": lanes}
+
     def save(self, path):
         """Writes a checkpoint of the whole state to `path` (atomically)."""
         rc = _L.ripples_save(self._check(), str(path).encode())

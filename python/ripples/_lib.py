@@ -114,6 +114,8 @@ def _declare(lib):
         "ripples_error": (S, [P]),
         "ripples_lattice_stats": (I, [P, ctypes.POINTER(Stats)]),
         "ripples_counters": (I, [P, ctypes.POINTER(Counts)]),
+        "ripples_geometry": (I, [P, ctypes.POINTER(I), ctypes.POINTER(I), ctypes.POINTER(U64)]),
+        "ripples_simd_lanes": (I, [P]),
         "ripples_free": (None, [P]),
     }
     for name, (res, args) in sigs.items():
