@@ -4,6 +4,7 @@
 #define RIPPLES_HARNESS_H
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -34,6 +35,19 @@ typedef struct {
     const char *name;
     void (*fn)(test_ctx *);
 } test_case;
+
+/* A fixed, portable xorshift64 stream for test data: the next word of *s
+ * (s must not start at 0), and a uniform double in [0, 1) from it. */
+static inline uint64_t test_rand_next(uint64_t *s)
+{
+    *s ^= *s << 13, *s ^= *s >> 7, *s ^= *s << 17;
+    return *s;
+}
+
+static inline double test_rand_unif(uint64_t *s)
+{
+    return (double)(test_rand_next(s) >> 11) * 0x1.0p-53;
+}
 
 /* Runs every case, prints one line per case and the summary; returns the exit code. */
 static inline int test_run_all(const test_case *cases, int n, const char *filter)

@@ -47,17 +47,6 @@ double ref_analysis_crest_density(const double *h, int W, int H, double min_prom
 #undef analysis_sigma
 #undef analysis_crest_density
 
-static uint64_t next(uint64_t *s)
-{
-    *s ^= *s << 13, *s ^= *s >> 7, *s ^= *s << 17;
-    return *s;
-}
-
-static double unif(uint64_t *s)
-{
-    return (double)(next(s) >> 11) * 0x1.0p-53;
-}
-
 /* Row y of a surface of kind k: 0 ripples plus noise, 1 the same rounded to
  * a coarse grid (plateaus, level steps, equal neighbours across the seam),
  * 2 white noise, 3 a constant row, 4 ripples with NaN and infinite cells. */
@@ -67,15 +56,15 @@ static void fill(double *h, int W, int H, int kind, double lam, double a, uint64
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
             const double ph = 2 * pi * (x + 0.2 * lam * sin(2 * pi * y / H)) / lam;
-            double v = sin(ph) + 0.4 * sin(3.7 * ph + y * 0.31) + a * (unif(s) - 0.5);
+            double v = sin(ph) + 0.4 * sin(3.7 * ph + y * 0.31) + a * (test_rand_unif(s) - 0.5);
             if (kind == 1)
                 v = floor(v * 4.0) / 4.0;
             else if (kind == 2)
-                v = unif(s);
+                v = test_rand_unif(s);
             else if (kind == 3)
                 v = 1.5;
-            else if (kind == 4 && next(s) % 23 == 0)
-                v = next(s) % 3 == 0 ? NAN : next(s) % 2 ? HUGE_VAL : -HUGE_VAL;
+            else if (kind == 4 && test_rand_next(s) % 23 == 0)
+                v = test_rand_next(s) % 3 == 0 ? NAN : test_rand_next(s) % 2 ? HUGE_VAL : -HUGE_VAL;
             h[(size_t)y * W + x] = v;
         }
 }
@@ -94,7 +83,7 @@ static void test_filtered_equals_plain_scan(test_ctx *t)
     int rows = 0, with_crests = 0, sigmas = 0;
     for (size_t k = 0; k < sizeof widths / sizeof *widths; k++)
         for (int rep = 0; rep < 15; rep++) {
-            const int W = widths[k], H = 1 + (int)(next(&s) % 40), kind = rep % 5;
+            const int W = widths[k], H = 1 + (int)(test_rand_next(&s) % 40), kind = rep % 5;
             double *h = malloc((size_t)W * H * sizeof *h);
             int *xa = malloc(((size_t)W / 2 + 1) * sizeof *xa);
             int *xb = malloc(((size_t)W / 2 + 1) * sizeof *xb);
@@ -104,8 +93,8 @@ static void test_filtered_equals_plain_scan(test_ctx *t)
                 free(h), free(xa), free(xb), free(sc);
                 return;
             }
-            fill(h, W, H, kind, 2.5 + unif(&s) * 30, (rep / 5) * 0.5, &s);
-            const double prom = rep % 3 == 0 ? 0.0 : unif(&s) * 2.5;
+            fill(h, W, H, kind, 2.5 + test_rand_unif(&s) * 30, (rep / 5) * 0.5, &s);
+            const double prom = rep % 3 == 0 ? 0.0 : test_rand_unif(&s) * 2.5;
             for (int y = 0; y < H; y++) {
                 const double *row = h + (size_t)y * W;
                 const int na = analysis_crests_row_into(row, W, prom, xa, sc);

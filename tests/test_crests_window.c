@@ -26,27 +26,16 @@ void ref_crests_result_free(crests_result *r);
 #undef crests_result_free
 #undef crests_opts_default
 
-static uint64_t next(uint64_t *s)
-{
-    *s ^= *s << 13, *s ^= *s >> 7, *s ^= *s << 17;
-    return *s;
-}
-
-static double unif(uint64_t *s)
-{
-    return (double)(next(s) >> 11) * 0x1.0p-53;
-}
-
 /* Ripples of wavelength lam, bent and broken along y, plus noise of amplitude
  * a: crest lines with kinks and antikinks, and crests at every column,
  * the wrap included. */
 static void surface(double *h, int W, int H, double lam, double a, uint64_t *s)
 {
-    const double bend = unif(s) * 0.3, pi = acos(-1.0);
+    const double bend = test_rand_unif(s) * 0.3, pi = acos(-1.0);
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
             const double ph = 2 * pi * (x + bend * lam * sin(2 * pi * y / H)) / lam;
-            h[(size_t)y * W + x] = sin(ph) + 0.4 * sin(3.7 * ph + y * 0.31) + a * (unif(s) - 0.5);
+            h[(size_t)y * W + x] = sin(ph) + 0.4 * sin(3.7 * ph + y * 0.31) + a * (test_rand_unif(s) - 0.5);
         }
 }
 
@@ -81,17 +70,17 @@ static void test_windowed_equals_whole_rows(test_ctx *t)
     int cases = 0, with_defects = 0;
     for (size_t k = 0; k < sizeof widths / sizeof *widths; k++)
         for (int rep = 0; rep < 6; rep++) {
-            const int W = widths[k], H = 3 + (int)(next(&s) % 60);
+            const int W = widths[k], H = 3 + (int)(test_rand_next(&s) % 60);
             double *h = malloc((size_t)W * H * sizeof *h);
             if (!h) {
                 CHECK(t, h != NULL);
                 return;
             }
-            surface(h, W, H, 2.5 + unif(&s) * 20, rep * 0.6, &s);
+            surface(h, W, H, 2.5 + test_rand_unif(&s) * 20, rep * 0.6, &s);
             crests_opts o = crests_opts_default();
-            o.gate = (int)(next(&s) % 4);
-            o.join_gate = o.gate + (int)(next(&s) % 9) - 1;
-            o.bridge = (int)(next(&s) % 3);
+            o.gate = (int)(test_rand_next(&s) % 4);
+            o.join_gate = o.gate + (int)(test_rand_next(&s) % 9) - 1;
+            o.bridge = (int)(test_rand_next(&s) % 3);
             o.prominence = rep % 2 ? -1.0 : 0.05 * rep;
             if (rep == 5) /* gates past half the row */
                 o.gate = W / 2 + 1, o.join_gate = W;

@@ -293,8 +293,8 @@ RIPPLES_HOT_INLINE int cascade_quiet(const lattice *L, const model_coeffs *c,
                                      const touched_sites *ts)
 {
 #ifdef CASCADE_QUIET_VECTOR
-    if (L->W >= 5 && L->H >= 5 && (unsigned)(ts->x - 2) <= (unsigned)(L->W - 5) &&
-        (unsigned)(ts->y - 2) <= (unsigned)(L->H - 5) && (unsigned)(ts->k0 - 1) <= (unsigned)(L->W - 4))
+    if (ts->x >= 2 && ts->x <= L->W - 3 && ts->y >= 2 && ts->y <= L->H - 3 && ts->k0 >= 1 &&
+        ts->k0 <= L->W - 3)
         return cascade_quiet_interior(L, c, ts);
 #endif
     return cascade_quiet_sites(L, c, ts);

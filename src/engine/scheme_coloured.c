@@ -83,11 +83,12 @@ int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t
     return 0;
 }
 
-int coloured_lanes(const ripples_params *p, char *err, size_t errlen)
+/* coloured_geometry and coloured_lanes in one: the geometry in *nb,
+ * *margin, *pl and the lane count returned, or -1 with the reason in err. */
+static int geometry_and_lanes(const ripples_params *p, int *nb, int *margin, uint64_t *pl,
+                              char *err, size_t errlen)
 {
-    int nb, margin;
-    uint64_t pl;
-    if (coloured_geometry(p, &nb, &margin, &pl) != 0) {
+    if (coloured_geometry(p, nb, margin, pl) != 0) {
         snprintf(err, errlen,
                  "coloured scheme: bands = %d does not fit H = %d (need an even number of "
                  "bands of at least 2 rows each); use --set bands=N or --scheme serial",
@@ -95,8 +96,15 @@ int coloured_lanes(const ripples_params *p, char *err, size_t errlen)
         return -1;
     }
     /* a window: the band's largest row count and the margins, heights and flags */
-    const size_t window_rows = (size_t)((p->H + nb - 1) / nb + 2 * margin);
+    const size_t window_rows = (size_t)((p->H + *nb - 1) / *nb + 2 * *margin);
     return lanes_resolve(p, window_rows * (size_t)p->W * (sizeof(height_t) + 1), err, errlen);
+}
+
+int coloured_lanes(const ripples_params *p, char *err, size_t errlen)
+{
+    int nb, margin;
+    uint64_t pl;
+    return geometry_and_lanes(p, &nb, &margin, &pl, err, errlen);
 }
 
 int coloured_init(sim *s)
@@ -104,10 +112,9 @@ int coloured_init(sim *s)
     const ripples_params *p = s->p;
     int nb, margin;
     uint64_t pl;
-    const int lanes = coloured_lanes(p, s->err, sizeof s->err);
+    const int lanes = geometry_and_lanes(p, &nb, &margin, &pl, s->err, sizeof s->err);
     if (lanes < 0)
         return -1;
-    coloured_geometry(p, &nb, &margin, &pl); /* it fits: coloured_lanes asked */
     struct coloured *C = calloc(1, sizeof *C);
     if (!C)
         goto oom;
