@@ -3,7 +3,7 @@
 #   make check                unit + invariant + statistical + CLI tests, again under
 #                             ASan+UBSan, and the parallel tests under TSan
 #   make check-fast           the tests once, without the sanitizer pass
-#   make check-tsan           the parallel tests under ThreadSanitizer
+#   make check-tsan           the parallel tests and the sampler under ThreadSanitizer
 #   make check-layers         no source includes a header of a higher layer
 #                             (tools/check-layers.sh; README.md, "Layout")
 #   make bench                the benchmark harness (ripples bench)
@@ -194,6 +194,8 @@ fuzz: fuzz-build
 check-tsan: tsan-tests
 	RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
 	  build-tsan/test_model parallel
+	RIPPLES_SANITIZED=1 TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" \
+	  build-tsan/test_analysis sampler
 
 # the single-precision build: its own build folder (every object differs)
 float:

@@ -1,9 +1,9 @@
 #!/bin/sh
 # tests/check.sh - the whole suite behind `make check`: the default build, the
-# ASan+UBSan build, the parallel tests under TSan (clang + libomp), the
-# float build (ripples-float) and the fuzzers (libFuzzer targets, random
-# parameter runs); ends
-# with one total line "N passed, N failed" and a non-zero exit on any failure.
+# ASan+UBSan build, the parallel tests and the sampler's threads under TSan
+# (clang + libomp), the float build (ripples-float) and the fuzzers
+# (libFuzzer targets, random parameter runs); ends with one total line
+# "N passed, N failed" and a non-zero exit on any failure.
 # The builds are made by the Makefile before this runs.
 set -u
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"  # as tests/run.sh
@@ -32,6 +32,9 @@ for filter in parallel invariant; do
     echo "== build-tsan/test_model $filter (ThreadSanitizer)"
     run_tally env RIPPLES_SANITIZED=1 TSAN_OPTIONS="$TSAN" build-tsan/test_model "$filter"
 done
+# the sampler's worker thread against the driver's (observables.csv)
+echo "== build-tsan/test_analysis sampler (ThreadSanitizer)"
+run_tally env RIPPLES_SANITIZED=1 TSAN_OPTIONS="$TSAN" build-tsan/test_analysis sampler
 # accuracy branch: the sync scheme's thread-count test under TSan as well
 echo "== build-tsan/test_accuracy parallel (ThreadSanitizer)"
 run_tally env RIPPLES_SANITIZED=1 TSAN_OPTIONS="$TSAN" build-tsan/test_accuracy parallel

@@ -1,11 +1,15 @@
 /* test_analysis.c - the analysis library on surfaces with known answers. */
 #include "analysis.h"
 #include "harness.h"
+#include "sampler.h"
 
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 static const double PI = 3.14159265358979323846;
 
@@ -278,6 +282,188 @@ static void test_crests_early_exit(test_ctx *t)
     free(h);
 }
 
+
+/* ---- the sampler: measured off the driver's thread, written the same ---- */
+
+enum { SW = 96, SH = 64, SDT = 500, SSTEPS = 120 };
+
+/* Ripples of wavelength 12 in the lower half and 13.6 in the upper one
+ * (their crests meet at kinks) drifting by 0.004 cells per iteration, plus
+ * noise: the heights at t = step SDT, and *rough, their rms. */
+static void drifting(double *h, int step, double *rough, uint64_t *rs)
+{
+    double m = 0, ss = 0;
+    for (int y = 0; y < SH; y++)
+        for (int x = 0; x < SW; x++) {
+            const double lam = y < SH / 2 ? 12.0 : 13.6;
+            const double v = sin(2.0 * PI * (x - 0.004 * SDT * step) / lam + 0.05 * y) +
+                             0.2 * test_rand_unif(rs);
+            h[(size_t)y * SW + x] = v;
+            m += v;
+        }
+    m /= (double)SW * SH;
+    for (int i = 0; i < SW * SH; i++)
+        ss += (h[i] - m) * (h[i] - m);
+    *rough = sqrt(ss / ((double)SW * SH));
+}
+
+/* The whole text of file `path`, or NULL. */
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    char *buf = NULL;
+    size_t n = 0, cap = 0, got;
+    char chunk[4096];
+    while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) {
+        if (n + got + 1 > cap) {
+            cap = 2 * (n + got + 1);
+            buf = realloc(buf, cap);
+        }
+        memcpy(buf + n, chunk, got);
+        n += got;
+    }
+    fclose(f);
+    if (buf)
+        buf[n] = 0;
+    return buf;
+}
+
+/* Runs the sampler over the drifting ripples as the run driver does (async
+ * 0: measured in each step; 1: by the worker; delay_us: the worker slowed,
+ * so that the driver measures jobs itself, and again those the worker has
+ * taken, or past 0.25 s stops it; step_us: the simulation's time between
+ * two steps), into `dir`; commit 0 leaves the files as .part.  Returns 0
+ * when every call succeeded; *summary gets sampler_summary's text. */
+static int sampler_pass(const char *dir, int async, unsigned delay_us, unsigned step_us,
+                        int commit, char **summary)
+{
+    ripples_params p;
+    memset(&p, 0, sizeof p);
+    p.W = SW, p.H = SH;
+    p.iters = (uint64_t)SSTEPS * SDT;
+    p.observe_every = 2000;
+    p.speed_lag = 1000;
+    p.track_every = 1500;
+    p.track_grace = 2;
+    sampler sm;
+    char err[512];
+    if (sampler_open(&sm, &p, dir, async, err, sizeof err) != 0)
+        return -1;
+    sampler_test_delay(&sm, delay_us);
+    double *h = malloc((size_t)SW * SH * sizeof *h);
+    uint64_t rs = 7;
+    int rc = 0;
+    for (int step = 0; step <= SSTEPS && rc == 0; step++) {
+        double rough;
+        drifting(h, step, &rough, &rs);
+        const uint64_t t = (uint64_t)step * SDT;
+        if (sampler_due(&sm, t))
+            rc = sampler_step(&sm, t, h, rough, err, sizeof err);
+        if (rc == 0 && step < SSTEPS && sampler_next_stop(&sm, t) < t + SDT)
+            rc = -1; /* the schedule wants a stop between the steps */
+        const struct timespec d = {0, 1000L * (long)step_us};
+        if (step_us)
+            nanosleep(&d, NULL);
+    }
+    free(h);
+    if (commit) {
+        rc = rc != 0 ? rc : sampler_commit(&sm, dir, err, sizeof err);
+        size_t n = 0;
+        FILE *f = open_memstream(summary, &n);
+        sampler_summary(&sm, f);
+        fclose(f);
+    }
+    sampler_free(&sm);
+    return rc;
+}
+
+/* The same files, byte for byte, whichever thread measured each job: in
+ * each step; by a worker that keeps up; by a slow one whose jobs the
+ * driver takes; by a stalled one that the driver stops. */
+static void test_sampler_async_identical(test_ctx *t)
+{
+    enum { PASSES = 4 };
+    char dirs[PASSES][64];
+    char *obs[PASSES], *def[PASSES], *sum[PASSES];
+    const int async[PASSES] = {0, 1, 1, 1};
+    const unsigned delay[PASSES] = {0, 0, 4000, 400000}, step[PASSES] = {0, 1000, 0, 3000};
+    for (int i = 0; i < PASSES; i++) {
+        snprintf(dirs[i], sizeof dirs[i], "/tmp/ripples-sampler-XXXXXX");
+        CHECK(t, mkdtemp(dirs[i]) != NULL);
+        sum[i] = NULL;
+        CHECK(t, sampler_pass(dirs[i], async[i], delay[i], step[i], 1, &sum[i]) == 0);
+        char path[128];
+        snprintf(path, sizeof path, "%s/observables.csv", dirs[i]);
+        obs[i] = slurp(path);
+        remove(path);
+        snprintf(path, sizeof path, "%s/defects.csv", dirs[i]);
+        def[i] = slurp(path);
+        remove(path);
+        rmdir(dirs[i]);
+        CHECK(t, obs[i] && def[i] && sum[i]);
+    }
+    if (!obs[0] || !def[0] || !sum[0])
+        return;
+    /* something was measured: 31 rows, drifts, defects tracked */
+    int rows = 0;
+    for (const char *c = obs[0]; *c; c++)
+        rows += *c == '\n';
+    CHECK(t, rows == 1 + SSTEPS * SDT / 2000 + 1);
+    /* every sample after the first has its drift from a snapshot one lag
+     * earlier, also where a tracker update falls on the snapshot's time */
+    int lagged = 0, wrong = 0;
+    for (const char *c = strchr(obs[0], '\n'); c && c[1]; c = strchr(c + 1, '\n')) {
+        const unsigned long long row_t = strtoull(c + 1, NULL, 10);
+        const char *f = c + 1;
+        for (int k = 0; k < 13 && f; k++)
+            f = strchr(f, ',') ? strchr(f, ',') + 1 : NULL;
+        if (f && *f != ',') {
+            lagged++;
+            wrong += row_t - strtoull(f, NULL, 10) != 1000;
+        }
+    }
+    CHECK(t, lagged == SSTEPS * SDT / 2000 && wrong == 0);
+    CHECK(t, strstr(sum[0], "ripple_speed = nan") == NULL);
+    CHECK(t, strstr(def[0], "\n0,") != NULL);
+    for (int i = 1; i < PASSES; i++) {
+        CHECK(t, obs[i] && strcmp(obs[0], obs[i]) == 0);
+        CHECK(t, def[i] && strcmp(def[0], def[i]) == 0);
+        CHECK(t, sum[i] && strcmp(sum[0], sum[i]) == 0);
+    }
+    for (int i = 0; i < PASSES; i++) {
+        free(obs[i]);
+        free(def[i]);
+        free(sum[i]);
+    }
+}
+
+/* A run that stops before its end keeps every row queued so far in its
+ * .part: the same rows as a finished run's file. */
+static void test_sampler_async_part(test_ctx *t)
+{
+    char full[64] = "/tmp/ripples-sampler-XXXXXX", part[64] = "/tmp/ripples-sampler-XXXXXX";
+    CHECK(t, mkdtemp(full) != NULL && mkdtemp(part) != NULL);
+    char *sum = NULL;
+    CHECK(t, sampler_pass(full, 0, 0, 0, 1, &sum) == 0);
+    CHECK(t, sampler_pass(part, 1, 2000, 0, 0, NULL) == 0);
+    char a[128], b[128];
+    snprintf(a, sizeof a, "%s/observables.csv", full);
+    snprintf(b, sizeof b, "%s/observables.csv.part", part);
+    char *x = slurp(a), *y = slurp(b);
+    CHECK(t, x && y && strcmp(x, y) == 0);
+    remove(a);
+    remove(b);
+    snprintf(a, sizeof a, "%s/defects.csv", full);
+    remove(a);
+    rmdir(full);
+    rmdir(part);
+    free(x);
+    free(y);
+    free(sum);
+}
+
 static const test_case cases[] = {
     {"spectrum", test_spectrum},
     {"sinusoid", test_sinusoid},
@@ -287,6 +473,8 @@ static const test_case cases[] = {
     {"flat", test_flat},
     {"crests_edge", test_crests_edge},
     {"crests_early_exit", test_crests_early_exit},
+    {"sampler_async_identical", test_sampler_async_identical},
+    {"sampler_async_part", test_sampler_async_part},
 };
 
 int main(int argc, char **argv)

@@ -18,9 +18,11 @@
 /* Every entry point; max_shift < 0: half the dominant wavelength.  power
  * (W / 2 + 1 doubles, or NULL): gets analysis_spectrum_x of h2 from the same
  * row transforms, *power_ok 1 once it is complete (also when the drift then
- * fails on a flat input). */
+ * fails on a flat input).  With own_handler it turns GSL's error handler off
+ * for the call (GSL's default aborts), else the caller has. */
 static int shift_core(const double *h1, const double *h2, int W, int H, double max_shift,
-                      double *shift, double *quality, double *power, int *power_ok)
+                      double *shift, double *quality, double *power, int *power_ok,
+                      int own_handler)
 {
     if (power_ok)
         *power_ok = 0;
@@ -35,7 +37,7 @@ static int shift_core(const double *h1, const double *h2, int W, int H, double m
     gsl_fft_real_wavetable *wt = gsl_fft_real_wavetable_alloc((size_t)W);
     gsl_fft_halfcomplex_wavetable *hwt = gsl_fft_halfcomplex_wavetable_alloc((size_t)W);
     gsl_fft_real_workspace *ws = gsl_fft_real_workspace_alloc((size_t)W);
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
+    gsl_error_handler_t *old = own_handler ? gsl_set_error_handler_off() : NULL;
     int rc = -1;
     double n1 = 0, n2 = 0;
     if (!a || !b || !c || !wt || !hwt || !ws)
@@ -115,7 +117,8 @@ static int shift_core(const double *h1, const double *h2, int W, int H, double m
     }
     rc = 0;
 done:
-    gsl_set_error_handler(old);
+    if (own_handler)
+        gsl_set_error_handler(old);
     gsl_fft_real_workspace_free(ws);
     gsl_fft_halfcomplex_wavetable_free(hwt);
     gsl_fft_real_wavetable_free(wt);
@@ -128,18 +131,19 @@ done:
 int pattern_shift(const double *h1, const double *h2, int W, int H, double *shift,
                   double *quality)
 {
-    return shift_core(h1, h2, W, H, -1.0, shift, quality, NULL, NULL);
+    return shift_core(h1, h2, W, H, -1.0, shift, quality, NULL, NULL, 1);
 }
 
 int pattern_shift_spectrum(const double *h1, const double *h2, int W, int H, double *shift,
                            double *quality, double *power, int *power_ok)
 {
     *power_ok = 0;
-    return power ? shift_core(h1, h2, W, H, -1.0, shift, quality, power, power_ok) : -1;
+    return power ? shift_core(h1, h2, W, H, -1.0, shift, quality, power, power_ok, 0) : -1;
 }
 
 int pattern_shift_max(const double *h1, const double *h2, int W, int H, double max_shift,
                       double *shift, double *quality)
 {
-    return shift_core(h1, h2, W, H, max_shift < 0 ? 0 : max_shift, shift, quality, NULL, NULL);
+    return shift_core(h1, h2, W, H, max_shift < 0 ? 0 : max_shift, shift, quality, NULL, NULL,
+                      1);
 }

@@ -29,7 +29,10 @@ int pattern_shift_max(const double *h1, const double *h2, int W, int H, double m
  * (W / 2 + 1 doubles) from the same row transforms, bit for bit, for a
  * caller that wants both (the sampler: the drift and the wavelength).
  * *power_ok: 1 when power is complete (also when the shift fails on a flat
- * input), 0 when it is not (bad arguments, no memory). */
+ * input), 0 when it is not (bad arguments, no memory).  Unlike the two
+ * above it leaves GSL's error handler alone, so that threads may call it at
+ * once: the caller keeps the handler off (gsl_set_error_handler_off; the
+ * sampler does, for the run). */
 int pattern_shift_spectrum(const double *h1, const double *h2, int W, int H, double *shift,
                            double *quality, double *power, int *power_ok);
 

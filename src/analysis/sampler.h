@@ -13,6 +13,21 @@
  * every stop where sampler_due says so, sampler_step with the heights it
  * exported for all its outputs; nothing here touches the simulation, so
  * sampling never changes it.  The sampler owns its CSV and the drift snapshot.
+ *
+ * The measurements are made off the driver's thread where they can be: a
+ * step copies the heights into a job, and a worker thread of the lowest
+ * scheduling priority (SCHED_IDLE) measures the jobs in order while the
+ * simulation goes on, so that they take the time that the simulation's
+ * threads leave idle (at the barriers of the coloured scheme) instead of
+ * stopping it.  The driver's thread writes every result itself, in the
+ * order of the samples, so observables.csv, the tracker and the drift come
+ * out the same, byte for byte, as measuring each at its step.  Where it
+ * must have a result (the jobs' memory is full, or the run ends) and the
+ * worker has not got to it, the driver measures it itself, and it measures
+ * again one the worker took but has not finished within a few times the
+ * usual time.  A worker that gives nothing back for a quarter of a second
+ * (other processes hold every core) is stopped, and the driver measures
+ * every job from then on.
  */
 #ifndef RIPPLES_SAMPLER_H
 #define RIPPLES_SAMPLER_H
@@ -20,29 +35,44 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include <gsl/gsl_errno.h>
+
 #include "tracker.h"
 #include "fsutil.h"
 #include "params.h"
 
+/* The jobs and what the worker shares with the driver: on the heap, freed
+ * by whichever of the two lets go of it last, so that the driver never
+ * waits for a worker that the system keeps from running (sampler.c). */
+typedef struct sampler_queue sampler_queue;
+
 typedef struct {
     const ripples_params *p;
     uint64_t lag;            /* iterations between the drift snapshot and its sample */
+    /* the schedule, the driver's alone */
     uint64_t next_obs, next_track;
+    double *snap;            /* the drift snapshot of the coming sample, or NULL */
+    uint64_t t_snap;
+    /* the results, written by the driver in the samples' order */
     afile csv;               /* observables.csv */
-    double *pre;             /* W*H: the drift snapshot */
-    double *power;           /* W/2+1: a sample's spectrum along x (scratch) */
-    uint64_t t_pre;
-    int have_pre;
     defect_tracker tr;
     int tracking;
     double drift_sum;        /* cells, over the samples with a drift */
     double drift_time;       /* iterations those drifts span */
     int samples;
+    sampler_queue *q;        /* NULL: not open */
+    double *power;           /* W/2+1: the driver's scratch for a spectrum */
+    gsl_error_handler_t *gsl_old; /* GSL's error handler before sampler_open */
 } sampler;
 
-/* Opens dir/observables.csv (as .part until committed) and the tracker (p resolved: observe_every
- * >= 1; track_every 0 for none).  Returns 0, or -1 with a message in err. */
-int sampler_open(sampler *sm, const ripples_params *p, const char *dir, char *err, size_t errlen);
+/* Opens dir/observables.csv (as .part until committed) and the tracker (p
+ * resolved: observe_every >= 1; track_every 0 for none), with a worker
+ * thread when `async` (and one can be started; else every job is measured
+ * in sampler_step).  GSL's error handler stays off until sampler_free, so
+ * that no thread sets it while another measures (drift.h).  Returns 0, or
+ * -1 with a message in err. */
+int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, char *err,
+                 size_t errlen);
 
 /* The smallest iteration > t at which the sampler needs the driver to stop
  * (UINT64_MAX if none before the end of the run). */
@@ -58,26 +88,44 @@ int sampler_due(const sampler *sm, uint64_t t);
 int sampler_measures(const sampler *sm, uint64_t t);
 
 /* Does whatever is due at iteration t, from h, the heights at t (W*H of the
- * run's parameters, row-major), and rough, their rms roughness (observe.h;
- * crests are traced with half of it as prominence; not read, so any value,
- * where sampler_measures gives 0).  Returns 0, or -1 with err. */
+ * run's parameters, row-major; copied, not kept), and rough, their rms
+ * roughness (observe.h; crests are traced with half of it as prominence;
+ * not read, so any value, where sampler_measures gives 0): takes the drift
+ * snapshot, or queues the job, and writes the results of earlier jobs that
+ * are ready.  Returns 0, or -1 with err (out of memory, a file that cannot
+ * be written: the error of this job or of an earlier one). */
 int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *err,
                  size_t errlen);
 
-/* Writes the run's totals as summary.ini lines: ripple_speed (cells per
- * iteration, the mean drift over all lagged pairs), ripple_speed_mcs, the
- * lag actually used (speed_lag_used: speed_lag clamped to observe_every/2), and
+/* Writes the results of every job queued so far (measuring those not yet
+ * measured).  Returns 0, or -1 with err. */
+int sampler_drain(sampler *sm, char *err, size_t errlen);
+
+/* The mean drift of the pattern over every sample so far, in cells per
+ * iteration (0 before the first drift): drains first.  Returns 0, or -1
+ * with err. */
+int sampler_drift(sampler *sm, double *drift, char *err, size_t errlen);
+
+/* After sampler_drain (sampler_commit drains): writes the run's totals as
+ * summary.ini lines: ripple_speed (cells per iteration, the mean drift over
+ * all lagged pairs), ripple_speed_mcs, the lag actually used (speed_lag_used: speed_lag clamped to observe_every/2), and
  * with tracking the tracker's statistics (defect_*), and the mean life of the
  * complete tracks born with a branch of >= 20 rows (defect_long_*), since
  * the paper finds life-times growing with branch length. */
 void sampler_summary(const sampler *sm, FILE *f);
 
-/* Commits observables.csv and, with tracking, writes dir/defects.csv: one
- * row per track (kind, birth, death, life, where first seen, branch length
+/* Drains, then commits observables.csv and, with tracking, writes
+ * dir/defects.csv: one row per track (kind, birth, death, life, where first seen, branch length
  * at birth, where last seen, born_seen, alive).  Returns 0, or -1 with err. */
 int sampler_commit(sampler *sm, const char *dir, char *err, size_t errlen);
 
-/* Frees everything; an uncommitted CSV is closed and left as .part. */
+/* Tests only: the worker sleeps `us` microseconds before each job, so that
+ * the driver measures jobs itself. */
+void sampler_test_delay(sampler *sm, unsigned us);
+
+/* Stops the worker (without waiting for it) and frees everything; an uncommitted CSV gets the rows of
+ * the jobs still queued (best effort: an error is not reported) and is
+ * closed and left as .part. */
 void sampler_free(sampler *sm);
 
 #endif

@@ -322,7 +322,9 @@ static int capture_check(outputs *o)
     int band = merge_detector_update(&o->md, h, 0.5 * ob->rough, &before, &after);
     const char *trigger = "merge";
     if (o->p->capture_defects) { /* fed at every check, so that lives are known */
-        const double drift = o->sm.drift_time > 0 ? o->sm.drift_sum / o->sm.drift_time : 0.0;
+        double drift; /* the samples' so far: they are measured first */
+        if (sampler_drift(&o->sm, &drift, o->err, sizeof o->err) != 0)
+            return -1;
         int kind = 0, y = 0;
         const int died = defect_watch_update(&o->dw, h, 0.5 * ob->rough, (double)t,
                                              drift, &kind, &y);
@@ -585,7 +587,7 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
     o.dense = malloc((size_t)p->W * (size_t)p->H * sizeof(double));
     if (!o.dense || write_params(&o) != 0 || open_series(&o) != 0 ||
         framer_init(&o.fr, p, o.stage, o.err, sizeof o.err) != 0 || open_capture(&o) != 0 ||
-        sampler_open(&o.sm, p, o.stage, o.err, sizeof o.err) != 0 ||
+        sampler_open(&o.sm, p, o.stage, 1, o.err, sizeof o.err) != 0 ||
         snap_open(&o.snaps, p, o.stage, ripples_time(h), o.err, sizeof o.err) != 0) {
         fprintf(stderr, "ripples: %s\n", o.dense ? o.err : "out of memory");
         free_outputs(&o);
