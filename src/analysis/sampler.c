@@ -95,6 +95,7 @@ struct sampler_queue {
     double progress_t;       /* when the worker last gave a job back, or got
                               * one with none out */
     int async;               /* a worker runs */
+    int have_sem;            /* todo_sem was made */
 };
 
 static int spsc_push(spsc *r, sampler_job *j)
@@ -172,7 +173,8 @@ static void queue_free(sampler_queue *q)
         job_free(NULL, j);
     for (int i = 0; i < q->npool; i++)
         free(q->pool[i]);
-    sem_destroy(&q->todo_sem);
+    if (q->have_sem)
+        sem_destroy(&q->todo_sem);
     free(q);
 }
 
@@ -408,14 +410,12 @@ static int write_ready(sampler *sm, int all, char *err, size_t errlen)
 }
 
 /* A queue for W x H heights with the driver's reference; NULL when out of
- * memory or without a semaphore. */
+ * memory. */
 static sampler_queue *queue_new(int W, int H)
 {
     sampler_queue *q = calloc(1, sizeof *q);
-    if (!q || sem_init(&q->todo_sem, 0, 0) != 0) {
-        free(q);
+    if (!q)
         return NULL;
-    }
     q->W = W, q->H = H;
     q->n_heights = (size_t)W * (size_t)H;
     const size_t fit = QUEUE_BYTES / (2 * q->n_heights * sizeof(double));
@@ -469,8 +469,9 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int asyn
             "orientation,kinks,antikinks,defect_density,drift_from,drift,speed\n");
     /* without a thread every job is measured where it is queued; the
      * thread is never waited for (sampler_free), so detached */
-    if (async) {
+    if (async && sem_init(&sm->q->todo_sem, 0, 0) == 0) { /* no semaphore (macOS): no thread */
         pthread_t th;
+        sm->q->have_sem = 1;
         atomic_fetch_add(&sm->q->refs, 1);
         if (pthread_create(&th, NULL, worker_main, sm->q) == 0) {
             pthread_detach(th);
