@@ -32,7 +32,8 @@
 
 /* The jobs not yet written (and, at most as many again, those written but
  * still held by a worker that has not got to them) take at most QUEUE_BYTES
- * of heights, and are at most QUEUE_MAX. */
+ * of heights, and are at most QUEUE_MAX; a lattice whose one job passes
+ * QUEUE_BYTES gets no worker. */
 #define QUEUE_BYTES ((size_t)64 << 20)
 #define QUEUE_MAX 8
 /* A ring's slots: more than QUEUE_MAX, a power of two. */
@@ -58,7 +59,9 @@ typedef struct {
     int due;          /* bit 0 a sample row, bit 1 a tracker update */
     int lagged;       /* a sample with a drift snapshot taken at t_pre < t */
     double rough;
-    double *h, *pre;  /* its heights and its drift snapshot (NULL: none) */
+    const double *h;  /* its heights: own_h, or the caller's (measured in the step) */
+    double *own_h, *pre; /* the buffers it owns: its copy of the heights (NULL:
+                          * none), its drift snapshot (NULL: none) */
     _Atomic int state;
     job_result wr;    /* the worker's result, once JOB_DONE */
     double wr_seconds;
@@ -153,10 +156,10 @@ static void job_free(sampler_queue *pool, sampler_job *j)
     if (!j->written && atomic_load(&j->state) == JOB_DONE)
         crests_result_free(&j->wr.cr);
     if (pool) {
-        buf_drop(pool, j->h);
+        buf_drop(pool, j->own_h);
         buf_drop(pool, j->pre);
     } else {
-        free(j->h);
+        free(j->own_h);
         free(j->pre);
     }
     free(j);
@@ -469,7 +472,11 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int asyn
             "orientation,kinks,antikinks,defect_density,drift_from,drift,speed\n");
     /* without a thread every job is measured where it is queued; the
      * thread is never waited for (sampler_free), so detached */
-    if (async && sem_init(&sm->q->todo_sem, 0, 0) == 0) { /* no semaphore (macOS): no thread */
+    /* no thread where one job's heights and snapshot pass QUEUE_BYTES: it
+     * could not keep up with samples that large, and the copies would only
+     * add memory; nor without a semaphore (macOS) */
+    const int small = 2 * sm->q->n_heights * sizeof(double) <= QUEUE_BYTES;
+    if (async && small && sem_init(&sm->q->todo_sem, 0, 0) == 0) {
         pthread_t th;
         sm->q->have_sem = 1;
         atomic_fetch_add(&sm->q->refs, 1);
@@ -560,9 +567,11 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
         drop_all(q);
         return -1;
     }
+    /* without a worker the job is measured before this returns: it reads
+     * the caller's heights */
     sampler_job *j = calloc(1, sizeof *j);
-    double *c = j ? buf_new(q, h) : NULL;
-    if (!c) {
+    double *c = j && q->async ? buf_new(q, h) : NULL;
+    if (!j || (q->async && !c)) {
         free(j);
         snprintf(err, errlen, "out of memory for the observables");
         return -1;
@@ -570,7 +579,8 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
     j->t = t;
     j->due = due & 3;
     j->rough = rough;
-    j->h = c;
+    j->own_h = c;
+    j->h = c ? c : h;
     atomic_init(&j->state, JOB_QUEUED);
     if (due & 1) { /* the sample takes the snapshot, used or not */
         j->lagged = sm->snap && sm->t_snap < t;

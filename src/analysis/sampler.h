@@ -67,8 +67,9 @@ typedef struct {
 
 /* Opens dir/observables.csv (as .part until committed) and the tracker (p
  * resolved: observe_every >= 1; track_every 0 for none), with a worker
- * thread when `async` (and one can be started; else every job is measured
- * in sampler_step).  GSL's error handler stays off until sampler_free, so
+ * thread when `async` (and one can be started, and a sample's two copies
+ * of the heights take at most 64 MiB; else every job is measured in
+ * sampler_step, from the caller's heights).  GSL's error handler stays off until sampler_free, so
  * that no thread sets it while another measures (drift.h).  Returns 0, or
  * -1 with a message in err. */
 int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, char *err,
