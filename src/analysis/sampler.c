@@ -470,11 +470,11 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int asyn
     }
     fprintf(sm->csv.f, "t,mcs,prominence,wavelength,density,crests,sigma,crest_lines,crest_length,"
             "orientation,kinks,antikinks,defect_density,drift_from,drift,speed\n");
-    /* without a thread every job is measured where it is queued; the
-     * thread is never waited for (sampler_free), so detached */
-    /* no thread where one job's heights and snapshot pass QUEUE_BYTES: it
-     * could not keep up with samples that large, and the copies would only
-     * add memory; nor without a semaphore (macOS) */
+    /* without a thread every job is measured where it is queued: where one
+     * job's heights and snapshot pass QUEUE_BYTES (a thread could not keep
+     * up with samples that large, and the copies would only add memory),
+     * or without a semaphore (macOS).  The thread is never waited for
+     * (sampler_free), so detached. */
     const int small = 2 * sm->q->n_heights * sizeof(double) <= QUEUE_BYTES;
     if (async && small && sem_init(&sm->q->todo_sem, 0, 0) == 0) {
         pthread_t th;
