@@ -523,14 +523,14 @@ static void print_banner(const ripples_params *p, ripples_sim *h, const run_opts
 /* Writes last.ini beside last.npy: what the saved state is (the iteration,
  * why the run ended, whether its bonds are all stable).  A note for a person
  * or a script; the .npy header itself can carry no extra key (numpy's loader
- * refuses one). */
-static int write_last_ini(outputs *o, int rc)
+ * refuses one).  Returns 0, or -1 with err. */
+static int write_last_ini(outputs *o, int rc, char *err, size_t errlen)
 {
     const ripples_counts c = counts_now(o);
     char path[RIPPLES_PATH_MAX + 32];
     join(path, sizeof path, o->stage, "last.ini");
     afile a;
-    if (afile_open(&a, path, o->err, sizeof o->err) != 0)
+    if (afile_open(&a, path, err, errlen) != 0)
         return -1;
     fprintf(a.f, "# ripples %s: the state in last.npy, saved by a run that did not finish\n",
             ripples_version());
@@ -542,7 +542,22 @@ static int write_last_ini(outputs *o, int rc)
                 "# steeper than tan(theta_r) + tau; 1: every cascade had ended\n"
                 "bonds_stable = %d\n", stable);
     }
-    return afile_commit(&a, o->err, sizeof o->err);
+    return afile_commit(&a, err, errlen);
+}
+
+/* Saves the state of a run that did not finish: last.npy, then last.ini.
+ * Returns 0 when last.npy is written (a failure of last.ini is printed), or
+ * -1 with err; o->err, the run's own failure, is left as it is. */
+static int save_last(outputs *o, int rc, char *err, size_t errlen)
+{
+    char path[RIPPLES_PATH_MAX + 32];
+    join(path, sizeof path, o->stage, "last.npy");
+    if (npy_write(path, dense_now(o), o->p->H, o->p->W, err, errlen) != 0)
+        return -1;
+    char ierr[4 * RIPPLES_PATH_MAX];
+    if (write_last_ini(o, rc, ierr, sizeof ierr) != 0)
+        fprintf(stderr, "ripples: %s\n", ierr);
+    return 0;
 }
 
 /* The body of run_simulation, under the folder's lock. */
@@ -711,9 +726,8 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
     const double to0 = wall_seconds();
     /* a run that did not finish saves its state first: the frames below may
      * take a while to draw */
-    const int saved = rc != EXIT_OK && write_npy(&o, "last.npy") == 0;
-    if (saved && write_last_ini(&o, rc) != 0)
-        fprintf(stderr, "ripples: %s\n", o.err);
+    char lerr[4 * RIPPLES_PATH_MAX] = "";
+    const int saved = rc != EXIT_OK && save_last(&o, rc, lerr, sizeof lerr) == 0;
     /* stored frames are drawn whatever happened: no frame taken is lost.  A
      * failure here is reported at once and turns a finished run into a
      * failed one, but never hides an earlier error nor the last.npy that a
@@ -743,11 +757,10 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
         fprintf(stderr, "ripples: %s\n", rc == EXIT_FAIL ? o.err : o.why);
         const int unstable = counts_now(&o).unstable;
         int have = saved; /* not yet when the frames failed above */
-        if (!have && write_npy(&o, "last.npy") == 0) {
-            have = 1;
-            if (write_last_ini(&o, rc) != 0)
-                fprintf(stderr, "ripples: %s\n", o.err);
-        }
+        if (!have && !lerr[0])
+            have = save_last(&o, rc, lerr, sizeof lerr) == 0;
+        if (!have) /* after the run's own failure, which it may explain */
+            fprintf(stderr, "ripples: the lattice could not be saved either: %s\n", lerr);
         if (have) /* also after an I/O error: it may fit */
             fprintf(stderr, "ripples: the lattice at iteration %llu is in %s/last.npy (%s), the "
                     "series so far in %s/series.csv.part\n", (unsigned long long)t, o.stage,
