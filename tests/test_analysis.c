@@ -282,7 +282,6 @@ static void test_crests_early_exit(test_ctx *t)
     free(h);
 }
 
-
 /* ---- the sampler: measured off the driver's thread, written the same ---- */
 
 enum { SW = 96, SH = 64, SDT = 500, SSTEPS = 120 };
@@ -319,7 +318,13 @@ static char *slurp(const char *path)
     while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) {
         if (n + got + 1 > cap) {
             cap = 2 * (n + got + 1);
-            buf = realloc(buf, cap);
+            char *nb = realloc(buf, cap);
+            if (!nb) {
+                free(buf);
+                fclose(f);
+                return NULL;
+            }
+            buf = nb;
         }
         memcpy(buf + n, chunk, got);
         n += got;
