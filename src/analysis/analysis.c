@@ -7,6 +7,8 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_fft_real.h>
 
+#include "periodic.h"
+
 /* 1: crests_all tests every cell with the full crest test, and smooths
  * cell by cell, and analysis_sigma_density refines each trough for both of
  * its crests; the reference that tests/test_crests_row.c compiles this file
@@ -20,20 +22,6 @@
 #include <emmintrin.h>
 #define ANALYSIS_SSE2 1
 #endif
-
-/* x reduced into [0, W) for |x| < 2W or so (any int, really). */
-static int wrap(int x, int W)
-{
-    x %= W;
-    return x < 0 ? x + W : x;
-}
-
-/* wrap(x, W) for -W <= x < 2W (a cell's near neighbour), without the
- * division. */
-static inline int wrap_near(int x, int W)
-{
-    return x < 0 ? x + W : x >= W ? x - W : x;
-}
 
 int analysis_spectrum_x(const double *h, int W, int H, double *power)
 {

@@ -13,6 +13,7 @@
 
 #include "colormap.h"
 #include "fsutil.h"
+#include "periodic.h"
 #include "plot.h"
 
 #define RENDER_MAX_SIDE 1000000 /* libpng's default reader limit */
@@ -46,19 +47,6 @@ void render_opts_default(render_opts *o)
     o->profile_height = 96;
     o->annotate = 0;
     o->caption[0] = o->caption[1] = NULL;
-}
-
-static int wrap(int i, int n)
-{
-    i %= n;
-    return i < 0 ? i + n : i;
-}
-
-/* wrap(i, n) for -n <= i < 2n, without the division: a neighbour's index
- * (x - 1, x + 1 of a cell), or an offset cell (x + k, both below n). */
-static inline int wrap_near(int i, int n)
-{
-    return i < 0 ? i + n : i >= n ? i - n : i;
 }
 
 /* Hillshade of cell (x, y), GDAL's Horn gradient on the periodic lattice,
