@@ -20,6 +20,7 @@
  */
 #include "scheme.h"
 
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -222,17 +223,9 @@ static void mark_window(const lattice *L, int first, int rows, int on)
  * (docs/performance.md). */
 static void prefetch_rows(const lattice *L, int first, int rows)
 {
-#ifdef __GNUC__
-    for (int i = 0; i < rows; i++) {
-        int y = first + i;
-        y += y < 0 ? L->H : (y >= L->H ? -L->H : 0);
-        const char *row = (const char *)(L->h + (ptrdiff_t)y * L->stride);
-        for (size_t o = 0; o < (size_t)L->W * sizeof(height_t); o += 64)
-            __builtin_prefetch(row + o, 1, 3);
-    }
-#else
-    (void)L, (void)first, (void)rows;
-#endif
+    row_prefetch pf = {L, first < 0 ? first + L->H : first >= L->H ? first - L->H : first, rows,
+                       INT_MAX, 0};
+    row_prefetch_step(&pf); /* every line in one step */
 }
 
 /* Where band b lies in a phase whose band origin is shifted by `off` rows:
