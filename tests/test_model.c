@@ -296,6 +296,15 @@ static void test_row_prefetch(test_ctx *t)
     lattice_free(&L);
 }
 
+/* Queues the touched sites ts of an update on s's worklist and runs their
+ * cascade to the end, which must succeed; its topples in *n. */
+static void run_touched(test_ctx *t, sim *s, const touched_sites *ts, uint64_t *n)
+{
+    *n = 0;
+    worklist_push_all(&s->wl, s->L.flags, ts->i, ts->n);
+    CHECK(t, cascade_run(&s->wl, &s->L, &s->c, n) == 0);
+}
+
 /* cascade_quiet says "nothing to topple" exactly when the cascade from an
  * update's touched sites would topple nothing: after each of 3000 updates
  * on a 13 x 9 lattice (sites on every edge, so every wrap
@@ -318,9 +327,8 @@ static void test_cascade_quiet(test_ctx *t)
         model_update(&s.L, &s.c, x, y, &ts);
         const int q = cascade_quiet(&s.L, &s.c, &ts);
         const uint64_t c0 = lattice_checksum(&s.L);
-        worklist_push_all(&s.wl, s.L.flags, ts.i, ts.n);
-        uint64_t n = 0;
-        CHECK(t, cascade_run(&s.wl, &s.L, &s.c, &n) == 0);
+        uint64_t n;
+        run_touched(t, &s, &ts, &n);
         const int none = n == 0 && lattice_checksum(&s.L) == c0;
         wrong += q != none;
         quiet += q;
@@ -339,9 +347,8 @@ static void test_cascade_quiet(test_ctx *t)
             s.L.flags[ts.i[0]] &= (uint8_t)~LAT_EDGE_YP;
             break;
         }
-        uint64_t n = 0;
-        worklist_push_all(&s.wl, s.L.flags, ts.i, ts.n);
-        CHECK(t, cascade_run(&s.wl, &s.L, &s.c, &n) == 0);
+        uint64_t n;
+        run_touched(t, &s, &ts, &n);
     }
     sim_free(&s);
 }
@@ -384,19 +391,16 @@ static void test_cascade_quiet_interior(test_ctx *t)
             *hn = NAN;
         const int a = cascade_quiet(L, &s.c, &ts), b = cascade_quiet_sites(L, &s.c, &ts);
         wrong += a != b;
-        interior += x >= 2 && x <= L->W - 3 && y >= 2 && y <= L->H - 3 && ts.k0 >= 1 &&
-                    ts.k0 <= L->W - 3;
+        interior += touched_interior(L, &ts);
         quiet += a;
         *hn = hsave;
         for (int i = 0; mark && i < L->W; i++) {
             f1[i] &= (uint8_t)~LAT_EDGE_YM;
             f2[i] &= (uint8_t)~LAT_EDGE_YP;
         }
-        if (!b) { /* relax, so that later updates find quiet neighbourhoods too */
-            uint64_t n = 0;
-            worklist_push_all(&s.wl, L->flags, ts.i, ts.n);
-            CHECK(t, cascade_run(&s.wl, L, &s.c, &n) == 0);
-        }
+        uint64_t n;
+        if (!b) /* relax, so that later updates find quiet neighbourhoods too */
+            run_touched(t, &s, &ts, &n);
     }
     CHECK(t, wrong == 0);
     CHECK(t, interior > 8000 && quiet > 2000 && quiet < 18000);

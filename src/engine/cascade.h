@@ -222,6 +222,15 @@ RIPPLES_HOT_INLINE int cascade_quiet_sites(const lattice *L, const model_coeffs 
     return 1;
 }
 
+/* 1 if none of the bonds of ts's update wraps and its 5 x 5 neighbourhood
+ * lies in the lattice's rows: 2 <= x <= W - 3, 2 <= y <= H - 3 and
+ * 1 <= k0 <= W - 3, where cascade_quiet_interior may test them. */
+static inline int touched_interior(const lattice *L, const touched_sites *ts)
+{
+    return ts->x >= 2 && ts->x <= L->W - 3 && ts->y >= 2 && ts->y <= L->H - 3 && ts->k0 >= 1 &&
+           ts->k0 <= L->W - 3;
+}
+
 #if defined(__SSE2__) && !defined(RIPPLES_FLOAT)
 #include <emmintrin.h>
 #define CASCADE_QUIET_VECTOR 1
@@ -239,9 +248,8 @@ static inline __m128d cq_steep2(const double *a, const double *b, __m128d t)
  * block and landing pair) when none of the bonds involved wraps: the block's
  * 24 bonds and the pair's 7, two at a time (where three neighbouring
  * bonds are wanted, two overlapping pairs cover them, so that no bond
- * outside the set is tested).  Needs
- * 2 <= x <= W - 3, 2 <= y <= H - 3 and 1 <= k0 <= W - 3, so that every
- * load stays in the lattice's rows.  The window marks are set on whole rows
+ * outside the set is tested).  Needs touched_interior, so that every load
+ * stays in the lattice's rows.  The window marks are set on whole rows
  * (lattice.h), so the block's middle column stands for rows y - 1 .. y + 1,
  * and they are looked at first: with none on those rows, rows y - 2 .. y + 2
  * lie in the band's window. */
@@ -293,8 +301,7 @@ RIPPLES_HOT_INLINE int cascade_quiet(const lattice *L, const model_coeffs *c,
                                      const touched_sites *ts)
 {
 #ifdef CASCADE_QUIET_VECTOR
-    if (ts->x >= 2 && ts->x <= L->W - 3 && ts->y >= 2 && ts->y <= L->H - 3 && ts->k0 >= 1 &&
-        ts->k0 <= L->W - 3)
+    if (touched_interior(L, ts))
         return cascade_quiet_interior(L, c, ts);
 #endif
     return cascade_quiet_sites(L, c, ts);
