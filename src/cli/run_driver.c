@@ -397,11 +397,12 @@ static int write_checkpoint(outputs *o, const char *name)
     return -1;
 }
 
-static int write_npy(outputs *o, const char *name)
+/* Writes the heights now as `name` in the run folder; 0, or -1 with err. */
+static int write_npy(outputs *o, const char *name, char *err, size_t errlen)
 {
     char path[RIPPLES_PATH_MAX + 32];
     join(path, sizeof path, o->stage, name);
-    return npy_write(path, dense_now(o), o->p->H, o->p->W, o->err, sizeof o->err);
+    return npy_write(path, dense_now(o), o->p->H, o->p->W, err, errlen);
 }
 
 /* Writes summary.ini: the run's totals and rate, the end-of-run measurements
@@ -550,9 +551,7 @@ static int write_last_ini(outputs *o, int rc, char *err, size_t errlen)
  * -1 with err; o->err, the run's own failure, is left as it is. */
 static int save_last(outputs *o, int rc, char *err, size_t errlen)
 {
-    char path[RIPPLES_PATH_MAX + 32];
-    join(path, sizeof path, o->stage, "last.npy");
-    if (npy_write(path, dense_now(o), o->p->H, o->p->W, err, errlen) != 0)
+    if (write_npy(o, "last.npy", err, errlen) != 0)
         return -1;
     char ierr[4 * RIPPLES_PATH_MAX];
     if (write_last_ini(o, rc, ierr, sizeof ierr) != 0)
@@ -743,7 +742,7 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
         }
     }
     if (rc == EXIT_OK) {
-        if (write_npy(&o, "final.npy") != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
+        if (write_npy(&o, "final.npy", o.err, sizeof o.err) != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
             (p->capture > 0 && afile_commit(&o.merges, o.err, sizeof o.err) != 0) ||
             snap_commit(&o.snaps, o.err, sizeof o.err) != 0 ||
             sampler_commit(&o.sm, o.stage, o.err, sizeof o.err) != 0 ||
