@@ -387,13 +387,15 @@ mkdir full
 if mount -t tmpfs -o size=64k tmpfs full 2>/dev/null; then
     expect_fail disk_full 1 'No space left on device' "$R" run --size 300x300 --iters 1000 --frames 0 --out full/r
     [ ! -e full/r ] && ok disk_full_no_final || bad disk_full_no_final
-    # the disk fills during the run (series.csv), then last.npy cannot be
-    # saved either: the run's own failure comes first, the other after it
+    # the disk fills during the run (series.csv or observables.csv, whichever
+    # write comes first), then last.npy cannot be saved either: the run's own
+    # failure comes first, the other after it
     rm -rf full/*
     "$R" run --iters 2e6 --frames 0 --out full/r2 >/dev/null 2>err.txt
     rc=$?
     first=$(grep -m1 '^ripples: ' err.txt)
-    { [ $rc -eq 1 ] && echo "$first" | grep -q 'series.csv.part: No space left on device' &&
+    { [ $rc -eq 1 ] &&
+      echo "$first" | grep -Eq 'r2\.part/(series|observables)\.csv\.part: No space left on device' &&
       grep -q '^ripples: the lattice could not be saved either: .*last.npy' err.txt; } &&
         ok disk_full_first_error || bad disk_full_first_error "rc $rc: $(cat err.txt)"
     umount full
