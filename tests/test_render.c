@@ -9,6 +9,9 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <zlib.h>
+
+#include "adler32.h"
 #include "colormap.h"
 #include "fsutil.h"
 #include "harness.h"
@@ -770,6 +773,44 @@ static void test_profile_axis(test_ctx *t)
     free(img);
 }
 
+/* adler32_update against zlib's adler32, chained from several starting
+ * sums: random bytes, all 0xFF (the largest sums, to reach any overflow) and
+ * zeros, lengths around the 16-byte blocks and the 5552-byte reduction. */
+static void test_adler32_matches_zlib(test_ctx *t)
+{
+    enum { N = 3 * 5552 + 100 };
+    unsigned char *buf = malloc(N);
+    CHECK(t, buf != NULL);
+    if (!buf)
+        return;
+    uint64_t x = 0x9E3779B97F4A7C15u;
+    const size_t lens[] = {0, 1, 15, 16, 17, 31, 32, 33, 100, 5551, 5552, 5553, 5568, 11104,
+                           11105, N};
+    int bad = 0, cases = 0;
+    for (int fill = 0; fill < 3; fill++) {
+        for (size_t i = 0; i < N; i++) {
+            x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+            buf[i] = fill == 0 ? (unsigned char)(x >> 24) : fill == 1 ? 0xFF : 0;
+        }
+        for (size_t a = 0; a < sizeof lens / sizeof *lens; a++)
+            for (size_t off = 0; off < 3; off++) {
+                const size_t n = lens[a] - (lens[a] >= off ? off : 0);
+                /* from 1, from a sum near the modulus, and chained */
+                const uint32_t starts[] = {1, 65520u << 16 | 65520u,
+                                           (uint32_t)adler32(1, buf + N - 777, 777)};
+                for (int s = 0; s < 3; s++) {
+                    const uint32_t want = (uint32_t)adler32(starts[s], buf + off, (uInt)n);
+                    const uint32_t got = adler32_update(starts[s], buf + off, n);
+                    bad += want != got;
+                    cases++;
+                }
+            }
+    }
+    printf("     %d sums, %d differ from zlib's\n", cases, bad);
+    CHECK(t, bad == 0);
+    free(buf);
+}
+
 static const test_case cases[] = {
     {"unshaded_viridis", test_unshaded_viridis},
     {"flat_shade", test_flat_shade},
@@ -781,6 +822,7 @@ static const test_case cases[] = {
     {"bad_options", test_bad_options},
     {"png_text_and_atomic", test_png_text_and_atomic},
     {"png_encoder_roundtrip", test_png_encoder_roundtrip},
+    {"adler32_matches_zlib", test_adler32_matches_zlib},
     {"marker_survives_yuv420p", test_marker_survives_yuv420p},
     {"range_chunks", test_range_chunks},
     {"annotation_strip", test_annotation_strip},

@@ -15,7 +15,17 @@ void colour_range(const double *v, size_t n, double *vmin, double *vmax);
 /* The colour map index of height v on the scale vmin .. vmin + range:
  * (v - vmin) / range * 255 + 0.5, clamped to [0, 255]; written with negated
  * comparisons so that NaN (and range <= 0) lands on 0 instead of reaching an
- * undefined (int) conversion. */
-int colour_index(double v, double vmin, double range);
+ * undefined (int) conversion.  Inline: a frame takes it for every cell. */
+static inline int colour_index(double v, double vmin, double range)
+{
+    if (!(range > 0))
+        return 0;
+    double t = (v - vmin) / range * 255 + 0.5;
+    if (!(t > 0))
+        return 0;
+    if (t >= 255)
+        return 255;
+    return (int)t;
+}
 
 #endif

@@ -93,15 +93,3 @@ void colour_range(const double *v, size_t n, double *vmin, double *vmax)
     if (!any)
         *vmin = *vmax = 0;
 }
-
-int colour_index(double v, double vmin, double range)
-{
-    if (!(range > 0))
-        return 0;
-    double t = (v - vmin) / range * 255 + 0.5;
-    if (!(t > 0))
-        return 0;
-    if (t >= 255)
-        return 255;
-    return (int)t;
-}

@@ -22,6 +22,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "adler32.h"
 #include "colormap.h"
 #include "fsutil.h"
 
@@ -339,13 +340,14 @@ static uint32_t huff_rev(uint32_t code, int n)
 }
 
 /* The fixed Huffman code of RFC 1951, 3.2.6, bit-reversed for zb_bits: the
- * literal/length symbols 0..285, and for each match length 3..258 at
- * distance 1 the whole of it (length code, extra bits, distance code 0). */
+ * literal/length symbols 0..285, and for each match length 3..258 the whole
+ * of it (length code, extra bits, distance code) at distance 1 (run: the
+ * byte before, repeated) and at distance 3 (rep: the pixel before). */
 typedef struct {
     uint16_t code[286];
     uint8_t len[286];
-    uint32_t run[259];
-    uint8_t run_len[259];
+    uint32_t run[259], rep[259];
+    uint8_t run_len[259], rep_len[259];
 } fixed_code;
 
 static void fixed_code_init(fixed_code *fc)
@@ -369,6 +371,9 @@ static void fixed_code_init(fixed_code *fc)
         const int n = fc->len[257 + i];
         fc->run[len] = fc->code[257 + i] | (uint32_t)(len - base[i]) << n; /* then 5 zero bits */
         fc->run_len[len] = (uint8_t)(n + extra[i] + 5);
+        /* distance code 2 (distance 3, no extra bits) */
+        fc->rep[len] = fc->run[len] | huff_rev(2, 5) << (n + extra[i]);
+        fc->rep_len[len] = fc->run_len[len];
     }
 }
 
@@ -378,80 +383,67 @@ static inline void fixed_run(zbuf *b, const fixed_code *fc, int len)
     zb_bits(b, fc->run[len], fc->run_len[len]);
 }
 
-/* The length of the run of bytes equal to f[i] that starts at i (at least 1,
- * at most n - i). */
-static size_t same_run(const unsigned char *f, size_t i, size_t n)
+/* The length of the run from i (3 <= i <= n) of bytes equal to the byte 3
+ * before them, i.e. of pixels that repeat the pixel to their left (0 if
+ * r[i] differs from r[i - 3] or i == n; at most n - i). */
+static size_t pixel_repeat(const unsigned char *r, size_t i, size_t n)
 {
-    size_t k = 1;
+    size_t k = 0;
 #ifdef __SSE2__
-    const __m128i v = _mm_set1_epi8((char)f[i]);
     while (i + k + 16 <= n) {
-        const int ne = ~_mm_movemask_epi8(_mm_cmpeq_epi8(
-                           _mm_loadu_si128((const __m128i *)(const void *)(f + i + k)), v)) &
-                       0xFFFF;
+        const __m128i a = _mm_loadu_si128((const __m128i *)(const void *)(r + i + k));
+        const __m128i b = _mm_loadu_si128((const __m128i *)(const void *)(r + i + k - 3));
+        const int ne = ~_mm_movemask_epi8(_mm_cmpeq_epi8(a, b)) & 0xFFFF;
         if (ne)
             return k + (size_t)__builtin_ctz((unsigned)ne);
         k += 16;
     }
 #endif
-    while (i + k < n && f[i + k] == f[i])
+    while (i + k < n && r[i + k] == r[i + k - 3])
         k++;
     return k;
 }
 
-/* Codes n bytes of the filtered stream: literals, and every run of 3 or more
- * bytes equal to the byte before them (*last: that byte, -1 at the start) as
- * matches at distance 1.  The caller reserved n * 9 / 8 + 8 bytes. */
-static void fixed_bytes(zbuf *zb, const fixed_code *fc, const unsigned char *f, size_t n,
-                        int *last)
+/* Codes the n bytes (n a multiple of 3) of an unfiltered RGB row pixel by
+ * pixel: a pixel unlike its left neighbour as its 3 literals, and a stretch
+ * of pixels each equal to its left neighbour as matches at distance 3.  A
+ * zoomed map's cell is then 3 literals and one match, and a blank stretch a
+ * few matches.  The caller reserved n * 9 / 8 + 8 bytes. */
+static void fixed_pixels(zbuf *zb, const fixed_code *fc, const unsigned char *r, size_t n)
 {
     /* the writer in a local copy, whose fields the compiler keeps in
      * registers: through zb, every byte stored to zb->p might have changed
      * them, so each symbol would reload and store them */
     zbuf w = *zb, *b = &w;
-    int lastb = *last;
     size_t i = 0;
     while (i < n) {
-        if (f[i] == lastb) {
-            size_t k = same_run(f, i, n);
-            if (k >= 3) {
-                i += k;
-                for (; k >= 3; k -= k < 258 ? k : 258)
-                    fixed_run(b, fc, k < 258 ? (int)k : 258);
-                for (; k > 0; k--) /* 1 or 2 left over */
-                    zb_bits(b, fc->code[lastb], fc->len[lastb]);
-                continue;
-            }
+        if (i >= 3 && r[i] == r[i - 3] && r[i + 1] == r[i - 2] && r[i + 2] == r[i - 1]) {
+            size_t k = pixel_repeat(r, i + 3, n) + 3; /* bytes, then whole pixels */
+            k -= k % 3;
+            i += k;
+            /* chunks of at most 258 = 86 pixels: every chunk is whole pixels */
+            for (; k > 0; k -= k < 258 ? k : 258)
+                zb_bits(b, fc->rep[k < 258 ? k : 258], fc->rep_len[k < 258 ? k : 258]);
+            continue;
         }
-        zb_bits(b, fc->code[f[i]], fc->len[f[i]]);
-        lastb = f[i++];
+        /* the three literals in one call: at most 27 bits */
+        const unsigned char c0 = r[i], c1 = r[i + 1], c2 = r[i + 2];
+        const int l0 = fc->len[c0], l1 = fc->len[c1];
+        zb_bits(b, fc->code[c0] | (uint32_t)fc->code[c1] << l0 | (uint32_t)fc->code[c2] << (l0 + l1),
+                l0 + l1 + fc->len[c2]);
+        i += 3;
     }
     *zb = w;
-    *last = lastb;
-}
-
-/* out[i] = row[i] - row[i - 3] for i in [3, rb) (PNG's SUB filter on RGB);
- * the buffers do not overlap. */
-static void sub_filter(unsigned char *restrict out, const unsigned char *restrict row, size_t rb)
-{
-    size_t i = 3;
-#ifdef __SSE2__
-    for (; i + 16 <= rb; i += 16) /* the same bytes, 16 at a time */
-        _mm_storeu_si128((__m128i *)(void *)(out + i),
-                         _mm_sub_epi8(_mm_loadu_si128((const __m128i *)(const void *)(row + i)),
-                                      _mm_loadu_si128((const __m128i *)(const void *)(row + i - 3))));
-#endif
-    for (; i < rb; i++)
-        out[i] = (unsigned char)(row[i] - row[i - 3]);
 }
 
 /* Appends to ctx->zb the zlib stream (RFC 1950) of the image's filtered rows,
- * one deflate block in the fixed Huffman code whose only matches are runs
- * of a repeated byte.  A row that repeats the one above (a zoomed map, blank
- * strip rows) is filter UP, all zeros, a few runs; any other row is filter
- * SUB, where a zoomed pixel leaves a run of zeros.  No LZ77 search: a frame
- * costs a few operations a byte, and decodes to the same pixels whatever
- * filters are chosen.  0, or -1 out of memory. */
+ * one deflate block in the fixed Huffman code whose only matches are at
+ * distance 1 and 3.  A row that repeats the one above (a zoomed map, blank
+ * strip rows) is filter UP, all zeros, a few runs at distance 1; any other
+ * row is filter NONE, where a pixel equal to its left neighbour (a zoomed
+ * pixel, a blank stretch) is a match at distance 3.  No LZ77 search: a
+ * frame costs a few operations a byte, and decodes to the same pixels
+ * whatever filters are chosen.  0, or -1 out of memory. */
 static int zlib_rows(png_ctx *ctx, const unsigned char *rgb, int w, int h)
 {
     const size_t rb = (size_t)w * 3;
@@ -464,21 +456,20 @@ static int zlib_rows(png_ctx *ctx, const unsigned char *rgb, int w, int h)
     b->p[b->n++] = 0x78; /* CMF: deflate, 32K window; FLG: fastest, check bits */
     b->p[b->n++] = 0x01;
     zb_bits(b, 3, 3); /* BFINAL 1, BTYPE 01 (fixed Huffman): the only block */
-    uLong adler = adler32(0L, Z_NULL, 0), adler_rep = adler32(0L, Z_NULL, 0);
+    uint32_t adler = 1, adler_rep = 1; /* the Adler-32 of no bytes */
     unsigned char *f = ctx->line;
     f[0] = 2;
     memset(f + 1, 0, rb);
-    adler_rep = adler32(adler_rep, f, (uInt)(rb + 1)); /* of one repeated row */
-    int last = -1;
+    adler_rep = adler32_update(adler_rep, f, rb + 1); /* of one repeated row */
+    const unsigned char none = 0;
     const size_t reserve = (rb + 1) / 8 * 9 + 16;
     for (int y = 0; y < h; y++) {
         const unsigned char *row = rgb + (size_t)y * rb;
         if (zb_reserve(b, reserve) != 0)
             return -1;
         if (y > 0 && memcmp(row, row - rb, rb) == 0) {
-            /* what fixed_bytes makes of 2, rb zeros, without the scan: 2 and
-             * the first 0 are literals (neither equals the byte before it
-             * three times over), the other zeros runs */
+            /* 2 and rb zeros: 2 and the first 0 literals, the other zeros
+             * runs of the byte before */
             zb_bits(b, fc.code[2], fc.len[2]);
             zb_bits(b, fc.code[0], fc.len[0]);
             size_t k = rb - 1;
@@ -486,16 +477,12 @@ static int zlib_rows(png_ctx *ctx, const unsigned char *rgb, int w, int h)
                 fixed_run(b, &fc, k < 258 ? (int)k : 258);
             for (; k > 0; k--)
                 zb_bits(b, fc.code[0], fc.len[0]);
-            last = 0;
-            adler = adler32_combine(adler, adler_rep, (z_off_t)(rb + 1));
+            adler = (uint32_t)adler32_combine(adler, adler_rep, (z_off_t)(rb + 1));
             continue;
-        } else {
-            f[0] = 1; /* SUB: each byte minus the one 3 to its left */
-            memcpy(f + 1, row, 3);
-            sub_filter(f + 1, row, rb);
-            adler = adler32(adler, f, (uInt)(rb + 1));
         }
-        fixed_bytes(b, &fc, f, rb + 1, &last);
+        zb_bits(b, fc.code[0], fc.len[0]); /* NONE: the bytes as they are */
+        adler = adler32_update(adler32_update(adler, &none, 1), row, rb);
+        fixed_pixels(b, &fc, row, rb);
     }
     if (zb_reserve(b, 8) != 0)
         return -1;

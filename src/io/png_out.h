@@ -47,11 +47,13 @@ int png_read_text(const char *path, const char *key, char *value, size_t n);
 
 /* Writes an 8-bit RGB image (w x h, row-major, top row first) as a PNG with
  * ntext tEXt chunks (keys 1..79 chars; keys/values borrowed), compressed
- * for speed: one fixed-Huffman deflate block whose only matches are runs of
- * a repeated byte, filter UP for a row equal to the one above and SUB for
- * the others (a few operations a byte, no LZ77 search).  The file appears atomically via <path>.part and rename; on
- * any error (libpng's included) nothing is left behind and -1 is returned
- * with a message in err.  Returns 0 on success. */
+ * for speed: one fixed-Huffman deflate block whose only matches are at
+ * distance 1 and 3, filter UP for a row equal to the one above and NONE for
+ * the others, where a pixel equal to its left neighbour is part of a match
+ * (a few operations a byte, no LZ77 search).  The file appears atomically
+ * via <path>.part and rename; on any error (libpng's included) nothing is
+ * left behind and -1 is returned with a message in err.  Returns 0 on
+ * success. */
 int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h, int ntext,
                        const char *const *keys, const char *const *values, char *err,
                        size_t errlen);

@@ -408,45 +408,66 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
     colour_range(h, (size_t)W * (size_t)H, &vmin, &vmax);
     const double range = vmax - vmin;
 
+    const size_t rowbytes = (size_t)iw * 3;
+    const size_t mapbytes = (size_t)cw * z * 3;
     unsigned char *img = malloc((size_t)iw * (size_t)ih * 3);
-    if (!img) {
+    /* the map's columns, wrapped once for the frame: pixel block k shows
+     * column cols[k], beside cols[cw + k] (left) and cols[2 cw + k] (right) */
+    int *cols = malloc((size_t)cw * 3 * sizeof *cols);
+    /* one pixel row of the map, stored a pixel at a time 4 bytes wide (the
+     * fourth byte is rewritten by the next pixel, or is the spare one) */
+    unsigned char *pixrow = malloc(mapbytes + 1);
+    if (!img || !cols || !pixrow) {
+        free(img);
+        free(cols);
+        free(pixrow);
         fs_set_err(err, errlen, "render: out of memory for %d x %d image", iw, ih);
         return -1;
+    }
+    for (int k = 0; k < cw; k++) {
+        const int x = wrap_near(cx + k, W);
+        cols[k] = x;
+        cols[cw + k] = wrap_near(x - 1, W);
+        cols[2 * cw + k] = wrap_near(x + 1, W);
     }
 
     const double zen = (90.0 - o->sun_altitude_deg) * PI / 180, az = o->sun_azimuth_deg * PI / 180;
     const double czen = cos(zen), szen = sin(zen), caz = cos(az), saz = sin(az);
-    const size_t rowbytes = (size_t)iw * 3;
-    const size_t mapbytes = (size_t)cw * z * 3;
     for (int j = 0; j < ch; j++) {
         int y = wrap_near(cy + j, H);
-        unsigned char *out = img + (size_t)j * z * rowbytes + (size_t)gx * 3, *p = out;
+        unsigned char *out = img + (size_t)j * z * rowbytes + (size_t)gx * 3, *p = pixrow;
         for (int r = 0; r < z && gx > 0; r++)
             memset(out - (size_t)gx * 3 + (size_t)r * rowbytes, 255, (size_t)gx * 3);
         const double *up = h + (size_t)wrap_near(y - 1, H) * W, *mid = h + (size_t)y * W,
                      *dn = h + (size_t)wrap_near(y + 1, H) * W;
         for (int k = 0; k < cw; k++) {
-            int x = wrap_near(cx + k, W);
+            const int x = cols[k];
             const unsigned char *c = viridis_rgb[colour_index(mid[x], vmin, range)];
-            /* the pixel's three bytes stay in registers: copied from a
-             * stack array just written byte by byte, each copy waited for
-             * the stores to reach the cache (no store forwarding) */
-            unsigned char pr = c[0], pg = c[1], pb = c[2];
+            uint32_t pr = c[0], pg = c[1], pb = c[2];
             if (o->shade) {
                 double f = SHADE_AMBIENT +
-                           (1 - SHADE_AMBIENT) * hillshade(up, mid, dn, wrap_near(x - 1, W), x,
-                                                           wrap_near(x + 1, W), o->z_factor, czen,
+                           (1 - SHADE_AMBIENT) * hillshade(up, mid, dn, cols[cw + k], x,
+                                                           cols[2 * cw + k], o->z_factor, czen,
                                                            szen, caz, saz);
-                pr = (unsigned char)(c[0] * f + 0.5);
-                pg = (unsigned char)(c[1] * f + 0.5);
-                pb = (unsigned char)(c[2] * f + 0.5);
+                pr = (uint32_t)(c[0] * f + 0.5);
+                pg = (uint32_t)(c[1] * f + 0.5);
+                pb = (uint32_t)(c[2] * f + 0.5);
             }
+            /* the pixel as one word in memory order, so that each of its z
+             * copies is a single store */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+            const uint32_t word = pr << 24 | pg << 16 | pb << 8;
+#else
+            const uint32_t word = pr | pg << 8 | pb << 16;
+#endif
             for (int r = 0; r < z; r++, p += 3)
-                p[0] = pr, p[1] = pg, p[2] = pb;
+                memcpy(p, &word, 4);
         }
-        for (int r = 1; r < z; r++)
-            memcpy(out + (size_t)r * rowbytes, out, mapbytes);
+        for (int r = 0; r < z; r++)
+            memcpy(out + (size_t)r * rowbytes, pixrow, mapbytes);
     }
+    free(cols);
+    free(pixrow);
 
     if (ph > 0) {
         /* Marker: two pixel rows from the even row at or above the middle of
