@@ -405,6 +405,25 @@ static int write_npy(outputs *o, const char *name, char *err, size_t errlen)
     return npy_write(path, dense_now(o), o->p->H, o->p->W, err, errlen);
 }
 
+/* Where a run's output time goes, the parts of the results' `output`
+ * figure: seconds on the driver's thread. */
+typedef struct {
+    double series;     /* series rows: observe (the blow-up check) and the row */
+    double frames;     /* frames drawn, or stored for the run-wide scale, in the run */
+    double samples;    /* sample steps: copies, the hand-over, the rows written */
+    double other;      /* merge captures, snapshots, checkpoints */
+    double end_frames; /* the stored frames drawn at the end, a burst ended */
+    double files;      /* the final files (or what a failed run keeps) */
+} output_clock;
+
+/* The seconds since *mark, which moves on to now. */
+static double lap(double *mark)
+{
+    const double now = wall_seconds(), d = now - *mark;
+    *mark = now;
+    return d;
+}
+
 /* Writes summary.ini: the run's totals and rate, the end-of-run measurements
  * of the lattice and the fits of the whole h_max series (series.csv must be
  * committed).  Returns 0 or -1 + o->err. */
@@ -617,6 +636,7 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
     const uint64_t chunk = UINT64_C(1) << 18;
     uint64_t t = ripples_time(h);
     double t_update = 0.0, t_output = 0.0, last_show = 0.0;
+    output_clock oc = {0};
     const double t_run0 = wall_seconds();
     uint64_t next_sample = 0, next_frame = p->frames > 0 ? frame_time(p, 0) : UINT64_MAX;
     uint64_t next_capture = p->capture > 0 ? 0 : UINT64_MAX;
@@ -635,6 +655,7 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
     const ripples_stats *ob = NULL;
     for (;;) {
         const double to0 = wall_seconds();
+        double mark = to0;
         if (t >= next_sample || t == iters) {
             /* the heights are measured for the row and checked for a blow-up
              * that the engine's loops do not see (non-finite, runaway relief) */
@@ -649,6 +670,7 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
             if (check == RIPPLES_EBLOWUP)
                 rc = EXIT_BLOWUP;
         }
+        oc.series += lap(&mark);
         /* after a stop only the series row: a frame of a big lattice takes seconds */
         while (rc == EXIT_OK && !ripples_stop_requested(h) && frames_left > 0 && t >= next_frame) {
             if (write_frame(&o) != 0) {
@@ -658,12 +680,14 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
             frames_left--;
             next_frame = frames_left > 0 ? frame_time(p, p->frames - frames_left) : UINT64_MAX;
         }
+        oc.frames += lap(&mark);
         /* a drift snapshot alone needs the heights, not their observables */
         if (rc == EXIT_OK && !ripples_stop_requested(h) && sampler_due(&o.sm, t) &&
             sampler_step(&o.sm, t, dense_now(&o),
                          sampler_measures(&o.sm, t) ? ob_now(&o)->rough : 0.0, o.err,
                          sizeof o.err) != 0)
             rc = EXIT_FAIL;
+        oc.samples += lap(&mark);
         if (rc == EXIT_OK && !ripples_stop_requested(h) && t >= next_capture) {
             if (capture_check(&o) != 0)
                 rc = EXIT_FAIL;
@@ -677,7 +701,8 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
                 rc = EXIT_FAIL;
             next_ckpt = (t / ck_every + 1) * ck_every;
         }
-        t_output += wall_seconds() - to0;
+        oc.other += lap(&mark);
+        t_output += mark - to0;
         if (show && (wall_seconds() - last_show > 0.2 || t == iters)) {
             progress(t_run0, t, iters, t == iters);
             last_show = wall_seconds();
@@ -723,6 +748,7 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
 
     /* ---- phase 4: results ---- */
     const double to0 = wall_seconds();
+    double mark = to0;
     /* a run that did not finish saves its state first: the frames below may
      * take a while to draw */
     char lerr[4 * RIPPLES_PATH_MAX] = "";
@@ -741,6 +767,7 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
             snprintf(o.err, sizeof o.err, "the frames could not be drawn (above)");
         }
     }
+    oc.end_frames = lap(&mark);
     if (rc == EXIT_OK) {
         if (write_npy(&o, "final.npy", o.err, sizeof o.err) != 0 || afile_commit(&o.series, o.err, sizeof o.err) != 0 ||
             (p->capture > 0 && afile_commit(&o.merges, o.err, sizeof o.err) != 0) ||
@@ -777,7 +804,8 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
             fprintf(stderr, "ripples: continue it with: ripples run --restart %s/last.ckpt "
                     "--out DIR\n", o.stage);
     }
-    t_output += wall_seconds() - to0;
+    oc.files = lap(&mark);
+    t_output += mark - to0;
 
     if (rc == EXIT_OK && !ro->quiet) { /* quiet: the results are in summary.ini */
         const ripples_counts c = counts_now(&o);
@@ -793,6 +821,9 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
         printf("time            init %.3f s, update %.3f s (%.1f%%), output %.3f s (%.1f%%)\n",
                t_init, t_update, total > 0 ? 100 * t_update / total : 0.0, t_output,
                total > 0 ? 100 * t_output / total : 0.0);
+        printf("output          series %.3f, frames %.3f + %.3f at the end, samples %.3f, "
+               "files %.3f, other %.3f s\n",
+               oc.series, oc.frames, oc.end_frames, oc.samples, oc.files, oc.other);
         printf("rate            %.4g iterations/s on %d thread%s\n",
                t_update > 0 ? (double)c.t / t_update : 0.0, parallel ? p->threads : 1,
                (parallel ? p->threads : 1) == 1 ? "" : "s");
