@@ -464,7 +464,7 @@ static void test_png_encoder_roundtrip(test_ctx *t)
                             {700, 8}};
     uint32_t r = 12345;
     for (size_t c = 0; c < sizeof sizes / sizeof sizes[0]; c++) {
-        for (int kind = 0; kind < 3; kind++) {
+        for (int kind = 0; kind < 4; kind++) {
             const int w = sizes[c][0], h = sizes[c][1];
             unsigned char *img = malloc((size_t)w * h * 3);
             if (!img) {
@@ -477,10 +477,30 @@ static void test_png_encoder_roundtrip(test_ctx *t)
                     memcpy(row, row - (size_t)w * 3, (size_t)w * 3);
                     continue;
                 }
-                /* kind 0: noise; 1 and 2: the SUB-filtered row is runs of zeros
-                 * of the lengths in run[] (0 or more of them a match of 258,
-                 * then 0, 1 or 2 bytes left) between single 7s, unfiltered
-                 * here into pixels */
+                /* kind 3: stretches of one pixel repeated 1 + reps[] times
+                 * (the coder's matches at distance 3: a few pixels, the
+                 * 16-byte scan, 86 pixels = one match of 258 bytes and the
+                 * pixels on either side of it), each stretch's colour
+                 * random, the last one cut by the row's end */
+                if (kind == 3) {
+                    static const int reps[] = {0, 1, 2, 3, 4, 5, 6, 85, 86, 87, 88, 172, 173};
+                    for (int x = 0, j = (int)(c + (size_t)y) % 13, left = 0; x < w; x++) {
+                        if (left == 0 || x == 0) {
+                            r = r * 1103515245u + 12345u;
+                            for (int k = 0; k < 3; k++)
+                                row[3 * x + k] = (unsigned char)(r >> (8 * k + 8));
+                            left = reps[j++ % 13] + 1;
+                        } else {
+                            memcpy(row + 3 * x, row + 3 * x - 3, 3);
+                        }
+                        left--;
+                    }
+                    continue;
+                }
+                /* kind 0: noise; 1 and 2: bytes equal to the byte 3 before
+                 * them in runs of the lengths in run[] (0 or more of them 258
+                 * long, then 0, 1 or 2 bytes left; runs that start and end
+                 * inside a pixel) between bytes 7 more than it */
                 static const int run[] = {1, 2, 3, 4, 259, 260, 261, 517, 518, 1000};
                 for (int i = 0, j = (int)(c + (size_t)y) % 10, left = 0; i < w * 3; i++) {
                     r = r * 1103515245u + 12345u;
