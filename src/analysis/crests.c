@@ -92,14 +92,33 @@ static int first_at_or_after(const graph *g, int lo, int hi, int v)
     return lo;
 }
 
+/* first_at_or_after over [from, hi) when every node of the row before
+ * `from` has nx < v: a gallop from `from` (strides 1, 2, 4, ...), then the
+ * binary search of the last stride.  The same answer, in a few steps where
+ * it lies near `from` (the end of a narrow window, or the next of a row
+ * scanned in increasing x). */
+static int first_from(const graph *g, int from, int hi, int v)
+{
+    for (int step = 1; from < hi && g->nx[from] < v; step *= 2) {
+        const int next = from + step; /* every node up to from has nx < v */
+        if (next >= hi || g->nx[next] >= v)
+            return first_at_or_after(g, from + 1, next < hi ? next : hi, v);
+        from = next;
+    }
+    return from;
+}
+
 /* The nodes of row y within r columns of column x (0 <= x < W, periodic),
  * as at most two index ranges [a[k], b[k]) that together hold every such
  * node and list them in increasing index order, so that a scan over them
  * meets the candidates in the order a scan of the whole row would (and so
  * keeps its "first on ties").  A scan whose test needs |dx| <= r may skip
  * the rest of the row: rows hold up to W / 2 crests, and whole-row scans
- * made the linking quadratic in the row length.  Returns the count. */
-static int row_window(const graph *g, int y, int x, int r, int a[2], int b[2])
+ * made the linking quadratic in the row length.  hint: NULL, or a cursor
+ * of row y for windows asked in increasing x (start it at row0[y]): each
+ * window that does not wrap is searched from it and moves it on to the
+ * window's first node.  Returns the count. */
+static int row_window(const graph *g, int y, int x, int r, int a[2], int b[2], int *hint)
 {
     const int lo = g->row0[y], hi = g->row0[y + 1], W = g->W;
     if (r < 0)
@@ -114,18 +133,21 @@ static int row_window(const graph *g, int y, int x, int r, int a[2], int b[2])
         a[1] = first_at_or_after(g, b[0], hi, x0 < 0 ? x0 + W : x0), b[1] = hi;
         return 2;
     }
-    a[0] = first_at_or_after(g, lo, hi, x0), b[0] = first_at_or_after(g, a[0], hi, x1 + 1);
+    a[0] = hint ? first_from(g, *hint > lo ? *hint : lo, hi, x0) : first_at_or_after(g, lo, hi, x0);
+    b[0] = first_from(g, a[0], hi, x1 + 1);
+    if (hint)
+        *hint = a[0];
     return 1;
 }
 
 /* The node of row y nearest in x to column x with |dx| in [lo, hi] (periodic),
  * skipping nodes for which need_free says the side is taken: need_free = 1
  * accepts only nodes with up == 0, 2 only dn == 0, 0 any.  The first on
- * ties; -1 when none. */
-static int nearest(const graph *g, int y, int x, int lo, int hi, int need_free)
+ * ties; -1 when none.  hint: row_window's. */
+static int nearest(const graph *g, int y, int x, int lo, int hi, int need_free, int *hint)
 {
     int best = -1, bd = 0, a[2], b[2];
-    const int ns = row_window(g, y, x, hi, a, b);
+    const int ns = row_window(g, y, x, hi, a, b, hint);
     for (int s = 0; s < ns; s++)
         for (int i = a[s]; i < b[s]; i++) {
             if ((need_free == 1 && g->up[i]) || (need_free == 2 && g->dn[i]))
@@ -221,7 +243,7 @@ static int join_target(const graph *g, const double *h, const crests_opts *o, do
                        int a, int y1)
 {
     int best = -1, bd = 0, lo[2], hi[2];
-    const int ns = row_window(g, y1, g->nx[a], o->join_gate, lo, hi);
+    const int ns = row_window(g, y1, g->nx[a], o->join_gate, lo, hi, NULL);
     for (int s = 0; s < ns; s++)
         for (int i = lo[s]; i < hi[s]; i++) {
             int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
@@ -244,13 +266,15 @@ static int link_crests(graph *g, const double *h, const crests_opts *o, double p
         return -1;
     for (int y = 0; y < H; y++) {
         const int y1 = wrap(y + 1, H);
+        int hint = g->row0[y1]; /* each row's nodes come in increasing x */
         for (int a = g->row0[y]; a < g->row0[y + 1]; a++) {
-            dnear[a] = nearest(g, y1, g->nx[a], 0, o->gate, 0);
+            dnear[a] = nearest(g, y1, g->nx[a], 0, o->gate, 0, &hint);
             if (dnear[a] >= 0 && add_edge(g, a, dnear[a], 1) != 0)
                 goto fail;
         }
+        hint = g->row0[y];
         for (int b = g->row0[y1]; b < g->row0[y1 + 1]; b++) {
-            int a = nearest(g, y, g->nx[b], 0, o->gate, 0);
+            int a = nearest(g, y, g->nx[b], 0, o->gate, 0, &hint);
             if (a >= 0 && dnear[a] != b && add_edge(g, a, b, 1) != 0)
                 goto fail;
         }
@@ -266,7 +290,7 @@ static int link_crests(graph *g, const double *h, const crests_opts *o, double p
         for (int dy = 1; dy <= o->bridge + 1; dy++) {
             const int y2 = wrap(g->ny[a] + dy, H);
             int lo[2], hi[2];
-            const int ns = row_window(g, y2, g->nx[a], o->join_gate, lo, hi);
+            const int ns = row_window(g, y2, g->nx[a], o->join_gate, lo, hi, NULL);
             for (int s = 0; s < ns; s++)
                 for (int i = lo[s]; i < hi[s]; i++) {
                     const int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
@@ -411,15 +435,20 @@ static int prune(graph *g, int min_branch)
         free(stamp), free(queue), free(dist), free(saved);
         return -1;
     }
-    int changed = 1, mark = 0;
+    /* last: the node of the previous sweep's last change.  The nodes after
+     * it were tested on the graph that sweep left; a sweep that reaches it
+     * without a change of its own would test them on that same graph, with
+     * the same outcome, so it stops there */
+    int changed = 1, mark = 0, last = g->nn;
     while (changed) {
         changed = 0;
-        for (int n = 0; n < g->nn; n++) {
+        int last_now = -1;
+        for (int n = 0; n < g->nn && (changed || n <= last); n++) {
             if (!g->alive[n] || regular(g, n))
                 continue;
             if (g->up[n] + g->dn[n] == 0) {
                 if (min_branch > 1)
-                    g->alive[n] = 0, changed = 1;
+                    g->alive[n] = 0, changed = 1, last_now = n;
                 continue;
             }
             if (g->up[n] + g->dn[n] == 1) { /* a free end */
@@ -433,7 +462,7 @@ static int prune(graph *g, int min_branch)
                 g->alive[n] = 0;
                 if (both_free)
                     g->alive[end] = 0;
-                changed = 1;
+                changed = 1, last_now = n;
                 continue;
             }
             int cut = 0;
@@ -462,10 +491,11 @@ static int prune(graph *g, int min_branch)
                     g->ealive[saved[i]] = 1;
                 if (bubble) {
                     remove_branch(g, n, e, end);
-                    changed = cut = 1;
+                    changed = cut = 1, last_now = n;
                 }
             }
         }
+        last = last_now;
     }
     free(stamp), free(queue), free(dist), free(saved);
     return 0;
@@ -689,29 +719,38 @@ static void smooth_row3(const double *u, const double *c, const double *d, int W
 }
 
 /* A copy of h smoothed `passes` times along y with the periodic [1 2 1] / 4
- * kernel; NULL when out of memory. */
+ * kernel; NULL when out of memory.  The passes after the first work in
+ * place, keeping aside the two rows of the pass's input that it has
+ * overwritten and still needs (the row above, and row 0 for the last
+ * row): one lattice-sized array instead of two, the same sums. */
 static double *smooth_y(const double *h, int W, int H, int passes)
 {
-    const size_t n = (size_t)W * (size_t)H;
-    double *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b);
-    if (!a || !b) {
-        free(a), free(b);
+    const size_t n = (size_t)W * (size_t)H, rb = (size_t)W * sizeof(double);
+    double *a = malloc(n * sizeof *a), *rows = malloc(3 * rb);
+    if (!a || !rows) {
+        free(a), free(rows);
         return NULL;
-    }
-    const double *src = h; /* the first pass reads h itself */
-    for (int p = 0; p < passes; p++) {
-        for (int y = 0; y < H; y++) {
-            const double *u = src + (size_t)wrap(y - 1, H) * W, *c = src + (size_t)y * W;
-            const double *d = src + (size_t)wrap(y + 1, H) * W;
-            smooth_row3(u, c, d, W, b + (size_t)y * W);
-        }
-        double *t = a;
-        a = b, b = t;
-        src = a;
     }
     if (passes == 0)
         memcpy(a, h, n * sizeof *a);
-    free(b);
+    for (int y = 0; passes > 0 && y < H; y++) { /* the first pass reads h itself */
+        const double *u = h + (size_t)wrap(y - 1, H) * W, *c = h + (size_t)y * W;
+        const double *d = h + (size_t)wrap(y + 1, H) * W;
+        smooth_row3(u, c, d, W, a + (size_t)y * W);
+    }
+    for (int p = 1; p < passes; p++) {
+        double *first = rows, *prev = rows + W, *cur = rows + 2 * (size_t)W;
+        memcpy(first, a, rb);
+        memcpy(prev, a + (size_t)(H - 1) * W, rb);
+        for (int y = 0; y < H; y++) {
+            double *row = a + (size_t)y * W;
+            memcpy(cur, row, rb);
+            smooth_row3(prev, cur, y + 1 < H ? row + W : first, W, row);
+            double *t = prev;
+            prev = cur, cur = t;
+        }
+    }
+    free(rows);
     return a;
 }
 
