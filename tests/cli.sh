@@ -44,9 +44,10 @@ grep -q '^checksum' loud.log && grep -q '^rate' loud.log && grep -q '^time .*upd
     [ "$(grep '^checksum' loud.log | awk '{print $2}')" = "$(checksum r1.log)" ] &&
     ok results_banner || bad results_banner "$(cat loud.log)"
 # the output line splits the time line's output figure: its six parts add up
-# to it, to the rounding of seven figures printed to the millisecond
+# to it, to the rounding of seven figures printed to the millisecond (at
+# most 3.5 ms, and a little for the sum in awk)
 awk '/^time /{o=$10} /^output  /{gsub(",", ""); s=$3+$5+$7+$12+$14+$16; n++}
-     END{d=s-o; exit !(n == 1 && d < 0.0035 && d > -0.0035)}' loud.log &&
+     END{d=s-o; exit !(n == 1 && d < 0.00355 && d > -0.00355)}' loud.log &&
     ok results_output_parts || bad results_output_parts "$(grep -E '^(time|output) ' loud.log)"
 
 # --- params.ini reruns bit for bit

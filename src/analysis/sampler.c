@@ -328,14 +328,35 @@ static void take_back(sampler_queue *q)
     }
 }
 
-/* Makes job j's results ready for writing and returns them: the worker's,
- * or the driver's own where it measures j here: when the worker has not
- * taken it, or has taken it but not finished within a few times the last
- * job's time (other processes may be keeping it off the cores). */
+/* Measures here, into its dr, the oldest job after the head that nobody
+ * has taken yet (the driver waits on the head meanwhile, and the worker's
+ * core is not the one the driver runs on); 1 if there was one. */
+static int help(sampler *sm)
+{
+    sampler_queue *q = sm->q;
+    for (int k = 1; k < q->n; k++) {
+        sampler_job *l = q->fifo[(q->head + k) % q->cap];
+        int expect = JOB_QUEUED;
+        if (atomic_compare_exchange_strong(&l->state, &expect, JOB_DRIVER)) {
+            const double t0 = now_seconds();
+            measure(q->W, q->H, l, sm->power, &l->dr);
+            q->job_seconds = now_seconds() - t0;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Makes job j (the head) ready for writing and returns its results: the
+ * worker's, or the driver's own where it measures j here: when the worker
+ * has not taken it, or has taken it but not finished within a few times
+ * the last job's time (other processes may be keeping it off the cores).
+ * While the worker is on j, the driver measures the later jobs nobody has
+ * taken (help), rather than wait with a core left idle. */
 static job_result *need(sampler *sm, sampler_job *j)
 {
     sampler_queue *q = sm->q;
-    const double until = now_seconds() + 3.0 * q->job_seconds + 1e-3;
+    double until = now_seconds() + 3.0 * q->job_seconds + 1e-3;
     for (;;) {
         int s = atomic_load(&j->state);
         if (s == JOB_DONE) {
@@ -352,6 +373,10 @@ static job_result *need(sampler *sm, sampler_job *j)
             return &j->dr;
         }
         if (s == JOB_WORKER && atomic_load(&j->state) == JOB_WORKER) {
+            if (help(sm)) { /* the wait starts again from here */
+                until = now_seconds() + 3.0 * q->job_seconds + 1e-3;
+                continue;
+            }
             const struct timespec d = {0, 50000}; /* the worker is on it: look again soon */
             nanosleep(&d, NULL);
         }
