@@ -469,6 +469,22 @@ static void test_sampler_async_part(test_ctx *t)
     free(sum);
 }
 
+/* The copies a sampler's jobs may hold, which the memory estimate counts:
+ * jobs of two lattice copies each, as many as fit 64 MiB (at most 8), and
+ * as many again held by the worker; none above 2048 x 2048, where there is
+ * no worker. */
+static void test_sampler_copy_bytes(test_ctx *t)
+{
+    const double l150 = 150.0 * 150 * 8, l1024 = 1024.0 * 1024 * 8, l2048 = 2048.0 * 2048 * 8;
+    printf("     150^2 %.3g, 1024^2 %.3g, 2048^2 %.3g, 2049x2048 %.3g bytes\n",
+           sampler_copy_bytes(150, 150), sampler_copy_bytes(1024, 1024),
+           sampler_copy_bytes(2048, 2048), sampler_copy_bytes(2049, 2048));
+    CHECK(t, sampler_copy_bytes(150, 150) == 2 * 8 * 2 * l150);
+    CHECK(t, sampler_copy_bytes(1024, 1024) == 2 * 4 * 2 * l1024);
+    CHECK(t, sampler_copy_bytes(2048, 2048) == 2 * 1 * 2 * l2048);
+    CHECK(t, sampler_copy_bytes(2049, 2048) == 0);
+}
+
 static const test_case cases[] = {
     {"spectrum", test_spectrum},
     {"sinusoid", test_sinusoid},
@@ -480,6 +496,7 @@ static const test_case cases[] = {
     {"crests_early_exit", test_crests_early_exit},
     {"sampler_async_identical", test_sampler_async_identical},
     {"sampler_async_part", test_sampler_async_part},
+    {"sampler_copy_bytes", test_sampler_copy_bytes},
 };
 
 int main(int argc, char **argv)

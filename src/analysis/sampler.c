@@ -437,6 +437,27 @@ static int write_ready(sampler *sm, int all, char *err, size_t errlen)
     return 0;
 }
 
+/* The jobs of n heights each (a copy and a drift snapshot) that fit
+ * QUEUE_BYTES, 1 to QUEUE_MAX. */
+static int queue_cap(size_t n)
+{
+    const size_t fit = QUEUE_BYTES / (2 * n * sizeof(double));
+    return fit < 1 ? 1 : fit > QUEUE_MAX ? QUEUE_MAX : (int)fit;
+}
+
+/* 1 if W x H samples get a worker: one job fits QUEUE_BYTES. */
+static int worker_size(int W, int H)
+{
+    return 2 * (size_t)W * (size_t)H * sizeof(double) <= QUEUE_BYTES;
+}
+
+/* Contract in sampler.h. */
+double sampler_copy_bytes(int W, int H)
+{
+    const size_t n = (size_t)W * (size_t)H;
+    return worker_size(W, H) ? 2.0 * queue_cap(n) * 2.0 * (double)n * sizeof(double) : 0.0;
+}
+
 /* A queue for W x H heights with the driver's reference; NULL when out of
  * memory. */
 static sampler_queue *queue_new(int W, int H)
@@ -446,8 +467,7 @@ static sampler_queue *queue_new(int W, int H)
         return NULL;
     q->W = W, q->H = H;
     q->n_heights = (size_t)W * (size_t)H;
-    const size_t fit = QUEUE_BYTES / (2 * q->n_heights * sizeof(double));
-    q->cap = fit < 1 ? 1 : fit > QUEUE_MAX ? QUEUE_MAX : (int)fit;
+    q->cap = queue_cap(q->n_heights);
     atomic_init(&q->refs, 1);
     atomic_init(&q->quit, 0);
     atomic_init(&q->delay_us, 0);
@@ -500,7 +520,7 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int asyn
      * up with samples that large, and the copies would only add memory),
      * or without a semaphore (macOS).  The thread is never waited for
      * (sampler_free), so detached. */
-    const int small = 2 * sm->q->n_heights * sizeof(double) <= QUEUE_BYTES;
+    const int small = worker_size(p->W, p->H);
     if (async && small && sem_init(&sm->q->todo_sem, 0, 0) == 0) {
         pthread_t th;
         sm->q->have_sem = 1;

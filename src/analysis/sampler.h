@@ -65,13 +65,19 @@ typedef struct {
     gsl_error_handler_t *gsl_old; /* GSL's error handler before sampler_open */
 } sampler;
 
+/* The most bytes of height copies that the jobs of a W x H run's sampler
+ * hold at once with a worker (0 where it gets none): the run's memory
+ * estimate counts them. */
+double sampler_copy_bytes(int W, int H);
+
 /* Opens dir/observables.csv (as .part until committed) and the tracker (p
  * resolved: observe_every >= 1; track_every 0 for none), with a worker
  * thread when `async` (and one can be started, and a sample's two copies
- * of the heights take at most 64 MiB; else every job is measured in
- * sampler_step, from the caller's heights).  GSL's error handler stays off until sampler_free, so
- * that no thread sets it while another measures (drift.h).  Returns 0, or
- * -1 with a message in err. */
+ * of the heights take at most 64 MiB: lattices up to 2048 x 2048; else
+ * every job is measured in sampler_step, from the caller's heights).
+ * GSL's error handler stays off until sampler_free, so that no thread sets
+ * it while another measures (drift.h).  Returns 0, or -1 with a message in
+ * err. */
 int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, char *err,
                  size_t errlen);
 

@@ -13,6 +13,7 @@
 
 #include "checkpoint.h"
 #include "npy.h"
+#include "sampler.h"
 #include "scheme.h"
 
 /* Contract in run.h. */
@@ -83,6 +84,7 @@ double run_memory_estimate(const ripples_params *p)
     double b = stride * H * (sizeof(height_t) + 1.0) + 8.0 * (W + H);  /* lattice, flags */
     b += 8.0 * ring_sites(n);                   /* the serial worklist */
     b += 8.0 * n * 2;                           /* the dense export, the sampler's snapshot */
+    b += sampler_copy_bytes(p->W, p->H);        /* the copies its worker's jobs hold */
     b += 16.0 * n;                              /* the analyses of a stop (crest graph, spectra) */
     if (p->scheme == SCHEME_COLOURED) {
         int nb, m;
