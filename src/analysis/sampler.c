@@ -396,7 +396,8 @@ static void retire_head(sampler_queue *q)
 }
 
 /* Drops the jobs not yet written, after a failed write: takes each from
- * the worker and frees its result. */
+ * the worker and frees its result (the worker's, or the driver's where it
+ * measured one while waiting: help; a job's dr is zero until measured). */
 static void drop_all(sampler_queue *q)
 {
     while (q->n > 0) {
@@ -407,6 +408,7 @@ static void drop_all(sampler_queue *q)
             ;
         if (s == JOB_DONE)
             crests_result_free(&j->wr.cr);
+        crests_result_free(&j->dr.cr);
         retire_head(q);
     }
 }
