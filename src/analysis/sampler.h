@@ -25,7 +25,8 @@
  * must have a result (the jobs' memory is full, or the run ends) and the
  * worker has not got to it, the driver measures it itself, and it measures
  * again one the worker took but has not finished within a few times the
- * usual time.  A worker that gives nothing back for a quarter of a second
+ * usual time; while it waits for the worker's, it measures the later jobs
+ * the worker has not taken.  A worker that gives nothing back for a quarter of a second
  * (other processes hold every core) is stopped, and the driver measures
  * every job from then on.
  */
