@@ -138,6 +138,13 @@ RIPPLES_API int ripples_advance(ripples_sim *s, uint64_t t, ripples_progress_fn 
 RIPPLES_API int ripples_advance_unchecked(ripples_sim *s, uint64_t t, ripples_progress_fn progress,
                                           void *user);
 
+/* The advances of a started simulation from here on use at most n of its
+ * threads (n < 1: all of them; the serial scheme has one).  The state each
+ * advance ends on is the same for any n, as for any `threads`: a caller
+ * may hand a core to its own work for a while (`ripples run`: to the
+ * thread that measures its samples) and take it back. */
+RIPPLES_API void ripples_set_active_threads(ripples_sim *s, int n);
+
 /* Asks a running ripples_start, ripples_restore or ripples_advance to stop
  * as soon as it can: the engine's loops look at the request every few
  * thousand iterations (inside an avalanche every few thousand topples; the

@@ -202,6 +202,15 @@ grep -qE '^ripple_speed = -?[0-9]' r1/summary.ini && grep -q '^kinks = ' r1/summ
 "$R" run $SMALL --model sca --set observe_every=4000 --set track_every=960 --out trk >trk.log 2>&1
 [ "$(checksum trk.log)" = "$r1sum" ] && ok sampling_does_not_change_run ||
     bad sampling_does_not_change_run "$(checksum trk.log) vs $r1sum"
+# a lattice whose samples take long: the run hands a core to the sampler's
+# worker while it is behind (ripples_set_active_threads), on the same state
+# and the same rows as on one thread all along
+"$R" run --model no --size 640x640 --iters 2e7 --frames 0 --quiet --out core2 >core2.log 2>&1
+"$R" run --model no --size 640x640 --iters 2e7 --frames 0 --quiet --threads 1 --out core1 >core1.log 2>&1
+[ -n "$(checksum core2.log)" ] && [ "$(checksum core2.log)" = "$(checksum core1.log)" ] &&
+    cmp -s core2/observables.csv core1/observables.csv && cmp -s core2/series.csv core1/series.csv &&
+    ok worker_core_same_run || bad worker_core_same_run "$(checksum core2.log) vs $(checksum core1.log)"
+rm -rf core1 core2
 [ "$(tail -n +2 trk/observables.csv | wc -l)" -eq 51 ] && grep -qE '^defect_snapshots = 2(0[89]|1[0-9])$' trk/summary.ini &&
     grep -q '^defect_mean_life = ' trk/summary.ini && ok tracking_summary || bad tracking_summary "$(grep defect_ trk/summary.ini)"
 ntr=$(sed -n 's/^defect_tracks = //p' trk/summary.ini)

@@ -894,6 +894,35 @@ static void test_parallel_threads_readings(test_ctx *t)
 static void test_parallel_threads_no(test_ctx *t) { check_threads(t, MODEL_NO, 0); }
 static void test_parallel_threads_no_shift(test_ctx *t) { check_threads(t, MODEL_NO, 1); }
 
+/* sim_set_threads between advances (`ripples run` hands a core to its
+ * sampler's worker for a while): the coloured scheme (NO and SCA) and the
+ * sync one, created with 3 threads and advanced in steps on 1, 2, 3 and
+ * all of them in turn, end on the lattice of one advance on 3. */
+static void test_parallel_active_threads(test_ctx *t)
+{
+    for (int k = 0; k < 3; k++) {
+        ripples_params p = base_params(k == 1 ? MODEL_NO : MODEL_SCA, 96, 64);
+        p.scheme = k == 2 ? SCHEME_SYNC : SCHEME_COLOURED;
+        p.iters = scale(k == 2 ? 200000 : 1000000) + 13;
+        p.threads = 3;
+        const uint64_t one = run_checksum(p);
+        sim s;
+        CHECK(t, sim_init(&s, &p, NULL) == 0);
+        const uint64_t step = p.iters / 7 + 1;
+        for (int i = 0; s.t < p.iters; i++) {
+            sim_set_threads(&s, i % 4);
+            const uint64_t stop = s.t + step < p.iters ? s.t + step : p.iters;
+            CHECK(t, sim_advance(&s, stop, p.iters) == 0);
+        }
+        const uint64_t h = lattice_checksum(&s.L);
+        printf("     %s %s: one advance %016llx, threads varied %016llx\n",
+               k == 1 ? "no " : "sca", k == 2 ? "sync" : "coloured", (unsigned long long)one,
+               (unsigned long long)h);
+        CHECK(t, h == one && one != 0);
+        sim_free(&s);
+    }
+}
+
 /* The coloured geometry: even band counts, >= 2 rows, else refused. */
 static void test_parallel_geometry(test_ctx *t)
 {
@@ -1175,6 +1204,7 @@ static const test_case cases[] = {
     {"parallel_threads_readings", test_parallel_threads_readings},
     {"parallel_threads_no", test_parallel_threads_no},
     {"parallel_threads_no_shift", test_parallel_threads_no_shift},
+    {"parallel_active_threads", test_parallel_active_threads},
     {"parallel_lanes_resolve", test_parallel_lanes_resolve},
     {"parallel_lanes_no", test_parallel_lanes_no},
     {"parallel_lanes_sca", test_parallel_lanes_sca},

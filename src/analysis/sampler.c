@@ -42,6 +42,13 @@
  * machine leaves it no idle time (on an idle one it gives one back every
  * few sample intervals). */
 #define WORKER_STALL_SECONDS 0.25
+/* sampler_wants_core: a job the worker has had for this long without
+ * finishing it, where the jobs take at least WANT_CORE_JOB_SECONDS, is a
+ * sign that the simulation's threads leave it too little idle time.
+ * Shorter jobs (small lattices) fit the idle time at the barriers, and
+ * taking a thread from the simulation for them cost more than it gave. */
+#define WANT_CORE_SECONDS 0.01
+#define WANT_CORE_JOB_SECONDS 0.02
 
 /* What measuring a job gives: everything a row and a tracker update need. */
 typedef struct {
@@ -68,6 +75,7 @@ typedef struct {
     job_result dr;    /* the driver's, where it measured */
     /* the driver's alone */
     int handed;       /* went to the worker */
+    double t_handed;  /* when */
     int returned;     /* came back from it */
     int written;      /* its results written (or dropped after a failure) */
 } sampler_job;
@@ -648,11 +656,30 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
      * stays bounded */
     if (q->async && q->out < q->cap && spsc_push(&q->todo, j)) {
         j->handed = 1;
+        j->t_handed = now_seconds();
         if (q->out++ == 0) /* the worker's clock starts with its first job */
             q->progress_t = now_seconds();
         sem_post(&q->todo_sem);
     }
     return write_ready(sm, !q->async, err, errlen);
+}
+
+/* Contract in sampler.h. */
+int sampler_wants_core(sampler *sm)
+{
+    sampler_queue *q = sm->q;
+    if (!q || !q->async || q->job_seconds < WANT_CORE_JOB_SECONDS)
+        return 0;
+    take_back(q);
+    const double now = now_seconds();
+    for (int k = 0; k < q->n; k++) {
+        const sampler_job *j = q->fifo[(q->head + k) % q->cap];
+        const int s = atomic_load(&j->state);
+        if (j->handed && !j->returned && (s == JOB_QUEUED || s == JOB_WORKER) &&
+            now - j->t_handed > WANT_CORE_SECONDS)
+            return 1;
+    }
+    return 0;
 }
 
 int sampler_drain(sampler *sm, char *err, size_t errlen)

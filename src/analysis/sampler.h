@@ -105,6 +105,13 @@ int sampler_measures(const sampler *sm, uint64_t t);
 int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *err,
                  size_t errlen);
 
+/* 1 if the worker has had a job for a while without finishing it, and the
+ * jobs are long ones (large lattices): the simulation's threads leave it
+ * too little idle time.  The caller may then advance on one thread fewer
+ * (ripples_set_active_threads), which leaves the worker a core, until this
+ * says 0 again.  0 without a worker. */
+int sampler_wants_core(sampler *sm);
+
 /* Writes the results of every job queued so far (measuring those not yet
  * measured).  Returns 0, or -1 with err. */
 int sampler_drain(sampler *sm, char *err, size_t errlen);

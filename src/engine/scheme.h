@@ -46,6 +46,7 @@ typedef struct {
     aval_stats aval;       /* SCA: the cascades of the iterations (cascade.h) */
     int unstable;          /* 1: a stop cut a cascade (or a sync step) half-way: the state
                             * is a valid lattice, but bonds may be unstable */
+    int active_threads;    /* coloured and sync: threads an advance may use (< 1: all) */
     char err[256];         /* the reason of the last failure */
 } sim;
 
@@ -97,6 +98,13 @@ int sim_init_stop(sim *s, const ripples_params *p, const double *init,
  * change the simulation.  Returns 0, -1 on a blow-up (reason in s->err), or
  * SIM_STOPPED when the stop flag was set (sim_init_stop). */
 int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end);
+
+/* The parallel schemes' advances from here on use at most n of their
+ * threads (n < 1: all of them).  Every advance ends on the same state
+ * whatever the count (the coloured scheme's bands and streams, the sync
+ * scheme's rows): only the time changes, so a caller may hand a core to
+ * other work for a while.  The serial scheme ignores it. */
+void sim_set_threads(sim *s, int n);
 
 void sim_free(sim *s);
 

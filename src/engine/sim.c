@@ -80,6 +80,11 @@ int sim_init_stop(sim *s, const ripples_params *p, const double *init,
     return 0;
 }
 
+void sim_set_threads(sim *s, int n)
+{
+    s->active_threads = n;
+}
+
 int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end)
 {
     if (t_stop > t_end)

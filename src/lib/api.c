@@ -328,6 +328,12 @@ int ripples_advance_unchecked(ripples_sim *h, uint64_t t, ripples_progress_fn pr
     return advance(h, t, progress, user, 0);
 }
 
+void ripples_set_active_threads(ripples_sim *h, int n)
+{
+    if (h && h->started)
+        sim_set_threads(&h->s, n);
+}
+
 void ripples_stop(ripples_sim *h)
 {
     atomic_store_explicit(&h->stop, 1, memory_order_relaxed);
