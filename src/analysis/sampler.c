@@ -336,9 +336,27 @@ static void take_back(sampler_queue *q)
     }
 }
 
-/* Measures here, into its dr, the oldest job after the head that nobody
- * has taken yet (the driver waits on the head meanwhile, and the worker's
- * core is not the one the driver runs on); 1 if there was one. */
+/* Measures job j (moved to JOB_DRIVER by the caller) on the driver's
+ * thread, into its dr, timing it for the waits; returns its dr. */
+static job_result *measure_here(sampler *sm, sampler_job *j)
+{
+    sampler_queue *q = sm->q;
+    const double t0 = now_seconds();
+    measure(q->W, q->H, j, sm->power, &j->dr);
+    q->job_seconds = now_seconds() - t0;
+    return &j->dr;
+}
+
+/* How long the driver waits, from now, for a job the worker is measuring
+ * before it measures the job itself: a few times the last job's time. */
+static double wait_until(const sampler_queue *q)
+{
+    return now_seconds() + 3.0 * q->job_seconds + 1e-3;
+}
+
+/* Measures here the oldest job after the head that nobody has taken yet
+ * (the driver waits on the head meanwhile, and the worker's core is not
+ * the one the driver runs on); 1 if there was one. */
 static int help(sampler *sm)
 {
     sampler_queue *q = sm->q;
@@ -346,9 +364,7 @@ static int help(sampler *sm)
         sampler_job *l = q->fifo[(q->head + k) % q->cap];
         int expect = JOB_QUEUED;
         if (atomic_compare_exchange_strong(&l->state, &expect, JOB_DRIVER)) {
-            const double t0 = now_seconds();
-            measure(q->W, q->H, l, sm->power, &l->dr);
-            q->job_seconds = now_seconds() - t0;
+            measure_here(sm, l);
             return 1;
         }
     }
@@ -364,7 +380,7 @@ static int help(sampler *sm)
 static job_result *need(sampler *sm, sampler_job *j)
 {
     sampler_queue *q = sm->q;
-    double until = now_seconds() + 3.0 * q->job_seconds + 1e-3;
+    double until = wait_until(q);
     for (;;) {
         int s = atomic_load(&j->state);
         if (s == JOB_DONE) {
@@ -374,15 +390,11 @@ static job_result *need(sampler *sm, sampler_job *j)
         if (s == JOB_DRIVER)
             return &j->dr;
         if ((s == JOB_QUEUED || now_seconds() >= until) &&
-            atomic_compare_exchange_strong(&j->state, &s, JOB_DRIVER)) {
-            const double t0 = now_seconds();
-            measure(q->W, q->H, j, sm->power, &j->dr);
-            q->job_seconds = now_seconds() - t0;
-            return &j->dr;
-        }
+            atomic_compare_exchange_strong(&j->state, &s, JOB_DRIVER))
+            return measure_here(sm, j);
         if (s == JOB_WORKER && atomic_load(&j->state) == JOB_WORKER) {
             if (help(sm)) { /* the wait starts again from here */
-                until = now_seconds() + 3.0 * q->job_seconds + 1e-3;
+                until = wait_until(q);
                 continue;
             }
             const struct timespec d = {0, 50000}; /* the worker is on it: look again soon */

@@ -725,8 +725,9 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
         stop = stop < next_obs ? stop : next_obs;
         stop = stop < iters ? stop : iters; /* the engine would stop there anyway */
         /* one thread fewer while the sampler's worker has fallen behind:
-         * the core is its, and the state reached is the same */
-        if (p->scheme != SCHEME_SERIAL && p->threads > 1)
+         * the core is its, and the state reached is the same (the serial
+         * scheme has one thread whatever it is told) */
+        if (p->threads > 1)
             ripples_set_active_threads(h, sampler_wants_core(&o.sm) ? p->threads - 1 : 0);
         const double tu0 = wall_seconds();
         /* unchecked: the heights are checked at the series rows above */

@@ -106,6 +106,14 @@ int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end);
  * other work for a while.  The serial scheme ignores it. */
 void sim_set_threads(sim *s, int n);
 
+/* The team of a parallel scheme with `nthreads` threads for its next
+ * region: nthreads, or fewer where sim_set_threads asks. */
+static inline int sim_team_size(const sim *s, int nthreads)
+{
+    const int n = s->active_threads;
+    return n >= 1 && n < nthreads ? n : nthreads;
+}
+
 void sim_free(sim *s);
 
 /* The scheme's name as the `scheme` key spells it ("serial", "coloured", "sync"). */

@@ -404,16 +404,6 @@ static int phase_shift(const sim *s, uint64_t phase)
     return (int)(rng_next(&r) % (uint64_t)s->L.H);
 }
 
-#ifdef _OPENMP
-/* The threads of an advance's parallel regions: the scheme's, or fewer
- * where sim_set_threads asks (the shares follow the team's size). */
-static int team_size(const sim *s, const struct coloured *C)
-{
-    const int n = s->active_threads;
-    return n >= 1 && n < C->nthreads ? n : C->nthreads;
-}
-#endif
-
 /* Runs the bands of `phase` that fall to thread tid of T: the nbc bands of
  * the phase's colour taken in row order from row 0, thread tid running the
  * contiguous share [tid nbc / T, (tid + 1) nbc / T).  The bands of a phase
@@ -464,7 +454,7 @@ static void coloured_no_phases(sim *s, uint64_t t_stop, uint64_t t_end)
         C->budget[b] = C->len[b];
     const uint64_t phase0 = s->phase;
 #ifdef _OPENMP
-#pragma omp parallel num_threads(team_size(s, C))
+#pragma omp parallel num_threads(sim_team_size(s, C->nthreads))
     {
         const int tid = omp_get_thread_num(), T = omp_get_num_threads();
         for (uint64_t p = phase0; p < phase0 + k; p++) {
@@ -501,7 +491,7 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
         const uint64_t done = set_budgets(C, colour, left < C->plen[colour] ? left : C->plen[colour]);
         const uint64_t phase = s->phase;
 #ifdef _OPENMP
-#pragma omp parallel num_threads(team_size(s, C))
+#pragma omp parallel num_threads(sim_team_size(s, C->nthreads))
         run_phase_share(s, C, phase, omp_get_thread_num(), omp_get_num_threads());
 #else
         run_phase_share(s, C, phase, 0, 1);

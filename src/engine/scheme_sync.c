@@ -127,8 +127,7 @@ RIPPLES_HOT_INLINE int sync_step_k(sim *s, const int fast)
     const int H = L->H;
     int cut = 0;
 #ifdef _OPENMP
-#pragma omp parallel num_threads(s->active_threads >= 1 && s->active_threads < s->syn->nthreads \
-                                     ? s->active_threads : s->syn->nthreads)
+#pragma omp parallel num_threads(sim_team_size(s, s->syn->nthreads))
 #endif
     {
 #ifdef _OPENMP
