@@ -106,10 +106,15 @@ static inline lane lane_open(worklist *w)
     return q;
 }
 
+/* Writes the lane back into its worklist.  An emptied ring starts again
+ * at slot 0: where the entries sit never changes the serving order, and a
+ * ring whose head only moved on would walk its next cascades through the
+ * whole of its cap (8 bytes a site) instead of the few lines the last one
+ * left in L1. */
 static inline void lane_close(lane *q, uint64_t *topples)
 {
-    q->w->head = q->head & q->mask;
     q->w->count = q->tail - q->head;
+    q->w->head = q->w->count ? q->head & q->mask : 0;
     q->w->moved = q->moved;
     *topples += q->n;
 }
