@@ -137,9 +137,11 @@ expect_fail blowup_default_max_topples 3 "avalanche cascade at iteration 18 exce
     --frames 0 --quiet --out bt
 dt=$(elapsed "$t0")
 under_limit "$dt" 20 && ok blowup_default_bounded || bad blowup_default_bounded "$dt s"
+# (two bands: the first iteration's cascade takes seconds; with the default
+# 16 its band cascades are about 0.3 s each, so a fast host ended the run)
 expect_fail blowup_wall_time 3 'ran longer than max_iter_seconds = 0.3 s' \
-    "$R" run --model sca --size 150x150 --iters 10 --set theta_r=0.001 --set q0=1e6 --set max_topples=1e18 \
-    --set max_iter_seconds=0.3 --frames 0 --quiet --out bw
+    "$R" run --model sca --size 150x150 --iters 10 --set bands=2 --set theta_r=0.001 --set q0=1e6 \
+    --set max_topples=1e18 --set max_iter_seconds=0.3 --frames 0 --quiet --out bw
 grep -q '^reason = blowup$' bw.part/last.ini && grep -q '^bonds_stable = 0$' bw.part/last.ini &&
     ok blowup_last_ini || bad blowup_last_ini "$(cat bw.part/last.ini 2>&1)"
 
