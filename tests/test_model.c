@@ -923,6 +923,71 @@ static void test_parallel_active_threads(test_ctx *t)
     }
 }
 
+/* observe_team and lattice_export_team give observe's figures and
+ * lattice_export's copy, bit for bit, for teams of 1 to 8 (more threads
+ * than rows included), on random lattices and on ones holding a NaN or an
+ * infinity; sim_observe and sim_export on a coloured run the same. */
+static void test_parallel_observe_team(test_ctx *t)
+{
+    const int shapes[][2] = {{3, 3}, {17, 5}, {150, 150}, {97, 61}, {8, 200}};
+    uint64_t r = 12345;
+    for (size_t k = 0; k < sizeof shapes / sizeof *shapes; k++) {
+        for (int special = 0; special < 3; special++) {
+            const int W = shapes[k][0], H = shapes[k][1];
+            lattice L;
+            CHECK(t, lattice_init(&L, W, H) == 0);
+            for (int y = 0; y < H; y++)
+                for (int x = 0; x < W; x++) {
+                    r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+                    *lat_at(&L, x, y) = (height_t)((double)(r >> 11) * 0x1p-53 * 10.0 - 3.0);
+                }
+            if (special)
+                *lat_at(&L, W / 2, H - 1) = special == 1 ? (height_t)NAN : (height_t)INFINITY;
+            observables a, b;
+            observe(&L, &a);
+            double *d1 = malloc((size_t)W * H * sizeof *d1), *d2 = malloc((size_t)W * H * sizeof *d2);
+            lattice_export(&L, d1);
+            int same = 1, copied = 1;
+            for (int T = 1; T <= 8; T++) {
+                memset(&b, 0x55, sizeof b);
+                observe_team(&L, T, &b);
+                same &= memcmp(&a.hmax, &b.hmax, sizeof a.hmax) == 0 &&
+                        memcmp(&a.hmin, &b.hmin, sizeof a.hmin) == 0 &&
+                        memcmp(&a.relief, &b.relief, sizeof a.relief) == 0 &&
+                        memcmp(&a.mean, &b.mean, sizeof a.mean) == 0 &&
+                        memcmp(&a.mass, &b.mass, sizeof a.mass) == 0 &&
+                        memcmp(&a.rough, &b.rough, sizeof a.rough) == 0 && a.finite == b.finite;
+                memset(d2, 0, (size_t)W * H * sizeof *d2);
+                lattice_export_team(&L, d2, T);
+                copied &= memcmp(d1, d2, (size_t)W * H * sizeof *d1) == 0;
+            }
+            CHECK(t, same && copied && a.finite == !special);
+            free(d1);
+            free(d2);
+            lattice_free(&L);
+        }
+    }
+    ripples_params p = base_params(MODEL_SCA, 96, 64);
+    p.scheme = SCHEME_COLOURED;
+    p.threads = 3;
+    p.iters = scale(300000);
+    sim s;
+    CHECK(t, sim_init(&s, &p, NULL) == 0);
+    CHECK(t, sim_advance(&s, p.iters, p.iters) == 0);
+    observables a, b;
+    observe(&s.L, &a);
+    sim_observe(&s, &b);
+    CHECK(t, s.nthreads == 3 && memcmp(&a.mass, &b.mass, sizeof a.mass) == 0 &&
+                 memcmp(&a.rough, &b.rough, sizeof a.rough) == 0 && a.hmax == b.hmax);
+    double *d1 = malloc(96 * 64 * sizeof *d1), *d2 = malloc(96 * 64 * sizeof *d2);
+    lattice_export(&s.L, d1);
+    sim_export(&s, d2);
+    CHECK(t, memcmp(d1, d2, 96 * 64 * sizeof *d1) == 0);
+    free(d1);
+    free(d2);
+    sim_free(&s);
+}
+
 /* The coloured geometry: even band counts, >= 2 rows, else refused. */
 static void test_parallel_geometry(test_ctx *t)
 {
@@ -1205,6 +1270,7 @@ static const test_case cases[] = {
     {"parallel_threads_no", test_parallel_threads_no},
     {"parallel_threads_no_shift", test_parallel_threads_no_shift},
     {"parallel_active_threads", test_parallel_active_threads},
+    {"parallel_observe_team", test_parallel_observe_team},
     {"parallel_lanes_resolve", test_parallel_lanes_resolve},
     {"parallel_lanes_no", test_parallel_lanes_no},
     {"parallel_lanes_sca", test_parallel_lanes_sca},

@@ -4,6 +4,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 void *calloc_lines(size_t bytes)
 {
@@ -63,17 +66,43 @@ void lattice_free(lattice *L)
     memset(L, 0, sizeof *L);
 }
 
-#ifdef RIPPLES_FLOAT
-void lattice_export(const lattice *L, double *dense)
+/* lattice_export of rows [y0, y1). */
+static void export_rows(const lattice *L, double *dense, int y0, int y1)
 {
-    for (int y = 0; y < L->H; y++) {
+    for (int y = y0; y < y1; y++) {
+#ifdef RIPPLES_FLOAT
         const height_t *r = lat_at(L, 0, y);
         double *d = dense + (size_t)y * L->W;
         for (int x = 0; x < L->W; x++)
             d[x] = r[x];
+#else
+        /* double storage: the rows are the dense rows, byte for byte */
+        memcpy(dense + (size_t)y * L->W, lat_at(L, 0, y), (size_t)L->W * sizeof(double));
+#endif
     }
 }
 
+void lattice_export(const lattice *L, double *dense)
+{
+    export_rows(L, dense, 0, L->H);
+}
+
+void lattice_export_team(const lattice *L, double *dense, int threads)
+{
+#ifdef _OPENMP
+#pragma omp parallel num_threads(threads) if (threads > 1)
+    {
+        int y0, y1;
+        lat_team_rows(omp_get_thread_num(), omp_get_num_threads(), L->H, &y0, &y1);
+        export_rows(L, dense, y0, y1);
+    }
+#else
+    (void)threads;
+    lattice_export(L, dense);
+#endif
+}
+
+#ifdef RIPPLES_FLOAT
 void lattice_import(lattice *L, const double *dense)
 {
     for (int y = 0; y < L->H; y++) {
@@ -84,13 +113,6 @@ void lattice_import(lattice *L, const double *dense)
     }
 }
 #else
-/* double storage: the rows are the dense rows, byte for byte */
-void lattice_export(const lattice *L, double *dense)
-{
-    for (int y = 0; y < L->H; y++)
-        memcpy(dense + (size_t)y * L->W, lat_at(L, 0, y), (size_t)L->W * sizeof(double));
-}
-
 void lattice_import(lattice *L, const double *dense)
 {
     for (int y = 0; y < L->H; y++)

@@ -52,6 +52,17 @@ enum {
     LAT_EDGE_YM = 1 << 7  /* the -y bond leaves the running band's window */
 };
 
+/* The rows [*y0, *y1) of thread t of a team of T that works on whole
+ * rows of an H-row lattice: the contiguous share that the coloured scheme's
+ * thread t also updates (scheme_coloured.c, run_phase_share), so that a
+ * pass over the lattice between two advances finds each row in the cache
+ * of the core that wrote it. */
+static inline void lat_team_rows(int t, int T, int H, int *y0, int *y1)
+{
+    *y0 = (int)((int64_t)t * H / T);
+    *y1 = (int)((int64_t)(t + 1) * H / T);
+}
+
 typedef struct {
     int W, H;
     ptrdiff_t stride;
@@ -80,6 +91,10 @@ static inline height_t *lat_at(const lattice *L, int x, int y)
  * (the float build widens on export, exactly, and rounds to nearest on import). */
 void lattice_export(const lattice *L, double *dense);
 void lattice_import(lattice *L, const double *dense);
+
+/* lattice_export by an OpenMP team of `threads` (1: the caller's thread
+ * alone), thread t copying rows lat_team_rows(t, T): the same copy. */
+void lattice_export_team(const lattice *L, double *dense, int threads);
 
 /* FNV-1a 64-bit hash of the stored heights' bytes in row-major order (padding
  * excluded): equal lattices, equal checksum, whatever the stride.  The bytes

@@ -2,6 +2,10 @@
 #include "observe.h"
 
 #include <math.h>
+#include <stdlib.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #if defined(__SSE2__) && !defined(RIPPLES_FLOAT)
 #include <emmintrin.h>
@@ -196,36 +200,98 @@ static double row_sq_dev(const height_t *r, int n, int avx, double mean)
     return t;
 }
 
+/* The row-order accumulation of observe's first pass: the Kahan sum of
+ * the row sums (mass drift is a test), the extremes, finiteness. */
+typedef struct {
+    double sum, comp, hmax, hmin;
+    int finite;
+} row_acc;
+
+static row_acc acc_start(void)
+{
+    row_acc a = {0.0, 0.0, -HUGE_VAL, HUGE_VAL, 1};
+    return a;
+}
+
+static void acc_row(row_acc *a, double rs, double rmax, double rmin)
+{
+    if (!isfinite(rs))
+        a->finite = 0;
+    const double yk = rs - a->comp;
+    const double tk = a->sum + yk;
+    a->comp = (tk - a->sum) - yk;
+    a->sum = tk;
+    a->hmax = rmax > a->hmax ? rmax : a->hmax;
+    a->hmin = rmin < a->hmin ? rmin : a->hmin;
+}
+
+static void acc_finish(const row_acc *a, double n, double ss, observables *o)
+{
+    o->hmax = a->hmax;
+    o->hmin = a->hmin;
+    o->relief = a->hmax - a->hmin;
+    o->mass = a->sum;
+    o->mean = a->sum / n;
+    o->rough = sqrt(ss / n);
+    o->finite = a->finite && isfinite(a->hmax) && isfinite(a->hmin);
+}
+
 void observe(const lattice *L, observables *o)
 {
     const int avx = obs_avx();
-    double hmax = -HUGE_VAL, hmin = HUGE_VAL;
-    double sum = 0.0, comp = 0.0;  /* Kahan sum over row sums: mass drift is a test */
-    int finite = 1;
+    row_acc a = acc_start();
     for (int y = 0; y < L->H; y++) {
         double rs, rmax, rmin;
         row_stats(lat_at(L, 0, y), L->W, avx, &rs, &rmax, &rmin);
-        if (!isfinite(rs))
-            finite = 0;
-        double yk = rs - comp;
-        double tk = sum + yk;
-        comp = (tk - sum) - yk;
-        sum = tk;
-        hmax = rmax > hmax ? rmax : hmax;
-        hmin = rmin < hmin ? rmin : hmin;
+        acc_row(&a, rs, rmax, rmin);
     }
     const double n = (double)L->W * (double)L->H;
-    const double mean = sum / n;
+    const double mean = a.sum / n;
     double ss = 0.0;
     for (int y = 0; y < L->H; y++)
         ss += row_sq_dev(lat_at(L, 0, y), L->W, avx, mean);
-    o->hmax = hmax;
-    o->hmin = hmin;
-    o->relief = hmax - hmin;
-    o->mass = sum;
-    o->mean = mean;
-    o->rough = sqrt(ss / n);
-    o->finite = finite && isfinite(hmax) && isfinite(hmin);
+    acc_finish(&a, n, ss, o);
+}
+
+void observe_team(const lattice *L, int threads, observables *o)
+{
+#ifdef _OPENMP
+    const int H = L->H;
+    double *const rs = threads > 1 ? malloc(4 * (size_t)H * sizeof *rs) : NULL;
+    if (!rs) {
+        observe(L, o);
+        return;
+    }
+    double *const rmax = rs + H, *const rmin = rmax + H, *const ss = rmin + H;
+    const int avx = obs_avx();
+    const double n = (double)L->W * (double)H;
+    row_acc a = acc_start();
+    double mean = 0.0;
+#pragma omp parallel num_threads(threads)
+    {
+        int y0, y1;
+        lat_team_rows(omp_get_thread_num(), omp_get_num_threads(), H, &y0, &y1);
+        for (int y = y0; y < y1; y++)
+            row_stats(lat_at(L, 0, y), L->W, avx, &rs[y], &rmax[y], &rmin[y]);
+#pragma omp barrier
+#pragma omp single
+        {
+            for (int y = 0; y < H; y++)
+                acc_row(&a, rs[y], rmax[y], rmin[y]);
+            mean = a.sum / n;
+        } /* its barrier publishes the mean */
+        for (int y = y0; y < y1; y++)
+            ss[y] = row_sq_dev(lat_at(L, 0, y), L->W, avx, mean);
+    }
+    double sq = 0.0;
+    for (int y = 0; y < H; y++)
+        sq += ss[y];
+    free(rs);
+    acc_finish(&a, n, sq, o);
+#else
+    (void)threads;
+    observe(L, o);
+#endif
 }
 
 double max_bond_slope(const lattice *L)

@@ -20,6 +20,13 @@ typedef struct {
 /* Measures *o on lattice L. */
 void observe(const lattice *L, observables *o);
 
+/* observe with an OpenMP team of `threads` (1: the caller's thread alone):
+ * thread t of T measures rows lat_team_rows(t, T) (lattice.h), and the
+ * rows' sums, extremes and squared deviations are combined in row order,
+ * as observe combines them, so *o is observe's, bit for bit, for any team.
+ * Where the memory for the rows' figures cannot be had it is observe. */
+void observe_team(const lattice *L, int threads, observables *o);
+
 /* Largest |h_i - h_j| over all 4-neighbour bonds: after an SCA cascade it is
  * at most tan(theta_r) + tau. */
 double max_bond_slope(const lattice *L);

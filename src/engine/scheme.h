@@ -23,6 +23,7 @@
 #include "cascade.h"
 #include "lattice.h"
 #include "model.h"
+#include "observe.h"
 #include "params.h"
 #include "rng.h"
 
@@ -46,6 +47,8 @@ typedef struct {
     aval_stats aval;       /* SCA: the cascades of the iterations (cascade.h) */
     int unstable;          /* 1: a stop cut a cascade (or a sync step) half-way: the state
                             * is a valid lattice, but bonds may be unstable */
+    int nthreads;          /* coloured and sync: the threads of their parallel regions
+                            * (p->threads, or OpenMP's count); serial: 1 */
     int active_threads;    /* coloured and sync: threads an advance may use (< 1: all) */
     char err[256];         /* the reason of the last failure */
 } sim;
@@ -106,13 +109,25 @@ int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end);
  * other work for a while.  The serial scheme ignores it. */
 void sim_set_threads(sim *s, int n);
 
-/* The team of a parallel scheme with `nthreads` threads for its next
- * region: nthreads, or fewer where sim_set_threads asks. */
-static inline int sim_team_size(const sim *s, int nthreads)
+/* The team of the scheme's next parallel region: s->nthreads, or fewer
+ * where sim_set_threads asks (1 for the serial scheme). */
+static inline int sim_team_size(const sim *s)
 {
     const int n = s->active_threads;
-    return n >= 1 && n < nthreads ? n : nthreads;
+    return n >= 1 && n < s->nthreads ? n : s->nthreads;
 }
+
+/* observe (observe.h) on the sim's lattice with the scheme's team
+ * (observe_team): each thread measures the rows its share of the coloured
+ * scheme's bands keeps in its own cache, so that a caller between two
+ * advances does not pull the other threads' rows across cores (which they
+ * would then have to take back).  The same figures, bit for bit, for any
+ * team. */
+void sim_observe(const sim *s, observables *o);
+
+/* lattice_export of the sim's lattice with the scheme's team, as
+ * sim_observe (lattice_export_team). */
+void sim_export(const sim *s, double *dense);
 
 void sim_free(sim *s);
 

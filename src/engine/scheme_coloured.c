@@ -44,7 +44,7 @@ typedef union {
 _Static_assert(sizeof(worklist) <= 128, "padded_worklist must hold a worklist");
 
 struct coloured {
-    int nb, margin, nthreads;
+    int nb, margin;
     int lanes;               /* bands one thread advances at once (lanes.h): 1, 4 or 8 */
     int stream_next;         /* 1: a band asks for its successor's rows (next_band_rows) */
     int *lo, *rows;          /* [nb] first row (before the shift) and row count */
@@ -56,7 +56,7 @@ struct coloured {
     uint64_t *topples;       /* [nb] topples of the current phase */
     aval_stats *aval;        /* [nb] cascades of the current phase */
     int *failed;             /* [nb] the band's loop outcome if not 0 (sca_updates_k) */
-    padded_worklist *twl;    /* [nthreads * lanes] worklists: thread t's lane l at t lanes + l */
+    padded_worklist *twl;    /* [s->nthreads * lanes] worklists: thread t's lane l at t lanes + l */
 };
 
 int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t *phase_len)
@@ -123,15 +123,10 @@ int coloured_init(sim *s)
     C->nb = nb;
     C->margin = margin;
     C->lanes = lanes;
-#ifdef _OPENMP
-    C->nthreads = p->threads > 0 ? p->threads : omp_get_max_threads();
-#else
-    C->nthreads = 1;
-#endif
     /* a thread's share of the lattice past its L2 cache leaves each band's
      * rows to be fetched again every phase; within it the hints would only
      * cost instructions */
-    C->stream_next = (double)p->W * p->H * (sizeof(height_t) + 1) / C->nthreads >
+    C->stream_next = (double)p->W * p->H * (sizeof(height_t) + 1) / s->nthreads >
                      (double)cache_l2_bytes();
     C->lo = calloc((size_t)nb, sizeof *C->lo);
     C->rows = calloc((size_t)nb, sizeof *C->rows);
@@ -142,7 +137,7 @@ int coloured_init(sim *s)
     C->topples = calloc((size_t)nb, sizeof *C->topples);
     C->aval = calloc((size_t)nb, sizeof *C->aval);
     C->failed = calloc((size_t)nb, sizeof *C->failed);
-    C->twl = calloc_lines((size_t)C->nthreads * (size_t)C->lanes * sizeof *C->twl);
+    C->twl = calloc_lines((size_t)s->nthreads * (size_t)C->lanes * sizeof *C->twl);
     if (!C->lo || !C->rows || !C->len || !C->budget || !C->defer || !C->ndefer ||
         !C->topples || !C->aval || !C->failed || !C->twl)
         goto oom;
@@ -160,7 +155,7 @@ int coloured_init(sim *s)
             goto oom;
     }
     const size_t window = (size_t)(max_rows + 2 * margin) * (size_t)p->W;
-    for (int i = 0; i < C->nthreads * C->lanes; i++) {
+    for (int i = 0; i < s->nthreads * C->lanes; i++) {
         if (worklist_init(&C->twl[i].w, window) != 0)
             goto oom;
     }
@@ -177,7 +172,7 @@ void coloured_free(sim *s)
         return;
     for (int b = 0; C->defer && b < C->nb; b++)
         free(C->defer[b]);
-    for (int i = 0; C->twl && i < C->nthreads * C->lanes; i++)
+    for (int i = 0; C->twl && i < s->nthreads * C->lanes; i++)
         worklist_free(&C->twl[i].w);
     free(C->lo);
     free(C->rows);
@@ -454,7 +449,7 @@ static void coloured_no_phases(sim *s, uint64_t t_stop, uint64_t t_end)
         C->budget[b] = C->len[b];
     const uint64_t phase0 = s->phase;
 #ifdef _OPENMP
-#pragma omp parallel num_threads(sim_team_size(s, C->nthreads))
+#pragma omp parallel num_threads(sim_team_size(s))
     {
         const int tid = omp_get_thread_num(), T = omp_get_num_threads();
         for (uint64_t p = phase0; p < phase0 + k; p++) {
@@ -491,7 +486,7 @@ int coloured_advance(sim *s, uint64_t t_stop, uint64_t t_end)
         const uint64_t done = set_budgets(C, colour, left < C->plen[colour] ? left : C->plen[colour]);
         const uint64_t phase = s->phase;
 #ifdef _OPENMP
-#pragma omp parallel num_threads(sim_team_size(s, C->nthreads))
+#pragma omp parallel num_threads(sim_team_size(s))
         run_phase_share(s, C, phase, omp_get_thread_num(), omp_get_num_threads());
 #else
         run_phase_share(s, C, phase, 0, 1);

@@ -35,7 +35,6 @@
  * height_t once, when creep stores the new heights). */
 struct sync_state {
     double *g;
-    int nthreads;
 };
 
 int sync_init(sim *s)
@@ -51,11 +50,6 @@ int sync_init(sim *s)
         snprintf(s->err, sizeof s->err, "sync scheme: out of memory");
         return -1;
     }
-#ifdef _OPENMP
-    S->nthreads = s->p->threads > 0 ? s->p->threads : omp_get_max_threads();
-#else
-    S->nthreads = 1;
-#endif
     return 0;
 }
 
@@ -127,7 +121,7 @@ RIPPLES_HOT_INLINE int sync_step_k(sim *s, const int fast)
     const int H = L->H;
     int cut = 0;
 #ifdef _OPENMP
-#pragma omp parallel num_threads(sim_team_size(s, s->syn->nthreads))
+#pragma omp parallel num_threads(sim_team_size(s))
 #endif
     {
 #ifdef _OPENMP

@@ -3,6 +3,9 @@
 
 #include <stdio.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "observe.h"
 
@@ -30,6 +33,11 @@ int sim_init_stop(sim *s, const ripples_params *p, const double *init,
 {
     memset(s, 0, sizeof *s);
     s->p = p;
+    s->nthreads = 1;
+#ifdef _OPENMP
+    if (p->scheme != SCHEME_SERIAL)
+        s->nthreads = p->threads > 0 ? p->threads : omp_get_max_threads();
+#endif
     model_coeffs_init(&s->c, p);
     s->c.stop = stop;
     if (lattice_init(&s->L, p->W, p->H) != 0) {
@@ -83,6 +91,16 @@ int sim_init_stop(sim *s, const ripples_params *p, const double *init,
 void sim_set_threads(sim *s, int n)
 {
     s->active_threads = n;
+}
+
+void sim_observe(const sim *s, observables *o)
+{
+    observe_team(&s->L, sim_team_size(s), o);
+}
+
+void sim_export(const sim *s, double *dense)
+{
+    lattice_export_team(&s->L, dense, sim_team_size(s));
 }
 
 int sim_advance(sim *s, uint64_t t_stop, uint64_t t_end)

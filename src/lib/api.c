@@ -274,7 +274,7 @@ static int check_heights(ripples_sim *h, const observables *o)
  * blow-up blows the handle up.  Returns RIPPLES_OK or RIPPLES_EBLOWUP. */
 static int check_live(ripples_sim *h, observables *ob)
 {
-    observe(&h->s.L, ob);
+    sim_observe(&h->s, ob);
     if (check_heights(h, ob) != 0) {
         h->blown = 1;
         return RIPPLES_EBLOWUP;
@@ -366,7 +366,7 @@ int ripples_lattice_stats(const ripples_sim *h, ripples_stats *out)
     if (!h->started)
         return RIPPLES_ESTATE;
     observables ob;
-    observe(&h->s.L, &ob);
+    sim_observe(&h->s, &ob);
     copy_stats(&ob, out);
     return RIPPLES_OK;
 }
@@ -467,7 +467,7 @@ int ripples_copy_heights(const ripples_sim *h, double *out)
 {
     if (!h->started)
         return RIPPLES_ESTATE;
-    lattice_export(&h->s.L, out);
+    sim_export(&h->s, out);
     return RIPPLES_OK;
 }
 
@@ -521,7 +521,7 @@ int ripples_observe(ripples_sim *h, double prominence, ripples_measures *out)
     double *dense = malloc(n * sizeof *dense);
     if (!dense)
         return fail(h, RIPPLES_ENOMEM, "out of memory");
-    lattice_export(&h->s.L, dense);
+    sim_export(&h->s, dense);
     const int rc = ripples_analyze(dense, h->s.L.W, h->s.L.H, h->s.L.W, prominence, out, h->err,
                                    sizeof h->err);
     free(dense);
