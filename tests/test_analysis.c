@@ -339,10 +339,12 @@ static char *slurp(const char *path)
  * 0: measured in each step; 1: by the worker; delay_us: the worker slowed,
  * so that the driver measures jobs itself, and again those the worker has
  * taken, or past 0.25 s stops it; step_us: the simulation's time between
- * two steps), into `dir`; commit 0 leaves the files as .part.  Returns 0
- * when every call succeeded; *summary gets sampler_summary's text. */
+ * two steps; team: sampler_open's, where team > 1 the jobs of two steps in
+ * three go to the team and the third to the worker), into `dir`; commit 0
+ * leaves the files as .part.  Returns 0 when every call succeeded;
+ * *summary gets sampler_summary's text. */
 static int sampler_pass(const char *dir, int async, unsigned delay_us, unsigned step_us,
-                        int commit, char **summary)
+                        int team, int commit, char **summary)
 {
     ripples_params p;
     memset(&p, 0, sizeof p);
@@ -354,7 +356,7 @@ static int sampler_pass(const char *dir, int async, unsigned delay_us, unsigned 
     p.track_grace = 2;
     sampler sm;
     char err[512];
-    if (sampler_open(&sm, &p, dir, async, err, sizeof err) != 0)
+    if (sampler_open(&sm, &p, dir, async, team, err, sizeof err) != 0)
         return -1;
     sampler_test_delay(&sm, delay_us);
     double *h = malloc((size_t)SW * SH * sizeof *h);
@@ -364,6 +366,8 @@ static int sampler_pass(const char *dir, int async, unsigned delay_us, unsigned 
         double rough;
         drifting(h, step, &rough, &rs);
         const uint64_t t = (uint64_t)step * SDT;
+        if (team > 1)
+            sampler_test_team_limit(&sm, step % 3 ? 1.0 : 0.0);
         if (sampler_due(&sm, t))
             rc = sampler_step(&sm, t, h, rough, err, sizeof err);
         if (rc == 0 && step < SSTEPS && sampler_next_stop(&sm, t) < t + SDT)
@@ -386,19 +390,21 @@ static int sampler_pass(const char *dir, int async, unsigned delay_us, unsigned 
 
 /* The same files, byte for byte, whichever thread measured each job: in
  * each step; by a worker that keeps up; by a slow one whose jobs the
- * driver takes; by a stalled one that the driver stops. */
+ * driver takes; by a stalled one that the driver stops; by a team of two
+ * in each step; by a team and a slow worker in turn. */
 static void test_sampler_async_identical(test_ctx *t)
 {
-    enum { PASSES = 4 };
+    enum { PASSES = 6 };
     char dirs[PASSES][64];
     char *obs[PASSES], *def[PASSES], *sum[PASSES];
-    const int async[PASSES] = {0, 1, 1, 1};
-    const unsigned delay[PASSES] = {0, 0, 4000, 400000}, step[PASSES] = {0, 1000, 0, 3000};
+    const int async[PASSES] = {0, 1, 1, 1, 0, 1}, team[PASSES] = {1, 1, 1, 1, 2, 2};
+    const unsigned delay[PASSES] = {0, 0, 4000, 400000, 0, 4000};
+    const unsigned step[PASSES] = {0, 1000, 0, 3000, 0, 0};
     for (int i = 0; i < PASSES; i++) {
         snprintf(dirs[i], sizeof dirs[i], "/tmp/ripples-sampler-XXXXXX");
         CHECK(t, mkdtemp(dirs[i]) != NULL);
         sum[i] = NULL;
-        CHECK(t, sampler_pass(dirs[i], async[i], delay[i], step[i], 1, &sum[i]) == 0);
+        CHECK(t, sampler_pass(dirs[i], async[i], delay[i], step[i], team[i], 1, &sum[i]) == 0);
         char path[128];
         snprintf(path, sizeof path, "%s/observables.csv", dirs[i]);
         obs[i] = slurp(path);
@@ -451,8 +457,8 @@ static void test_sampler_async_part(test_ctx *t)
     char full[64] = "/tmp/ripples-sampler-XXXXXX", part[64] = "/tmp/ripples-sampler-XXXXXX";
     CHECK(t, mkdtemp(full) != NULL && mkdtemp(part) != NULL);
     char *sum = NULL;
-    CHECK(t, sampler_pass(full, 0, 0, 0, 1, &sum) == 0);
-    CHECK(t, sampler_pass(part, 1, 2000, 0, 0, NULL) == 0);
+    CHECK(t, sampler_pass(full, 0, 0, 0, 1, 1, &sum) == 0);
+    CHECK(t, sampler_pass(part, 1, 2000, 0, 1, 0, NULL) == 0);
     char a[128], b[128];
     snprintf(a, sizeof a, "%s/observables.csv", full);
     snprintf(b, sizeof b, "%s/observables.csv.part", part);

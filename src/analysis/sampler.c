@@ -49,6 +49,14 @@
  * taking a thread from the simulation for them cost more than it gave. */
 #define WANT_CORE_SECONDS 0.01
 #define WANT_CORE_JOB_SECONDS 0.02
+/* A job that the caller's team measured in less than this is measured at
+ * once by the team (sampler_open): where a sample is short, the worker
+ * could only take its time from the simulation's threads, whose barriers
+ * leave less idle time than the samples need, and each of its turns costs
+ * them a preemption and their caches; the team's sections cost less.
+ * Longer jobs go to the worker, which overlaps them with the simulation
+ * (and may be handed a core: sampler_wants_core). */
+#define TEAM_JOB_SECONDS 0.005
 
 /* What measuring a job gives: everything a row and a tracker update need. */
 typedef struct {
@@ -201,25 +209,37 @@ static void queue_release(sampler_queue *q)
  * may measure two jobs at once, and either of them any job.  With a drift
  * snapshot the wavelength comes from the row transforms the drift makes of
  * h anyway (pattern_shift_spectrum): the same value as measuring each
- * apart. */
-static void measure(int W, int H, const sampler_job *j, double *power, job_result *r)
+ * apart.  Its three independent parts (the drift and the wavelength, sigma
+ * and the crest density, the crest lines) are sections of a team of
+ * `threads` (1: the caller's thread alone, in that order); each is the
+ * same call on the same inputs, so the results do not depend on the team. */
+static void measure(int W, int H, const sampler_job *j, double *power, job_result *r,
+                    int threads)
 {
     const double *h = j->h, prom = 0.5 * j->rough; /* ripples analyze's default */
     memset(r, 0, sizeof *r);
     r->rc_drift = -1;
     r->drift = NAN;
     r->sig = NAN;
-    if (j->due & 1) {
-        int have_power = 0;
-        if (j->lagged)
-            r->rc_drift = pattern_shift_spectrum(j->pre, h, W, H, &r->drift, &r->q, power,
-                                                 &have_power);
-        r->lambda = have_power ? analysis_wavelength_of(power, h, W, H, &r->k)
-                               : analysis_wavelength(h, W, H, &r->k);
-        r->rc_sig = analysis_sigma_density(h, W, H, prom, &r->sig, &r->sd, &r->nrip, &r->density);
+#pragma omp parallel sections num_threads(threads) if (threads > 1)
+    {
+#pragma omp section
+        if (j->due & 1)
+            r->rc_sig = analysis_sigma_density(h, W, H, prom, &r->sig, &r->sd, &r->nrip,
+                                               &r->density);
+#pragma omp section
+        if (j->due & 3)
+            r->rc_cr = crests_measure(h, W, H, prom, &r->cr);
+#pragma omp section
+        if (j->due & 1) {
+            int have_power = 0;
+            if (j->lagged)
+                r->rc_drift = pattern_shift_spectrum(j->pre, h, W, H, &r->drift, &r->q, power,
+                                                     &have_power);
+            r->lambda = have_power ? analysis_wavelength_of(power, h, W, H, &r->k)
+                                   : analysis_wavelength(h, W, H, &r->k);
+        }
     }
-    if (j->due & 3)
-        r->rc_cr = crests_measure(h, W, H, prom, &r->cr);
 }
 
 /* Writes job j's results *r: its observables.csv row, its drift into the
@@ -309,7 +329,7 @@ static void *worker_main(void *arg)
                 nanosleep(&d, NULL);
             }
             const double t0 = now_seconds();
-            measure(q->W, q->H, j, power, &j->wr);
+            measure(q->W, q->H, j, power, &j->wr, 1);
             j->wr_seconds = now_seconds() - t0;
             expect = JOB_WORKER;
             if (!atomic_compare_exchange_strong(&j->state, &expect, JOB_DONE))
@@ -337,12 +357,13 @@ static void take_back(sampler_queue *q)
 }
 
 /* Measures job j (moved to JOB_DRIVER by the caller) on the driver's
- * thread, into its dr, timing it for the waits; returns its dr. */
-static job_result *measure_here(sampler *sm, sampler_job *j)
+ * thread, or its team of `threads`, into its dr, timing it for the waits
+ * and for TEAM_JOB_SECONDS; returns its dr. */
+static job_result *measure_here(sampler *sm, sampler_job *j, int threads)
 {
     sampler_queue *q = sm->q;
     const double t0 = now_seconds();
-    measure(q->W, q->H, j, sm->power, &j->dr);
+    measure(q->W, q->H, j, sm->power, &j->dr, threads);
     q->job_seconds = now_seconds() - t0;
     return &j->dr;
 }
@@ -364,7 +385,7 @@ static int help(sampler *sm)
         sampler_job *l = q->fifo[(q->head + k) % q->cap];
         int expect = JOB_QUEUED;
         if (atomic_compare_exchange_strong(&l->state, &expect, JOB_DRIVER)) {
-            measure_here(sm, l);
+            measure_here(sm, l, 1);
             return 1;
         }
     }
@@ -391,7 +412,7 @@ static job_result *need(sampler *sm, sampler_job *j)
             return &j->dr;
         if ((s == JOB_QUEUED || now_seconds() >= until) &&
             atomic_compare_exchange_strong(&j->state, &s, JOB_DRIVER))
-            return measure_here(sm, j);
+            return measure_here(sm, j, 1);
         if (s == JOB_WORKER && atomic_load(&j->state) == JOB_WORKER) {
             if (help(sm)) { /* the wait starts again from here */
                 until = wait_until(q);
@@ -500,11 +521,13 @@ static sampler_queue *queue_new(int W, int H)
     return q;
 }
 
-int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, char *err,
-                 size_t errlen)
+int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, int team,
+                 char *err, size_t errlen)
 {
     memset(sm, 0, sizeof *sm);
     sm->p = p;
+    sm->team = team;
+    sm->team_limit = TEAM_JOB_SECONDS;
     const uint64_t mcs = (uint64_t)p->W * (uint64_t)p->H;
     /* a drift over one MCS stays well under half a wavelength at the defaults
      * (docs/observables.md); never more than half the sampling interval */
@@ -634,11 +657,16 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
         drop_all(q);
         return -1;
     }
-    /* without a worker the job is measured before this returns: it reads
-     * the caller's heights */
+    /* a job not handed to the worker is measured before this returns: it
+     * reads the caller's heights.  A short one is measured by the team,
+     * after the earlier jobs (their results are written in order). */
+    const int at_once = sm->team > 1 && q->job_seconds < sm->team_limit;
+    const int hand = q->async && !at_once;
+    if (at_once && write_ready(sm, 1, err, errlen) != 0)
+        return -1;
     sampler_job *j = calloc(1, sizeof *j);
-    double *c = j && q->async ? buf_new(q, h) : NULL;
-    if (!j || (q->async && !c)) {
+    double *c = j && hand ? buf_new(q, h) : NULL;
+    if (!j || (hand && !c)) {
         free(j);
         snprintf(err, errlen, "out of memory for the observables");
         return -1;
@@ -662,18 +690,22 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
         sm->next_track = (t / p->track_every + 1) * p->track_every;
     q->fifo[(q->head + q->n) % q->cap] = j;
     q->n++;
+    if (at_once) {
+        atomic_store(&j->state, JOB_DRIVER);
+        measure_here(sm, j, sm->team);
+    }
     if (q->async && stalled(q))
         stop_worker(q);
     /* to the worker while it holds fewer than cap: what a starved one holds
      * stays bounded */
-    if (q->async && q->out < q->cap && spsc_push(&q->todo, j)) {
+    if (hand && q->async && q->out < q->cap && spsc_push(&q->todo, j)) {
         j->handed = 1;
         j->t_handed = now_seconds();
         if (q->out++ == 0) /* the worker's clock starts with its first job */
             q->progress_t = now_seconds();
         sem_post(&q->todo_sem);
     }
-    return write_ready(sm, !q->async, err, errlen);
+    return write_ready(sm, !(hand && q->async), err, errlen);
 }
 
 /* Contract in sampler.h. */
@@ -702,6 +734,11 @@ int sampler_drain(sampler *sm, char *err, size_t errlen)
 void sampler_test_delay(sampler *sm, unsigned us)
 {
     atomic_store(&sm->q->delay_us, us);
+}
+
+void sampler_test_team_limit(sampler *sm, double seconds)
+{
+    sm->team_limit = seconds;
 }
 
 int sampler_drift(sampler *sm, double *drift, char *err, size_t errlen)

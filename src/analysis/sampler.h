@@ -28,7 +28,10 @@
  * usual time; while it waits for the worker's, it measures the later jobs
  * the worker has not taken.  A worker that gives nothing back for a quarter of a second
  * (other processes hold every core) is stopped, and the driver measures
- * every job from then on.
+ * every job from then on.  Short jobs (small lattices) are the exception:
+ * the simulation's threads leave less idle time than their samples take,
+ * so a worker could only take it from them, at a preemption each time; the
+ * simulation's own team, idle between advances, measures them at once.
  */
 #ifndef RIPPLES_SAMPLER_H
 #define RIPPLES_SAMPLER_H
@@ -61,6 +64,8 @@ typedef struct {
     double drift_sum;        /* cells, over the samples with a drift */
     double drift_time;       /* iterations those drifts span */
     int samples;
+    int team;                /* threads of the caller's team (sampler_open) */
+    double team_limit;       /* a job shorter than this goes to the team */
     sampler_queue *q;        /* NULL: not open */
     double *power;           /* W/2+1: the driver's scratch for a spectrum */
     gsl_error_handler_t *gsl_old; /* GSL's error handler before sampler_open */
@@ -76,11 +81,15 @@ double sampler_copy_bytes(int W, int H);
  * thread when `async` (and one can be started, and a sample's two copies
  * of the heights take at most 64 MiB: lattices up to 2048 x 2048; else
  * every job is measured in sampler_step, from the caller's heights).
- * GSL's error handler stays off until sampler_free, so that no thread sets
+ * `team`: the threads of an OpenMP team that the caller leaves idle
+ * between its calls of sampler_step, such as the simulation's (1: none);
+ * where it is 2 or more, a job that took it less than a few milliseconds
+ * the last time is measured at once by that team instead of the worker,
+ * the results the same.  GSL's error handler stays off until sampler_free, so that no thread sets
  * it while another measures (drift.h).  Returns 0, or -1 with a message in
  * err. */
-int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, char *err,
-                 size_t errlen);
+int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, int team,
+                 char *err, size_t errlen);
 
 /* The smallest iteration > t at which the sampler needs the driver to stop
  * (UINT64_MAX if none before the end of the run). */
@@ -137,6 +146,12 @@ int sampler_commit(sampler *sm, const char *dir, char *err, size_t errlen);
 /* Tests only: the worker sleeps `us` microseconds before each job, so that
  * the driver measures jobs itself. */
 void sampler_test_delay(sampler *sm, unsigned us);
+
+/* Tests only: a job is measured at once by the team (sampler_open) when
+ * the last one took it less than `seconds` (0: never; the default is a few
+ * milliseconds), so that a test can move jobs between the team and the
+ * worker. */
+void sampler_test_team_limit(sampler *sm, double seconds);
 
 /* Stops the worker (without waiting for it) and frees everything; an uncommitted CSV gets the rows of
  * the jobs still queued (best effort: an error is not reported) and is

@@ -485,6 +485,15 @@ static int write_avalanches(outputs *o)
     return afile_commit(&a, o->err, sizeof o->err);
 }
 
+/* The threads that may measure the sampler's short jobs between advances
+ * (sampler_open's team): the run's own, where its scheme keeps them all
+ * busy while it advances (coloured and sync); 1 for the serial scheme,
+ * whose run leaves the other cores to the worker. */
+static int sampler_team(const ripples_params *p)
+{
+    return p->scheme != SCHEME_SERIAL && p->threads > 1 ? p->threads : 1;
+}
+
 /* Time of frame k of p->frames (>= 1): every frame_every iterations (capped at
  * the end), else spaced_time's (snapshots.h): log-spaced from 1 MCS to the end
  * after t = 0 (frame_log, with 3 or more frames), else evenly spaced from 0 to
@@ -620,7 +629,7 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
     o.dense = malloc((size_t)p->W * (size_t)p->H * sizeof(double));
     if (!o.dense || write_params(&o) != 0 || open_series(&o) != 0 ||
         framer_init(&o.fr, p, o.stage, o.err, sizeof o.err) != 0 || open_capture(&o) != 0 ||
-        sampler_open(&o.sm, p, o.stage, 1, o.err, sizeof o.err) != 0 ||
+        sampler_open(&o.sm, p, o.stage, 1, sampler_team(p), o.err, sizeof o.err) != 0 ||
         snap_open(&o.snaps, p, o.stage, ripples_time(h), o.err, sizeof o.err) != 0) {
         fprintf(stderr, "ripples: %s\n", o.dense ? o.err : "out of memory");
         free_outputs(&o);
