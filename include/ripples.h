@@ -173,8 +173,10 @@ typedef struct {
     int finite;         /* 0 if any height is NaN or infinite */
 } ripples_stats;
 
-/* Measures *out on the live heights of a started handle.  Returns 0 or
- * RIPPLES_ESTATE. */
+/* Measures *out on the live heights of a started handle.  A handle of the
+ * coloured or sync scheme reads them with its threads (an OpenMP region of
+ * the team its advances use, each thread the rows it updates), the same
+ * figures for any count.  Returns 0 or RIPPLES_ESTATE. */
 RIPPLES_API int ripples_lattice_stats(const ripples_sim *s, ripples_stats *out);
 
 /* Checks the live heights for a blow-up that the engine's loops do not see:
@@ -257,7 +259,8 @@ typedef struct {
 /* Fills *v for a started handle.  Returns 0 or RIPPLES_ESTATE. */
 RIPPLES_API int ripples_heights(const ripples_sim *s, ripples_view *v);
 
-/* Copies the W*H heights, row-major, as doubles into out.  Returns 0 or
+/* Copies the W*H heights, row-major, as doubles into out (with the
+ * handle's threads, as ripples_lattice_stats).  Returns 0 or
  * RIPPLES_ESTATE. */
 RIPPLES_API int ripples_copy_heights(const ripples_sim *s, double *out);
 
