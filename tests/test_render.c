@@ -594,6 +594,87 @@ static void test_marker_survives_yuv420p(test_ctx *t)
     CHECK(t, checked > 0 && bad == 0);
 }
 
+/* The bytes of a file (NUL-terminated; *n its length), or NULL. */
+static unsigned char *file_bytes(const char *path, size_t *n)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    unsigned char *b = NULL;
+    size_t cap = 0;
+    *n = 0;
+    for (;;) {
+        if (*n + 4096 + 1 > cap) {
+            cap = 2 * cap + 8192;
+            unsigned char *nb = realloc(b, cap);
+            if (!nb) {
+                free(b);
+                fclose(f);
+                return NULL;
+            }
+            b = nb;
+        }
+        const size_t got = fread(b + *n, 1, 4096, f);
+        *n += got;
+        if (got < 4096)
+            break;
+    }
+    fclose(f);
+    b[*n] = 0;
+    return b;
+}
+
+/* render_png_reuse draws into memory a different frame used before (a
+ * larger one, and one of the same size with a profile panel, an axis and
+ * another caption) and writes the file render_png writes: no byte of an
+ * earlier frame shows through. */
+static void test_png_reuse_same_file(test_ctx *t)
+{
+    enum { W = 40, H = 30 };
+    double a[W * H], b[2 * W * 2 * H];
+    for (int i = 0; i < W * H; i++)
+        a[i] = sin(i * 0.37) + 0.2 * cos(i * 1.9);
+    for (int i = 0; i < 4 * W * H; i++)
+        b[i] = 5.0 * cos(i * 0.11) - 2.0;
+    char dir[64], p1[128], p2[128], err[256];
+    if (make_tmpdir(t, dir) != 0)
+        return;
+    snprintf(p1, sizeof p1, "%s/fresh.png", dir);
+    snprintf(p2, sizeof p2, "%s/reused.png", dir);
+    render_opts o, other;
+    render_opts_default(&o);
+    o.zoom = 4;
+    o.annotate = 1;
+    o.caption[0] = "t = 1";
+    other = o;
+    other.profile_row = 7;
+    other.profile_height = 64;
+    other.caption[0] = "t = 123456789, a longer caption than the other";
+    render_buffers rb = {0};
+    int same = 1;
+    for (int k = 0; k < 3; k++) {
+        const double *before = k == 0 ? b : a;
+        const int bw = k == 0 ? 2 * W : W, bh = k == 0 ? 2 * H : H;
+        CHECK(t, render_png_reuse(p2, before, bw, bh, k == 1 ? &other : &o, NULL, 0, NULL, NULL,
+                                  &rb, NULL, NULL, err, sizeof err) == 0);
+        const render_opts *want = k == 2 ? &other : &o;
+        CHECK(t, render_png(p1, a, W, H, want, NULL, 0, NULL, NULL, NULL, NULL, err,
+                            sizeof err) == 0);
+        CHECK(t, render_png_reuse(p2, a, W, H, want, NULL, 0, NULL, NULL, &rb, NULL, NULL, err,
+                                  sizeof err) == 0);
+        size_t n1 = 0, n2 = 0;
+        unsigned char *x = file_bytes(p1, &n1), *y = file_bytes(p2, &n2);
+        same &= x && y && n1 == n2 && memcmp(x, y, n1) == 0;
+        free(x);
+        free(y);
+    }
+    CHECK(t, same && rb.rgb && rb.png.p);
+    render_buffers_free(&rb);
+    remove(p1);
+    remove(p2);
+    rmdir(dir);
+}
+
 /* render_png's text chunks give back the colour range exactly: the lattice's
  * own min and max, or the fixed vmin / vmax, with the caller's scale word;
  * bad options write nothing and return -2. */
@@ -845,6 +926,7 @@ static const test_case cases[] = {
     {"adler32_matches_zlib", test_adler32_matches_zlib},
     {"marker_survives_yuv420p", test_marker_survives_yuv420p},
     {"range_chunks", test_range_chunks},
+    {"png_reuse_same_file", test_png_reuse_same_file},
     {"annotation_strip", test_annotation_strip},
     {"profile_axis", test_profile_axis},
 };

@@ -79,11 +79,11 @@ int framer_init(framer *f, const ripples_params *p, const char *dir, char *err, 
 
 /* Renders h with range [vmin, vmax] (vmin >= vmax: the frame's own) and
  * writes it as dir/relpath with the run's text chunks (and render_png's
- * colour range), the strip captioned with t and the model.  Reads f only,
- * so that framer_finish may draw several frames at once; the caller counts
- * f->written. */
+ * colour range), the strip captioned with t and the model, in the memory
+ * of *rb (the calling thread's).  Reads f only, so that framer_finish may
+ * draw several frames at once; the caller counts f->written. */
 static int draw(const framer *f, const char *relpath, const double *h, uint64_t t, int profile_row,
-                double vmin, double vmax, char *err, size_t errlen)
+                double vmin, double vmax, render_buffers *rb, char *err, size_t errlen)
 {
     char path[RIPPLES_PATH_MAX + 128], tbuf[32], mcs[32], seed[32], cap0[96];
     snprintf(path, sizeof path, "%s/%s", f->dir, relpath);
@@ -102,8 +102,8 @@ static int draw(const framer *f, const char *relpath, const double *h, uint64_t 
     ro.profile_row = profile_row;
     ro.caption[0] = cap0;
     ro.caption[1] = f->caption;
-    const int rc = render_png(path, h, f->W, f->H, &ro, f->scale, 6, keys, vals, NULL, NULL, err,
-                              errlen);
+    const int rc = render_png_reuse(path, h, f->W, f->H, &ro, f->scale, 6, keys, vals, rb, NULL,
+                                    NULL, err, errlen);
     return rc == 0 ? 0 : -1;
 }
 
@@ -115,7 +115,7 @@ int framer_add(framer *f, const char *relpath, const double *h, uint64_t t, int 
         return -1;
     }
     if (!f->deferred) {
-        if (draw(f, relpath, h, t, profile_row, f->ro.vmin, f->ro.vmax, err, errlen) != 0)
+        if (draw(f, relpath, h, t, profile_row, f->ro.vmin, f->ro.vmax, &f->rb, err, errlen) != 0)
             return -1;
         f->written++;
         return 0;
@@ -217,14 +217,16 @@ int framer_finish(framer *f, char *err, size_t errlen)
     const size_t np = f->npend > 0 ? f->npend : 1; /* malloc(0) may be NULL */
     msg *errs = rc == 0 ? malloc(np * sizeof *errs) : NULL;
     int *rcs = errs ? malloc(np * sizeof *rcs) : NULL;
-    /* buffers of threads 1..T-1 (thread 0 has f->row and f->back) */
+    /* buffers of threads 1..T-1 (thread 0 has f->row, f->back and f->rb) */
     float *rows = NULL;
     double *backs = NULL;
+    render_buffers *rbs = NULL;
     if (T > 1 && n <= SIZE_MAX / sizeof(double) / (size_t)(T - 1)) {
         rows = malloc((size_t)(T - 1) * n * sizeof *rows);
         backs = rows ? malloc((size_t)(T - 1) * n * sizeof *backs) : NULL;
+        rbs = backs ? calloc((size_t)(T - 1), sizeof *rbs) : NULL;
     }
-    if (!backs)
+    if (!rbs)
         T = 1; /* no memory for more: one thread */
     if (rc == 0 && (!errs || !rcs)) {
         snprintf(err, errlen, "out of memory drawing the frames");
@@ -240,6 +242,7 @@ int framer_finish(framer *f, char *err, size_t errlen)
 #endif
             float *r = tid == 0 ? f->row : rows + (size_t)(tid - 1) * n;
             double *back = tid == 0 ? f->back : backs + (size_t)(tid - 1) * n;
+            render_buffers *rb = tid == 0 ? &f->rb : &rbs[tid - 1];
             for (;;) {
                 size_t k;
 #pragma omp atomic capture
@@ -249,8 +252,8 @@ int framer_finish(framer *f, char *err, size_t errlen)
                 const struct pending_frame *pf = &f->pend[k];
                 rcs[k] = read_frame(f, k, r, back, errs[k], sizeof errs[k]);
                 if (rcs[k] == 0)
-                    rcs[k] = draw(f, pf->relpath, back, pf->t, pf->profile_row, lo, hi, errs[k],
-                                  sizeof errs[k]);
+                    rcs[k] = draw(f, pf->relpath, back, pf->t, pf->profile_row, lo, hi, rb,
+                                  errs[k], sizeof errs[k]);
             }
         }
         for (size_t k = 0; k < f->npend; k++) {
@@ -264,6 +267,9 @@ int framer_finish(framer *f, char *err, size_t errlen)
     }
     free(errs);
     free(rcs);
+    for (int i = 0; rbs && i < T - 1; i++)
+        render_buffers_free(&rbs[i]);
+    free(rbs);
     free(rows);
     free(backs);
     fclose(f->store);
@@ -287,5 +293,6 @@ void framer_free(framer *f)
     free(f->pend);
     free(f->row);
     free(f->back);
+    render_buffers_free(&f->rb);
     memset(f, 0, sizeof *f);
 }

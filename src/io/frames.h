@@ -37,6 +37,7 @@ typedef struct {
     double lo, hi;                  /* range of the deferred frames so far */
     float *row;                     /* W*H conversion buffer */
     double *back;                   /* W*H heights read back at the end */
+    render_buffers rb;              /* the driver's image memory, kept between frames */
     char params[512];               /* the "parameters" text chunk */
     char caption[512];              /* the model line of the annotation strip */
     const char *scale;              /* "fixed", "run" or "frame": the scale text chunk */

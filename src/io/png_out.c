@@ -517,9 +517,26 @@ static int encode_rgb(png_structp png, png_infop info, png_ctx *ctx, const unsig
     return 0;
 }
 
+void png_buffer_free(png_buffer *b)
+{
+    free(b->p);
+    b->p = NULL;
+    b->cap = 0;
+}
+
 int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h, int ntext,
                        const char *const *keys, const char *const *values, char *err,
                        size_t errlen)
+{
+    png_buffer b = {NULL, 0};
+    const int rc = png_write_rgb_reuse(path, rgb, w, h, ntext, keys, values, &b, err, errlen);
+    png_buffer_free(&b);
+    return rc;
+}
+
+int png_write_rgb_reuse(const char *path, const unsigned char *rgb, int w, int h, int ntext,
+                        const char *const *keys, const char *const *values, png_buffer *b,
+                        char *err, size_t errlen)
 {
     if (!rgb || w < 1 || h < 1 || w > PNG_OUT_MAX_SIDE || h > PNG_OUT_MAX_SIDE) {
         fs_set_err(err, errlen, "cannot write %s: invalid image size %d x %d", path, w, h);
@@ -554,7 +571,7 @@ int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h,
         free(text);
         return -1;
     }
-    png_ctx ctx = {.a = &a};
+    png_ctx ctx = {.a = &a, .zb = {.p = b->p, .cap = b->cap}};
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, on_error, on_warning);
     png_infop info = png ? png_create_info_struct(png) : NULL;
     int rc = -1;
@@ -564,7 +581,8 @@ int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h,
         rc = encode_rgb(png, info, &ctx, rgb, w, h, text, ntext);
     png_destroy_write_struct(&png, &info);
     free(text);
-    free(ctx.zb.p);
+    b->p = ctx.zb.p; /* grown or not, it is the caller's again */
+    b->cap = ctx.zb.cap;
     free(ctx.line);
     if (rc != 0) {
         if (ctx.io_failed)

@@ -58,4 +58,20 @@ int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h,
                        const char *const *keys, const char *const *values, char *err,
                        size_t errlen);
 
+/* The memory of a file's compressed stream, which png_write_rgb_reuse
+ * keeps for the next call (a sequence of frames writes into memory the
+ * first one faulted in, not new pages each time).  One per thread at a
+ * time; start zeroed, free with png_buffer_free. */
+typedef struct {
+    unsigned char *p;
+    size_t cap;
+} png_buffer;
+
+void png_buffer_free(png_buffer *b);
+
+/* png_write_rgb_file with the stream in *b (grown as needed, kept). */
+int png_write_rgb_reuse(const char *path, const unsigned char *rgb, int w, int h, int ntext,
+                        const char *const *keys, const char *const *values, png_buffer *b,
+                        char *err, size_t errlen);
+
 #endif

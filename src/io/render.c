@@ -338,15 +338,19 @@ static void draw_profile_labels(unsigned char *img, int iw, int ih, int gx, int 
                        WHITE_INK);
 }
 
-int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned char **rgb,
-               int *img_w, int *img_h, char *err, size_t errlen)
+/* render_rgb into the caller's buffer *rgb of *cap bytes (NULL and 0 at
+ * first), replaced by a larger one where the image needs it: the memory
+ * stays the caller's whatever the outcome, and every byte of the image is
+ * written (a frame drawn into the last one's buffer shows nothing of it). */
+static int render_rgb_reuse(const double *h, int W, int H, const render_opts *o,
+                            unsigned char **rgb, size_t *cap, int *img_w, int *img_h, char *err,
+                            size_t errlen)
 {
     render_opts def;
     if (!o) {
         render_opts_default(&def);
         o = &def;
     }
-    *rgb = NULL;
     if (!h || W < 1 || H < 1) {
         fs_set_err(err, errlen, "render: invalid lattice %d x %d", W, H);
         return -1;
@@ -410,7 +414,13 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
 
     const size_t rowbytes = (size_t)iw * 3;
     const size_t mapbytes = (size_t)cw * z * 3;
-    unsigned char *img = malloc((size_t)iw * (size_t)ih * 3);
+    const size_t need = (size_t)iw * (size_t)ih * 3;
+    if (*cap < need) { /* its contents are all drawn anew: no copy */
+        free(*rgb);
+        *rgb = malloc(need);
+        *cap = *rgb ? need : 0;
+    }
+    unsigned char *const img = *rgb;
     /* the map's columns, wrapped once for the frame: pixel block k shows
      * column cols[k], beside cols[cw + k] (left) and cols[2 cw + k] (right) */
     int *cols = malloc((size_t)cw * 3 * sizeof *cols);
@@ -418,7 +428,6 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
      * fourth byte is rewritten by the next pixel, or is the spare one) */
     unsigned char *pixrow = malloc(mapbytes + 1);
     if (!img || !cols || !pixrow) {
-        free(img);
         free(cols);
         free(pixrow);
         fs_set_err(err, errlen, "render: out of memory for %d x %d image", iw, ih);
@@ -514,10 +523,30 @@ int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned cha
     if (sh > 0)
         draw_strip(img, iw, ih, ch * z + ph, vmin, vmax, o);
 
-    *rgb = img;
     *img_w = iw;
     *img_h = ih;
     return 0;
+}
+
+int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned char **rgb,
+               int *img_w, int *img_h, char *err, size_t errlen)
+{
+    *rgb = NULL;
+    size_t cap = 0;
+    const int rc = render_rgb_reuse(h, W, H, o, rgb, &cap, img_w, img_h, err, errlen);
+    if (rc != 0) {
+        free(*rgb);
+        *rgb = NULL;
+    }
+    return rc;
+}
+
+void render_buffers_free(render_buffers *b)
+{
+    free(b->rgb);
+    b->rgb = NULL;
+    b->rgb_cap = 0;
+    png_buffer_free(&b->png);
 }
 
 /* Contract in render.h. */
@@ -532,6 +561,19 @@ void render_range(const double *h, int W, int H, const render_opts *o, double *v
 int render_png(const char *path, const double *h, int W, int H, const render_opts *o,
                const char *scale, int ntext, const char *const *keys, const char *const *vals,
                int *img_w, int *img_h, char *err, size_t errlen)
+{
+    render_buffers b = {0};
+    const int rc = render_png_reuse(path, h, W, H, o, scale, ntext, keys, vals, &b, img_w, img_h,
+                                    err, errlen);
+    render_buffers_free(&b);
+    return rc;
+}
+
+/* Contract in render.h. */
+int render_png_reuse(const char *path, const double *h, int W, int H, const render_opts *o,
+                     const char *scale, int ntext, const char *const *keys,
+                     const char *const *vals, render_buffers *b, int *img_w, int *img_h,
+                     char *err, size_t errlen)
 {
     enum { EXTRA = 4, MAXTEXT = 16 };
     if (ntext < 0 || ntext > MAXTEXT - EXTRA || (ntext > 0 && (!keys || !vals))) {
@@ -563,12 +605,11 @@ int render_png(const char *path, const double *h, int W, int H, const render_opt
         k[ntext + i] = ek[i];
         v[ntext + i] = ev[i];
     }
-    unsigned char *rgb = NULL;
     int iw, ih;
-    if (render_rgb(h, W, H, &ro, &rgb, &iw, &ih, err, errlen) != 0)
+    if (render_rgb_reuse(h, W, H, &ro, &b->rgb, &b->rgb_cap, &iw, &ih, err, errlen) != 0)
         return -2;
-    const int rc = png_write_rgb_file(path, rgb, iw, ih, ntext + EXTRA, k, v, err, errlen);
-    free(rgb);
+    const int rc = png_write_rgb_reuse(path, b->rgb, iw, ih, ntext + EXTRA, k, v, &b->png, err,
+                                       errlen);
     if (rc == 0 && img_w)
         *img_w = iw;
     if (rc == 0 && img_h)

@@ -98,4 +98,23 @@ int render_png(const char *path, const double *h, int W, int H, const render_opt
                const char *scale, int ntext, const char *const *keys, const char *const *vals,
                int *img_w, int *img_h, char *err, size_t errlen);
 
+/* The image and PNG stream memory that render_png_reuse keeps from one
+ * frame to the next, so that a sequence of frames draws into pages the
+ * first one faulted in rather than new ones each time (new memory costs
+ * its page faults, about as much as drawing a frame).  One per thread at
+ * a time; start zeroed ({0}), free with render_buffers_free. */
+typedef struct {
+    unsigned char *rgb;
+    size_t rgb_cap;
+    png_buffer png;
+} render_buffers;
+
+void render_buffers_free(render_buffers *b);
+
+/* render_png with its memory in *b (grown as needed, kept): the same file. */
+int render_png_reuse(const char *path, const double *h, int W, int H, const render_opts *o,
+                     const char *scale, int ntext, const char *const *keys,
+                     const char *const *vals, render_buffers *b, int *img_w, int *img_h,
+                     char *err, size_t errlen);
+
 #endif
