@@ -2,6 +2,7 @@
 #include "analysis.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 
 #include <gsl/gsl_errno.h>
@@ -239,9 +240,32 @@ static int crests_all(const double *row, int W, double min_prom, int *xs, double
     s[W - 1] = 0.25 * (row[W - 2] + 2.0 * row[W - 1] + row[0]);
     int n = 0;
     crest_at(row, s, W, min_prom, 0, xs, &n);
+#ifdef ANALYSIS_SSE2
+    /* the two compares on SSE2 pairs into a mask of 64 cells, whose set
+     * bits are then visited in order: the same cells as the loop below,
+     * without a branch per cell that noise makes a coin toss */
+    for (int x0 = 1; x0 < W - 1; x0 += 64) {
+        const int m = W - 1 - x0 < 64 ? W - 1 - x0 : 64;
+        uint64_t bits = 0;
+        int k = 0;
+        for (; k + 2 <= m; k += 2) {
+            const __m128d c = _mm_loadu_pd(s + x0 + k);
+            const __m128d up = _mm_cmpgt_pd(c, _mm_loadu_pd(s + x0 + k - 1));
+            const __m128d down = _mm_cmple_pd(_mm_loadu_pd(s + x0 + k + 1), c);
+            bits |= (uint64_t)_mm_movemask_pd(_mm_and_pd(up, down)) << k;
+        }
+        for (; k < m; k++) {
+            const int x = x0 + k;
+            bits |= (uint64_t)(s[x] > s[x - 1] && s[x + 1] <= s[x]) << k;
+        }
+        for (; bits; bits &= bits - 1)
+            crest_at(row, s, W, min_prom, x0 + __builtin_ctzll(bits), xs, &n);
+    }
+#else
     for (int x = 1; x < W - 1; x++)
         if (ANALYSIS_PLAIN_SCAN || (s[x] > s[x - 1] && s[x + 1] <= s[x]))
             crest_at(row, s, W, min_prom, x, xs, &n);
+#endif
     crest_at(row, s, W, min_prom, W - 1, xs, &n);
     /* sort (insertion; n is small) and drop duplicates */
     for (int i = 1; i < n; i++) {
