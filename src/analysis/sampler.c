@@ -209,8 +209,8 @@ static void queue_release(sampler_queue *q)
  * may measure two jobs at once, and either of them any job.  With a drift
  * snapshot the wavelength comes from the row transforms the drift makes of
  * h anyway (pattern_shift_spectrum): the same value as measuring each
- * apart.  Its three independent parts (the drift and the wavelength, sigma
- * and the crest density, the crest lines) are sections of a team of
+ * apart.  Its three independent parts (sigma and the crest density, the
+ * crest lines, the drift and the wavelength) are sections of a team of
  * `threads` (1: the caller's thread alone, in that order); each is the
  * same call on the same inputs, so the results do not depend on the team. */
 static void measure(int W, int H, const sampler_job *j, double *power, job_result *r,
