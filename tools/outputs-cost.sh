@@ -66,7 +66,11 @@ while [ "$r" -le "$rounds" ]; do
             exit 1
         fi
         t1=$(date +%s%N)
-        awk -v w="$(( (t1 - t0) / 1000 ))" '/^time/ { print w / 1e6, $6, $10 }' "$tmp/log" >> "$tmp/$c.dat"
+        if ! grep -q '^time ' "$tmp/log"; then
+            echo "outputs-cost.sh: the run printed no 'time' line (drop --quiet from the run's options)" >&2
+            exit 2
+        fi
+        awk -v w="$(( (t1 - t0) / 1000 ))" '/^time / { print w / 1e6, $6, $10 }' "$tmp/log" >> "$tmp/$c.dat"
     done
     printf 'round %d of %d\r' "$r" "$rounds" >&2
     r=$((r + 1))
