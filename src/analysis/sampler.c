@@ -49,14 +49,18 @@
  * taking a thread from the simulation for them cost more than it gave. */
 #define WANT_CORE_SECONDS 0.01
 #define WANT_CORE_JOB_SECONDS 0.02
-/* A job that the caller's team measured in less than this is measured at
- * once by the team (sampler_open): where a sample is short, the worker
- * could only take its time from the simulation's threads, whose barriers
- * leave less idle time than the samples need, and each of its turns costs
- * them a preemption and their caches; the team's sections cost less.
- * Longer jobs go to the worker, which overlaps them with the simulation
- * (and may be handed a core: sampler_wants_core). */
+/* A job is measured at once by the caller's team (sampler_open) when the
+ * last one took less than TEAM_JOB_SECONDS: where a sample is short, the
+ * worker could only take its time from the simulation's threads, whose
+ * barriers leave less idle time than the samples need, and each of its
+ * turns costs them a preemption and their caches; the team's sections
+ * cost less.  It is also when the last one took more than TEAM_AWAY_RATIO
+ * times what the caller spent between the two samples (advancing): then
+ * even a worker handed a core (sampler_wants_core) leaves the samples to
+ * dominate, and the team measures them faster.  The other jobs go to the
+ * worker, which overlaps them with the simulation. */
 #define TEAM_JOB_SECONDS 0.005
+#define TEAM_AWAY_RATIO 3.0
 
 /* What measuring a job gives: everything a row and a tracker update need. */
 typedef struct {
@@ -658,9 +662,12 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
         return -1;
     }
     /* a job not handed to the worker is measured before this returns: it
-     * reads the caller's heights.  A short one is measured by the team,
-     * after the earlier jobs (their results are written in order). */
-    const int at_once = sm->team > 1 && q->job_seconds < sm->team_limit;
+     * reads the caller's heights.  One for the team (TEAM_JOB_SECONDS) is
+     * measured after the earlier jobs (their results are written in order). */
+    const double away = sm->t_job_done > 0 ? now_seconds() - sm->t_job_done : HUGE_VAL;
+    const int at_once = sm->team > 1 && sm->team_limit > 0 &&
+                        (q->job_seconds < sm->team_limit ||
+                         q->job_seconds > TEAM_AWAY_RATIO * away);
     const int hand = q->async && !at_once;
     if (at_once && write_ready(sm, 1, err, errlen) != 0)
         return -1;
@@ -705,7 +712,9 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
             q->progress_t = now_seconds();
         sem_post(&q->todo_sem);
     }
-    return write_ready(sm, !(hand && q->async), err, errlen);
+    const int rc = write_ready(sm, !(hand && q->async), err, errlen);
+    sm->t_job_done = now_seconds();
+    return rc;
 }
 
 /* Contract in sampler.h. */

@@ -32,6 +32,9 @@
  * the simulation's threads leave less idle time than their samples take,
  * so a worker could only take it from them, at a preemption each time; the
  * simulation's own team, idle between advances, measures them at once.
+ * So it does with jobs several times longer than the simulation's time
+ * between two samples (short runs of large lattices), which no worker
+ * could keep up with.
  */
 #ifndef RIPPLES_SAMPLER_H
 #define RIPPLES_SAMPLER_H
@@ -66,6 +69,7 @@ typedef struct {
     int samples;
     int team;                /* threads of the caller's team (sampler_open) */
     double team_limit;       /* a job shorter than this goes to the team */
+    double t_job_done;       /* when the last step with a job returned (0: none) */
     sampler_queue *q;        /* NULL: not open */
     double *power;           /* W/2+1: the driver's scratch for a spectrum */
     gsl_error_handler_t *gsl_old; /* GSL's error handler before sampler_open */
@@ -83,11 +87,12 @@ double sampler_copy_bytes(int W, int H);
  * every job is measured in sampler_step, from the caller's heights).
  * `team`: the threads of an OpenMP team that the caller leaves idle
  * between its calls of sampler_step, such as the simulation's (1: none);
- * where it is 2 or more, a job that took it less than a few milliseconds
- * the last time is measured at once by that team instead of the worker,
- * the results the same.  GSL's error handler stays off until sampler_free, so that no thread sets
- * it while another measures (drift.h).  Returns 0, or -1 with a message in
- * err. */
+ * where it is 2 or more, a job is measured at once by that team instead
+ * of the worker when the last one took less than a few milliseconds, or
+ * several times longer than the caller spent between the two samples (a
+ * worker could not keep up), the results the same.  GSL's error handler stays off until
+ * sampler_free, so that no thread sets it while another measures
+ * (drift.h).  Returns 0, or -1 with a message in err. */
 int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, int team,
                  char *err, size_t errlen);
 
@@ -148,8 +153,9 @@ int sampler_commit(sampler *sm, const char *dir, char *err, size_t errlen);
 void sampler_test_delay(sampler *sm, unsigned us);
 
 /* Tests only: a job is measured at once by the team (sampler_open) when
- * the last one took it less than `seconds` (0: never; the default is a few
- * milliseconds), so that a test can move jobs between the team and the
+ * the last one took less than `seconds` (the default is a few
+ * milliseconds), or several times longer than the caller spent between
+ * the two samples; 0: never.  So that a test can move jobs between the team and the
  * worker. */
 void sampler_test_team_limit(sampler *sm, double seconds);
 
