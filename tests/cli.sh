@@ -204,7 +204,10 @@ grep -qE '^ripple_speed = -?[0-9]' r1/summary.ini && grep -q '^kinks = ' r1/summ
     bad sampling_does_not_change_run "$(checksum trk.log) vs $r1sum"
 # a lattice whose samples take long: the run hands a core to the sampler's
 # worker while it is behind (ripples_set_active_threads), on the same state
-# and the same rows as on one thread all along
+# and the same rows as on one thread all along.  How often it does depends
+# on the machine's timing (the team takes the jobs that are long against
+# the time between samples); test_model parallel_active_threads covers the
+# handover itself deterministically.
 "$R" run --model no --size 640x640 --iters 2e7 --frames 0 --quiet --out core2 >core2.log 2>&1
 "$R" run --model no --size 640x640 --iters 2e7 --frames 0 --quiet --threads 1 --out core1 >core1.log 2>&1
 [ -n "$(checksum core2.log)" ] && [ "$(checksum core2.log)" = "$(checksum core1.log)" ] &&
