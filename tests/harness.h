@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 typedef struct {
@@ -47,6 +48,45 @@ static inline uint64_t test_rand_next(uint64_t *s)
 static inline double test_rand_unif(uint64_t *s)
 {
     return (double)(test_rand_next(s) >> 11) * 0x1.0p-53;
+}
+
+/* The bytes of file `path` in a malloc'd buffer with a NUL after them
+ * (so that a text file is a string), *n (may be NULL) their count; NULL
+ * when the file cannot be opened or read, or memory runs out. */
+static inline char *test_read_file(const char *path, size_t *n)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    char *buf = NULL;
+    size_t len = 0, cap = 0, got;
+    char chunk[4096];
+    while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) {
+        if (len + got + 1 > cap) {
+            cap = 2 * (len + got + 1);
+            char *nb = realloc(buf, cap);
+            if (!nb) {
+                free(buf);
+                fclose(f);
+                return NULL;
+            }
+            buf = nb;
+        }
+        memcpy(buf + len, chunk, got);
+        len += got;
+    }
+    const int failed = ferror(f);
+    fclose(f);
+    if (!buf && !failed)
+        buf = calloc(1, 1); /* an empty file: an empty string */
+    if (failed || !buf) {
+        free(buf);
+        return NULL;
+    }
+    buf[len] = 0;
+    if (n)
+        *n = len;
+    return buf;
 }
 
 /* Runs every case, prints one line per case and the summary; returns the exit code. */

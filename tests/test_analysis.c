@@ -306,35 +306,6 @@ static void drifting(double *h, int step, double *rough, uint64_t *rs)
     *rough = sqrt(ss / ((double)SW * SH));
 }
 
-/* The whole text of file `path`, or NULL. */
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    char *buf = NULL;
-    size_t n = 0, cap = 0, got;
-    char chunk[4096];
-    while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) {
-        if (n + got + 1 > cap) {
-            cap = 2 * (n + got + 1);
-            char *nb = realloc(buf, cap);
-            if (!nb) {
-                free(buf);
-                fclose(f);
-                return NULL;
-            }
-            buf = nb;
-        }
-        memcpy(buf + n, chunk, got);
-        n += got;
-    }
-    fclose(f);
-    if (buf)
-        buf[n] = 0;
-    return buf;
-}
-
 /* Runs the sampler over the drifting ripples as the run driver does (async
  * 0: measured in each step; 1: by the worker; delay_us: the worker slowed,
  * so that the driver measures jobs itself, and again those the worker has
@@ -407,10 +378,10 @@ static void test_sampler_async_identical(test_ctx *t)
         CHECK(t, sampler_pass(dirs[i], async[i], delay[i], step[i], team[i], 1, &sum[i]) == 0);
         char path[128];
         snprintf(path, sizeof path, "%s/observables.csv", dirs[i]);
-        obs[i] = slurp(path);
+        obs[i] = test_read_file(path, NULL);
         remove(path);
         snprintf(path, sizeof path, "%s/defects.csv", dirs[i]);
-        def[i] = slurp(path);
+        def[i] = test_read_file(path, NULL);
         remove(path);
         rmdir(dirs[i]);
         CHECK(t, obs[i] && def[i] && sum[i]);
@@ -462,7 +433,7 @@ static void test_sampler_async_part(test_ctx *t)
     char a[128], b[128];
     snprintf(a, sizeof a, "%s/observables.csv", full);
     snprintf(b, sizeof b, "%s/observables.csv.part", part);
-    char *x = slurp(a), *y = slurp(b);
+    char *x = test_read_file(a, NULL), *y = test_read_file(b, NULL);
     CHECK(t, x && y && strcmp(x, y) == 0);
     remove(a);
     remove(b);

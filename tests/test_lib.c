@@ -123,24 +123,6 @@ static void progress_stop(test_ctx *ctx)
     ripples_free(b);
 }
 
-/* Reads path into a malloc'd buffer; *n its size. */
-static unsigned char *slurp(const char *path, size_t *n)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    *n = (size_t)ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *b = malloc(*n + 1);
-    if (b && fread(b, 1, *n, f) != *n) {
-        free(b);
-        b = NULL;
-    }
-    fclose(f);
-    return b;
-}
-
 static void spit(const char *path, const void *b, size_t n)
 {
     FILE *f = fopen(path, "wb");
@@ -219,7 +201,7 @@ static void malformed_refused(test_ctx *ctx)
     snprintf(tline, sizeof tline, "\nt = %llu\n", (unsigned long long)ripples_time(s));
     ripples_free(s);
     size_t n = 0;
-    unsigned char *b = slurp(good, &n);
+    unsigned char *b = (unsigned char *)test_read_file(good, &n);
     CHECK(ctx, b && n > 30 * 20 * 8);
     if (!b)
         return;

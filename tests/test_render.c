@@ -594,36 +594,6 @@ static void test_marker_survives_yuv420p(test_ctx *t)
     CHECK(t, checked > 0 && bad == 0);
 }
 
-/* The bytes of a file (NUL-terminated; *n its length), or NULL. */
-static unsigned char *file_bytes(const char *path, size_t *n)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    unsigned char *b = NULL;
-    size_t cap = 0;
-    *n = 0;
-    for (;;) {
-        if (*n + 4096 + 1 > cap) {
-            cap = 2 * cap + 8192;
-            unsigned char *nb = realloc(b, cap);
-            if (!nb) {
-                free(b);
-                fclose(f);
-                return NULL;
-            }
-            b = nb;
-        }
-        const size_t got = fread(b + *n, 1, 4096, f);
-        *n += got;
-        if (got < 4096)
-            break;
-    }
-    fclose(f);
-    b[*n] = 0;
-    return b;
-}
-
 /* render_png_reuse draws into memory a different frame used before (a
  * larger one, and one of the same size with a profile panel, an axis and
  * another caption) and writes the file render_png writes: no byte of an
@@ -663,7 +633,7 @@ static void test_png_reuse_same_file(test_ctx *t)
         CHECK(t, render_png_reuse(p2, a, W, H, want, NULL, 0, NULL, NULL, &rb, NULL, NULL, err,
                                   sizeof err) == 0);
         size_t n1 = 0, n2 = 0;
-        unsigned char *x = file_bytes(p1, &n1), *y = file_bytes(p2, &n2);
+        char *x = test_read_file(p1, &n1), *y = test_read_file(p2, &n2);
         same &= x && y && n1 == n2 && memcmp(x, y, n1) == 0;
         free(x);
         free(y);

@@ -68,7 +68,7 @@ typedef struct {
     double drift_time;       /* iterations those drifts span */
     int samples;
     int team;                /* threads of the caller's team (sampler_open) */
-    double team_limit;       /* a job shorter than this goes to the team */
+    double team_limit;       /* TEAM_JOB_SECONDS (sampler.c); 0: no job to the team */
     double t_job_done;       /* when the last step with a job returned (0: none) */
     sampler_queue *q;        /* NULL: not open */
     double *power;           /* W/2+1: the driver's scratch for a spectrum */
@@ -90,9 +90,9 @@ double sampler_copy_bytes(int W, int H);
  * where it is 2 or more, a job is measured at once by that team instead
  * of the worker when the last one took less than a few milliseconds, or
  * several times longer than the caller spent between the two samples (a
- * worker could not keep up), the results the same.  GSL's error handler stays off until
- * sampler_free, so that no thread sets it while another measures
- * (drift.h).  Returns 0, or -1 with a message in err. */
+ * worker could not keep up), the results the same.  GSL's error handler
+ * stays off until sampler_free, so that no thread sets it while another
+ * measures (drift.h).  Returns 0, or -1 with a message in err. */
 int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, int team,
                  char *err, size_t errlen);
 
@@ -155,8 +155,8 @@ void sampler_test_delay(sampler *sm, unsigned us);
 /* Tests only: a job is measured at once by the team (sampler_open) when
  * the last one took less than `seconds` (the default is a few
  * milliseconds), or several times longer than the caller spent between
- * the two samples; 0: never.  So that a test can move jobs between the team and the
- * worker. */
+ * the two samples; 0: never.  So that a test can move jobs between the
+ * team and the worker. */
 void sampler_test_team_limit(sampler *sm, double seconds);
 
 /* Stops the worker (without waiting for it) and frees everything; an uncommitted CSV gets the rows of

@@ -53,10 +53,10 @@ enum {
 };
 
 /* The rows [*y0, *y1) of thread t of a team of T that works on whole
- * rows of an H-row lattice: the contiguous share that the coloured scheme's
- * thread t also updates (scheme_coloured.c, run_phase_share), so that a
- * pass over the lattice between two advances finds each row in the cache
- * of the core that wrote it. */
+ * rows of an H-row lattice: about the contiguous share that the coloured
+ * scheme's thread t updates (scheme_coloured.c, run_phase_share), so that
+ * a pass over the lattice between two advances finds most rows in the
+ * cache of the core that wrote them. */
 static inline void lat_team_rows(int t, int T, int H, int *y0, int *y1)
 {
     *y0 = (int)((int64_t)t * H / T);
