@@ -49,6 +49,11 @@ grep -q '^checksum' loud.log && grep -q '^rate' loud.log && grep -q '^time .*upd
 awk '/^time /{o=$10} /^output  /{gsub(",", ""); s=$3+$5+$7+$12+$14+$16; n++}
      END{d=s-o; exit !(n == 1 && d < 0.00355 && d > -0.00355)}' loud.log &&
     ok results_output_parts || bad results_output_parts "$(grep -E '^(time|output) ' loud.log)"
+# the cpu line: the process's user and system time add up to its total, and
+# a run that updated the lattice used some (the process's own clock, not 0)
+awk '/^cpu /{gsub("[,()]", ""); t=$2; u=$8; s=$10; n++}
+     END{d=t-u-s; exit !(n == 1 && t > 0 && d < 0.0015 && d > -0.0015)}' loud.log &&
+    ok results_cpu_line || bad results_cpu_line "$(grep '^cpu ' loud.log)"
 
 # --- params.ini reruns bit for bit
 "$R" run --config r1/params.ini --out r2 --quiet >r2.log 2>&1

@@ -645,6 +645,81 @@ static void test_png_reuse_same_file(test_ctx *t)
     rmdir(dir);
 }
 
+/* The frames' path draws a zoomed map's rows once and hands the encoder a
+ * table of rows, those of one lattice row the same pointer
+ * (png_write_rows_reuse): the pixels are render_rgb's contiguous image's,
+ * with and without the strip, zoomed or not, cropped, and with a profile
+ * (which takes the contiguous path); and the encoder writes the same bytes
+ * from a table with shared rows as from the image they expand to. */
+static void test_rows_same_pixels(test_ctx *t)
+{
+    enum { W = 37, H = 23 };
+    double a[W * H];
+    for (int i = 0; i < W * H; i++)
+        a[i] = sin(i * 0.29) + 0.3 * cos(i * 2.3);
+    char dir[64], path[128], p2[128], err[256] = "";
+    if (make_tmpdir(t, dir) != 0)
+        return;
+    snprintf(path, sizeof path, "%s/rows.png", dir);
+    snprintf(p2, sizeof p2, "%s/flat.png", dir);
+    render_opts o[6];
+    for (int k = 0; k < 6; k++) {
+        render_opts_default(&o[k]);
+        o[k].caption[0] = "t = 12";
+        o[k].caption[1] = "a caption long enough to wrap onto a second line of the strip";
+    }
+    o[0].zoom = 4, o[0].annotate = 1;
+    o[1].zoom = 1, o[1].annotate = 1;
+    o[2].zoom = 3, o[2].annotate = 0;
+    o[3].zoom = 5, o[3].annotate = 1, o[3].crop_x = 30, o[3].crop_y = 20, o[3].crop_w = 12,
+    o[3].crop_h = 9;
+    o[4].zoom = 4, o[4].annotate = 1, o[4].profile_row = 5, o[4].profile_height = 64;
+    o[5].zoom = 2, o[5].annotate = 1, o[5].shade = 0, o[5].vmin = -0.5, o[5].vmax = 0.5;
+    render_buffers rb = {0};
+    int pixels = 1, bytes = 1;
+    for (int k = 0; k < 6; k++) {
+        unsigned char *img = NULL, *dec = NULL;
+        int iw = 0, ih = 0, dw = 0, dh = 0;
+        CHECK(t, render_rgb(a, W, H, &o[k], &img, &iw, &ih, err, sizeof err) == 0);
+        CHECK(t, render_png_reuse(path, a, W, H, &o[k], NULL, 0, NULL, NULL, &rb, NULL, NULL, err,
+                                  sizeof err) == 0);
+        CHECK(t, png_read_rgb(path, &dec, &dw, &dh, err, sizeof err) == 0);
+        pixels &= img && dec && dw == iw && dh == ih &&
+                   memcmp(dec, img, (size_t)iw * (size_t)ih * 3) == 0;
+        /* the encoder alone: rows y and y + 1 of every pair that are equal
+         * given as one pointer, against the contiguous image */
+        const unsigned char **rows = img ? malloc((size_t)ih * sizeof *rows) : NULL;
+        if (rows) {
+            const size_t rbytes = (size_t)iw * 3;
+            for (int y = 0; y < ih; y++)
+                rows[y] = y > 0 && memcmp(img + y * rbytes, rows[y - 1], rbytes) == 0
+                              ? rows[y - 1]
+                              : img + y * rbytes;
+            const char *key[] = {"k"}, *val[] = {"v"};
+            png_buffer pb = {0};
+            CHECK(t, png_write_rows_reuse(path, rows, iw, ih, 1, key, val, &pb, err,
+                                          sizeof err) == 0);
+            CHECK(t, png_write_rgb_file(p2, img, iw, ih, 1, key, val, err, sizeof err) == 0);
+            png_buffer_free(&pb);
+            size_t n1 = 0, n2 = 0;
+            char *x = test_read_file(path, &n1), *y = test_read_file(p2, &n2);
+            bytes &= x && y && n1 == n2 && memcmp(x, y, n1) == 0;
+            free(x);
+            free(y);
+        }
+        CHECK(t, rows != NULL);
+        free(rows);
+        free(img);
+        free(dec);
+    }
+    CHECK(t, pixels);
+    CHECK(t, bytes);
+    render_buffers_free(&rb);
+    remove(path);
+    remove(p2);
+    rmdir(dir);
+}
+
 /* render_png's text chunks give back the colour range exactly: the lattice's
  * own min and max, or the fixed vmin / vmax, with the caller's scale word;
  * bad options write nothing and return -2. */
@@ -897,6 +972,7 @@ static const test_case cases[] = {
     {"marker_survives_yuv420p", test_marker_survives_yuv420p},
     {"range_chunks", test_range_chunks},
     {"png_reuse_same_file", test_png_reuse_same_file},
+    {"rows_same_pixels", test_rows_same_pixels},
     {"annotation_strip", test_annotation_strip},
     {"profile_axis", test_profile_axis},
 };

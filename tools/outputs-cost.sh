@@ -16,10 +16,12 @@
 #
 # Cases: none (2 series rows, 2 samples, no frame: what every run keeps),
 # series, frames, observe (the sampler: observables.csv), all (the
-# defaults).  Prints, for each, the medians of the process's wall time and
-# of the `time` line's update and output figures, and the extra wall time
-# over `none` as a share of the case's own wall time (docs/performance.md,
-# "Outputs").
+# defaults).  Prints, for each, the medians of the process's wall time, of
+# the `time` line's update and output figures and of the `cpu` line's CPU
+# time (every thread's), the extra wall time over `none` as a share of the
+# case's own wall time, and the extra CPU time over `none`: what the outputs
+# cost the cores, which the wall time hides only by spreading it over them
+# (docs/performance.md, "Outputs").
 set -eu
 
 rounds=7
@@ -30,7 +32,7 @@ while [ $# -gt 0 ]; do
               rounds=$2; shift 2 ;;
     --ripples) [ $# -ge 2 ] || { echo "outputs-cost.sh: --ripples needs a value" >&2; exit 2; }
                bin=$2; shift 2 ;;
-    -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) break ;;
     esac
 done
@@ -70,7 +72,8 @@ while [ "$r" -le "$rounds" ]; do
             echo "outputs-cost.sh: the run printed no 'time' line (drop --quiet from the run's options)" >&2
             exit 2
         fi
-        awk -v w="$(( (t1 - t0) / 1000 ))" '/^time / { print w / 1e6, $6, $10 }' "$tmp/log" >> "$tmp/$c.dat"
+        awk -v w="$(( (t1 - t0) / 1000 ))" '/^time / { u = $6; o = $10 } /^cpu / { p = $2 }
+            END { print w / 1e6, u, o, p }' "$tmp/log" >> "$tmp/$c.dat"
     done
     printf 'round %d of %d\r' "$r" "$rounds" >&2
     r=$((r + 1))
@@ -81,12 +84,16 @@ median() { # column $2 of file $1
     sort -g -k"$2" "$1" | awk -v c="$2" '{ v[NR] = $c } END { print v[int((NR + 1) / 2)] }'
 }
 base=$(median "$tmp/none.dat" 1)
+cbase=$(median "$tmp/none.dat" 4)
 printf 'ripples run %s: medians of %d rounds\n' "$*" "$rounds"
-printf '%-8s %9s %9s %9s %10s %7s\n' case wall_s update_s output_s extra_ms share
+printf '%-8s %9s %9s %9s %10s %7s %8s %12s\n' case wall_s update_s output_s extra_ms share cpu_s \
+    cpu_extra_ms
 for c in $cases; do
     w=$(median "$tmp/$c.dat" 1)
     u=$(median "$tmp/$c.dat" 2)
     o=$(median "$tmp/$c.dat" 3)
-    awk -v c="$c" -v w="$w" -v u="$u" -v o="$o" -v b="$base" 'BEGIN {
-        printf "%-8s %9.4f %9.3f %9.3f %10.1f %6.1f%%\n", c, w, u, o, 1e3 * (w - b), 100 * (w - b) / w }'
+    p=$(median "$tmp/$c.dat" 4)
+    awk -v c="$c" -v w="$w" -v u="$u" -v o="$o" -v b="$base" -v p="$p" -v cb="$cbase" 'BEGIN {
+        printf "%-8s %9.4f %9.3f %9.3f %10.1f %6.1f%% %8.3f %12.1f\n", c, w, u, o, 1e3 * (w - b),
+            100 * (w - b) / w, p, 1e3 * (p - cb) }'
 done

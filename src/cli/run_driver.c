@@ -841,6 +841,11 @@ static int run_locked(const ripples_params *p, ripples_sim *h, const run_opts *r
         printf("rate            %.4g iterations/s on %d thread%s\n",
                t_update > 0 ? (double)c.t / t_update : 0.0, parallel ? p->threads : 1,
                (parallel ? p->threads : 1) == 1 ? "" : "s");
+        double user, sys;
+        process_cpu_seconds(&user, &sys);
+        printf("cpu             %.3f s of the process (user %.3f, system %.3f), %.2f cores "
+               "busy on average\n",
+               user + sys, user, sys, total > 0 ? (user + sys) / total : 0.0);
         ob = ob_now(&o);
         printf("relief          %.6g (hmax %.6g, hmin %.6g), mass %.17g\n", ob->relief, ob->hmax,
                ob->hmin, ob->mass);

@@ -266,20 +266,22 @@ void observe_team(const lattice *L, int threads, observables *o)
     const int avx = obs_avx();
     const double n = (double)L->W * (double)H;
     row_acc a = acc_start();
-    double mean = 0.0;
 #pragma omp parallel num_threads(threads)
     {
+        const int tid = omp_get_thread_num();
         int y0, y1;
-        lat_team_rows(omp_get_thread_num(), omp_get_num_threads(), H, &y0, &y1);
+        lat_team_rows(tid, omp_get_num_threads(), H, &y0, &y1);
         for (int y = y0; y < y1; y++)
             row_stats(lat_at(L, 0, y), L->W, avx, &rs[y], &rmax[y], &rmin[y]);
 #pragma omp barrier
-#pragma omp single
-        {
-            for (int y = 0; y < H; y++)
-                acc_row(&a, rs[y], rmax[y], rmin[y]);
-            mean = a.sum / n;
-        } /* its barrier publishes the mean */
+        /* each thread combines the rows itself, in row order, to the same
+         * bits: one barrier fewer than a single thread publishing the mean */
+        row_acc mine = acc_start();
+        for (int y = 0; y < H; y++)
+            acc_row(&mine, rs[y], rmax[y], rmin[y]);
+        const double mean = mine.sum / n;
+        if (tid == 0)
+            a = mine;
         for (int y = y0; y < y1; y++)
             ss[y] = row_sq_dev(lat_at(L, 0, y), L->W, avx, mean);
     }

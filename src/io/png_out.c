@@ -444,7 +444,8 @@ static void fixed_pixels(zbuf *zb, const fixed_code *fc, const unsigned char *r,
  * pixel, a blank stretch) is a match at distance 3.  No LZ77 search: a
  * frame costs a few operations a byte, and decodes to the same pixels
  * whatever filters are chosen.  0, or -1 out of memory. */
-static int zlib_rows(png_ctx *ctx, const unsigned char *rgb, int w, int h)
+static int zlib_rows(png_ctx *ctx, const unsigned char *rgb, const unsigned char *const *rows,
+                     int w, int h)
 {
     const size_t rb = (size_t)w * 3;
     zbuf *b = &ctx->zb;
@@ -463,11 +464,14 @@ static int zlib_rows(png_ctx *ctx, const unsigned char *rgb, int w, int h)
     adler_rep = adler32_update(adler_rep, f, rb + 1); /* of one repeated row */
     const unsigned char none = 0;
     const size_t reserve = (rb + 1) / 8 * 9 + 16;
+    const unsigned char *prev = NULL;
     for (int y = 0; y < h; y++) {
-        const unsigned char *row = rgb + (size_t)y * rb;
+        const unsigned char *row = rows ? rows[y] : rgb + (size_t)y * rb;
         if (zb_reserve(b, reserve) != 0)
             return -1;
-        if (y > 0 && memcmp(row, row - rb, rb) == 0) {
+        const int repeat = y > 0 && (row == prev || memcmp(row, prev, rb) == 0);
+        prev = row;
+        if (repeat) {
             /* 2 and rb zeros: 2 and the first 0 literals, the other zeros
              * runs of the byte before */
             zb_bits(b, fc.code[2], fc.len[2]);
@@ -497,7 +501,7 @@ static int zlib_rows(png_ctx *ctx, const unsigned char *rgb, int w, int h)
  * libpng, the IDAT chunks from zlib_rows; the setjmp lives here so the caller
  * owns every resource. */
 static int encode_rgb(png_structp png, png_infop info, png_ctx *ctx, const unsigned char *rgb,
-                      int w, int h, png_textp text, int ntext)
+                      const unsigned char *const *rows, int w, int h, png_textp text, int ntext)
 {
     if (setjmp(png_jmpbuf(png)))
         return -1;
@@ -507,7 +511,7 @@ static int encode_rgb(png_structp png, png_infop info, png_ctx *ctx, const unsig
     if (ntext > 0)
         png_set_text(png, info, text, ntext);
     png_write_info(png, info);
-    if (zlib_rows(ctx, rgb, w, h) != 0)
+    if (zlib_rows(ctx, rgb, rows, w, h) != 0)
         png_error(png, "out of memory compressing the image");
     const size_t chunk = (size_t)1 << 20;
     for (size_t off = 0; off < ctx->zb.n; off += chunk)
@@ -534,11 +538,13 @@ int png_write_rgb_file(const char *path, const unsigned char *rgb, int w, int h,
     return rc;
 }
 
-int png_write_rgb_reuse(const char *path, const unsigned char *rgb, int w, int h, int ntext,
-                        const char *const *keys, const char *const *values, png_buffer *b,
-                        char *err, size_t errlen)
+/* png_write_rgb_reuse of the image rgb or, when rgb is NULL, of the rows
+ * rows[0..h-1]. */
+static int write_rgb(const char *path, const unsigned char *rgb, const unsigned char *const *rows,
+                     int w, int h, int ntext, const char *const *keys, const char *const *values,
+                     png_buffer *b, char *err, size_t errlen)
 {
-    if (!rgb || w < 1 || h < 1 || w > PNG_OUT_MAX_SIDE || h > PNG_OUT_MAX_SIDE) {
+    if ((!rgb && !rows) || w < 1 || h < 1 || w > PNG_OUT_MAX_SIDE || h > PNG_OUT_MAX_SIDE) {
         fs_set_err(err, errlen, "cannot write %s: invalid image size %d x %d", path, w, h);
         return -1;
     }
@@ -578,7 +584,7 @@ int png_write_rgb_reuse(const char *path, const unsigned char *rgb, int w, int h
     if (!png || !info)
         snprintf(ctx.msg, sizeof ctx.msg, "libpng: out of memory");
     else
-        rc = encode_rgb(png, info, &ctx, rgb, w, h, text, ntext);
+        rc = encode_rgb(png, info, &ctx, rgb, rows, w, h, text, ntext);
     png_destroy_write_struct(&png, &info);
     free(text);
     b->p = ctx.zb.p; /* grown or not, it is the caller's again */
@@ -593,4 +599,18 @@ int png_write_rgb_reuse(const char *path, const unsigned char *rgb, int w, int h
         return -1;
     }
     return afile_commit(&a, err, errlen);
+}
+
+int png_write_rgb_reuse(const char *path, const unsigned char *rgb, int w, int h, int ntext,
+                        const char *const *keys, const char *const *values, png_buffer *b,
+                        char *err, size_t errlen)
+{
+    return write_rgb(path, rgb, NULL, w, h, ntext, keys, values, b, err, errlen);
+}
+
+int png_write_rows_reuse(const char *path, const unsigned char *const *rows, int w, int h,
+                         int ntext, const char *const *keys, const char *const *values,
+                         png_buffer *b, char *err, size_t errlen)
+{
+    return write_rgb(path, NULL, rows, w, h, ntext, keys, values, b, err, errlen);
 }

@@ -74,4 +74,12 @@ int png_write_rgb_reuse(const char *path, const unsigned char *rgb, int w, int h
                         const char *const *keys, const char *const *values, png_buffer *b,
                         char *err, size_t errlen);
 
+/* png_write_rgb_reuse of the image whose row y (w pixels, 3 bytes each) is
+ * rows[y], for y < h: a zoomed image may give the same pointer to rows
+ * that are the same, which are then coded as repeats without being
+ * compared.  The same file as the contiguous image of those rows. */
+int png_write_rows_reuse(const char *path, const unsigned char *const *rows, int w, int h,
+                         int ntext, const char *const *keys, const char *const *values,
+                         png_buffer *b, char *err, size_t errlen);
+
 #endif

@@ -338,13 +338,18 @@ static void draw_profile_labels(unsigned char *img, int iw, int ih, int gx, int 
                        WHITE_INK);
 }
 
-/* render_rgb into the caller's buffer *rgb of *cap bytes (NULL and 0 at
- * first), replaced by a larger one where the image needs it: the memory
- * stays the caller's whatever the outcome, and every byte of the image is
- * written (a frame drawn into the last one's buffer shows nothing of it). */
-static int render_rgb_reuse(const double *h, int W, int H, const render_opts *o,
-                            unsigned char **rgb, size_t *cap, int *img_w, int *img_h, char *err,
-                            size_t errlen)
+/* The image of render_rgb as the rows b->rows[y] (iw pixels each) for y <
+ * ih, its pixels in b->rgb and the table in b->rows (NULL and 0 at first,
+ * replaced by larger ones where the image needs them: the memory stays the
+ * caller's whatever the outcome, and every pixel is written, so a frame
+ * drawn into the last one's buffer shows nothing of it).  compact (honoured
+ * without a profile panel, whose marker draws across the map's rows): the z
+ * pixel rows of a lattice row share one row of b->rgb, and the strip's rows
+ * follow the map's ch, a zoomed frame's pixels drawn and read once, in a
+ * fraction of the memory; else b->rgb is the whole image, contiguous, and
+ * rows[y] = b->rgb + y * iw * 3. */
+static int render_rows(const double *h, int W, int H, const render_opts *o, int compact,
+                       render_buffers *b, int *img_w, int *img_h, char *err, size_t errlen)
 {
     render_opts def;
     if (!o) {
@@ -407,6 +412,7 @@ static int render_rgb_reuse(const double *h, int W, int H, const render_opts *o,
         return -1;
     }
     const int iw = (int)iwl, ih = (int)ihl;
+    compact = compact && ph == 0;
 
     double vmin = o->vmin, vmax = o->vmax;  /* autoscale: the whole lattice, even when cropped */
     colour_range(h, (size_t)W * (size_t)H, &vmin, &vmax);
@@ -414,20 +420,26 @@ static int render_rgb_reuse(const double *h, int W, int H, const render_opts *o,
 
     const size_t rowbytes = (size_t)iw * 3;
     const size_t mapbytes = (size_t)cw * z * 3;
-    const size_t need = (size_t)iw * (size_t)ih * 3;
-    if (*cap < need) { /* its contents are all drawn anew: no copy */
-        free(*rgb);
-        *rgb = malloc(need);
-        *cap = *rgb ? need : 0;
+    const int zr = compact ? 1 : z; /* rows of storage a lattice row takes */
+    const size_t need = (size_t)iw * (size_t)(compact ? ch + sh : ih) * 3;
+    if (b->rgb_cap < need) { /* its contents are all drawn anew: no copy */
+        free(b->rgb);
+        b->rgb = malloc(need);
+        b->rgb_cap = b->rgb ? need : 0;
     }
-    unsigned char *const img = *rgb;
+    if (b->rows_cap < (size_t)ih) {
+        free(b->rows);
+        b->rows = malloc((size_t)ih * sizeof *b->rows);
+        b->rows_cap = b->rows ? (size_t)ih : 0;
+    }
+    unsigned char *const img = b->rgb;
     /* the map's columns, wrapped once for the frame: pixel block k shows
      * column cols[k], beside cols[cw + k] (left) and cols[2 cw + k] (right) */
     int *cols = malloc((size_t)cw * 3 * sizeof *cols);
     /* one pixel row of the map, stored a pixel at a time 4 bytes wide (the
      * fourth byte is rewritten by the next pixel, or is the spare one) */
     unsigned char *pixrow = malloc(mapbytes + 1);
-    if (!img || !cols || !pixrow) {
+    if (!img || !b->rows || !cols || !pixrow) {
         free(cols);
         free(pixrow);
         fs_set_err(err, errlen, "render: out of memory for %d x %d image", iw, ih);
@@ -444,7 +456,7 @@ static int render_rgb_reuse(const double *h, int W, int H, const render_opts *o,
     const double czen = cos(zen), szen = sin(zen), caz = cos(az), saz = sin(az);
     for (int j = 0; j < ch; j++) {
         int y = wrap_near(cy + j, H);
-        unsigned char *out = img + (size_t)j * z * rowbytes + (size_t)gx * 3, *p = pixrow;
+        unsigned char *out = img + (size_t)j * zr * rowbytes + (size_t)gx * 3, *p = pixrow;
         for (int r = 0; r < z && gx > 0; r++)
             memset(out - (size_t)gx * 3 + (size_t)r * rowbytes, 255, (size_t)gx * 3);
         const double *up = h + (size_t)wrap_near(y - 1, H) * W, *mid = h + (size_t)y * W,
@@ -472,11 +484,15 @@ static int render_rgb_reuse(const double *h, int W, int H, const render_opts *o,
             for (int r = 0; r < z; r++, p += 3)
                 memcpy(p, &word, 4);
         }
-        for (int r = 0; r < z; r++)
+        for (int r = 0; r < zr; r++)
             memcpy(out + (size_t)r * rowbytes, pixrow, mapbytes);
+        for (int r = 0; r < z; r++)
+            b->rows[j * z + r] = img + (size_t)(j * zr + (compact ? 0 : r)) * rowbytes;
     }
     free(cols);
     free(pixrow);
+    for (int y = ch * z; y < ih; y++) /* the panel and the strip: rows of their own */
+        b->rows[y] = img + (size_t)(compact ? ch + (y - ch * z) : y) * rowbytes;
 
     if (ph > 0) {
         /* Marker: two pixel rows from the even row at or above the middle of
@@ -520,7 +536,9 @@ static int render_rgb_reuse(const double *h, int W, int H, const render_opts *o,
         if (axis)
             draw_profile_labels(img, iw, ih, gx, y0, ph, vmin, vmax, prow, asc);
     }
-    if (sh > 0)
+    if (sh > 0 && compact) /* its rows alone: drawn within them, the same pixels */
+        draw_strip(img + (size_t)ch * rowbytes, iw, sh, 0, vmin, vmax, o);
+    else if (sh > 0)
         draw_strip(img, iw, ih, ch * z + ph, vmin, vmax, o);
 
     *img_w = iw;
@@ -531,13 +549,12 @@ static int render_rgb_reuse(const double *h, int W, int H, const render_opts *o,
 int render_rgb(const double *h, int W, int H, const render_opts *o, unsigned char **rgb,
                int *img_w, int *img_h, char *err, size_t errlen)
 {
-    *rgb = NULL;
-    size_t cap = 0;
-    const int rc = render_rgb_reuse(h, W, H, o, rgb, &cap, img_w, img_h, err, errlen);
-    if (rc != 0) {
-        free(*rgb);
-        *rgb = NULL;
-    }
+    render_buffers b = {0};
+    const int rc = render_rows(h, W, H, o, 0, &b, img_w, img_h, err, errlen);
+    *rgb = rc == 0 ? b.rgb : NULL;
+    if (rc != 0)
+        free(b.rgb);
+    free(b.rows);
     return rc;
 }
 
@@ -546,6 +563,9 @@ void render_buffers_free(render_buffers *b)
     free(b->rgb);
     b->rgb = NULL;
     b->rgb_cap = 0;
+    free(b->rows);
+    b->rows = NULL;
+    b->rows_cap = 0;
     png_buffer_free(&b->png);
 }
 
@@ -606,10 +626,10 @@ int render_png_reuse(const char *path, const double *h, int W, int H, const rend
         v[ntext + i] = ev[i];
     }
     int iw, ih;
-    if (render_rgb_reuse(h, W, H, &ro, &b->rgb, &b->rgb_cap, &iw, &ih, err, errlen) != 0)
+    if (render_rows(h, W, H, &ro, 1, b, &iw, &ih, err, errlen) != 0)
         return -2;
-    const int rc = png_write_rgb_reuse(path, b->rgb, iw, ih, ntext + EXTRA, k, v, &b->png, err,
-                                       errlen);
+    const int rc = png_write_rows_reuse(path, (const unsigned char *const *)b->rows, iw, ih,
+                                        ntext + EXTRA, k, v, &b->png, err, errlen);
     if (rc == 0 && img_w)
         *img_w = iw;
     if (rc == 0 && img_h)

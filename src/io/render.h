@@ -104,8 +104,10 @@ int render_png(const char *path, const double *h, int W, int H, const render_opt
  * its page faults, about as much as drawing a frame).  One per thread at
  * a time; start zeroed ({0}), free with render_buffers_free. */
 typedef struct {
-    unsigned char *rgb;
+    unsigned char *rgb;    /* the pixels */
     size_t rgb_cap;
+    unsigned char **rows;  /* the image's rows, where in rgb (rows of a zoomed map share one) */
+    size_t rows_cap;
     png_buffer png;
 } render_buffers;
 

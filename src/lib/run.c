@@ -100,10 +100,11 @@ double run_memory_estimate(const ripples_params *p)
         b += 8.0 * stride * H;                  /* the post-saltation heights */
     if (p->frames > 0 || p->capture > 0) {
         /* each thread that draws the run-wide frames at the end holds an
-         * image, its PNG stream and its read-back rows at once */
+         * image (a pixel row per lattice row, and the strip's), its PNG
+         * stream and its read-back rows at once */
         const double zoom = p->zoom > 0 ? p->zoom : 1;
         const double drawers = p->frame_scale == FRAME_SCALE_RUN && p->threads > 1 ? p->threads : 1;
-        b += drawers * 2.0 * 3.0 * (W * zoom) * (H * zoom + 64.0 * zoom); /* image, PNG */
+        b += drawers * 2.0 * 3.0 * (W * zoom) * (H + 64.0 * zoom); /* image, PNG */
         if (p->frame_scale == FRAME_SCALE_RUN)
             b += drawers * 8.0 * n * 2;         /* the run-wide scale's read-back rows */
     }
