@@ -14,6 +14,48 @@
 #include <emmintrin.h>
 #endif
 
+/* The buffers of one measurement, each in its slot of a crests_scratch. */
+enum {
+    CS_SMOOTH, CS_ROWS, CS_XS, CS_SROW, CS_ROW0, CS_NX, CS_NY, CS_ALIVE, CS_UP, CS_DN,
+    CS_EA, CS_EB, CS_EDY, CS_EALIVE, CS_DNEAR, CS_ADJ0, CS_ADJ, CS_SEGLEN, CS_STAMP,
+    CS_QUEUE, CS_DIST, CS_SAVED, CS_SEEN, CS_PAR, CS_CLEN, CS_SLOTS
+};
+
+/* Contract in crests.h: every buffer a measurement uses, kept with its
+ * capacity for the next one. */
+struct crests_scratch {
+    void *buf[CS_SLOTS];
+    size_t cap[CS_SLOTS];
+};
+
+/* Slot k of s with room for at least n bytes, its contents kept (grown by
+ * realloc, with a quarter more room so that a graph that grows a little
+ * from one measurement to the next is not reallocated each time); NULL
+ * when out of memory (the old buffer stays in s). */
+static void *cs_grow(crests_scratch *s, int k, size_t n)
+{
+    if (n == 0)
+        n = 1;
+    if (s->cap[k] < n) {
+        const size_t want = n + n / 4;
+        void *p = realloc(s->buf[k], want);
+        if (!p)
+            return NULL;
+        s->buf[k] = p;
+        s->cap[k] = want;
+    }
+    return s->buf[k];
+}
+
+/* Slot k of s with room for n bytes, all zero. */
+static void *cs_zero(crests_scratch *s, int k, size_t n)
+{
+    void *p = cs_grow(s, k, n);
+    if (p)
+        memset(p, 0, n);
+    return p;
+}
+
 /* ---- the crest graph ------------------------------------------------------
  * Nodes are the crest cells of every row, edges link a node of row y (ea) to
  * one of row y + dy (eb, dy = 1, or 2 for a bridged gap), periodic in y.
@@ -31,37 +73,19 @@ typedef struct {
     int W, H, nn, ne, cap_e;
     int *nx, *ny, *row0, *alive, *up, *dn;
     int *ea, *eb, *edy, *ealive, *adj0, *adj, *seglen;
+    crests_scratch *s; /* where the arrays live */
 } graph;
-
-static void graph_free(graph *g)
-{
-    free(g->nx);
-    free(g->ny);
-    free(g->row0);
-    free(g->alive);
-    free(g->up);
-    free(g->dn);
-    free(g->ea);
-    free(g->eb);
-    free(g->edy);
-    free(g->ealive);
-    free(g->adj0);
-    free(g->adj);
-    free(g->seglen);
-}
 
 /* Adds the edge a -> b over dy rows; returns 0 or -1 (no memory). */
 static int add_edge(graph *g, int a, int b, int dy)
 {
     if (g->ne == g->cap_e) {
         int cap = g->cap_e ? 2 * g->cap_e : 64;
-        int *p[4] = {g->ea, g->eb, g->edy, g->ealive};
-        for (int i = 0; i < 4; i++) {
-            int *q = realloc(p[i], (size_t)cap * sizeof *q);
-            if (!q)
+        static const int slot[4] = {CS_EA, CS_EB, CS_EDY, CS_EALIVE};
+        int *p[4];
+        for (int i = 0; i < 4; i++)
+            if (!(p[i] = cs_grow(g->s, slot[i], (size_t)cap * sizeof *p[i])))
                 return -1;
-            p[i] = q;
-        }
         g->ea = p[0], g->eb = p[1], g->edy = p[2], g->ealive = p[3];
         g->cap_e = cap;
     }
@@ -163,9 +187,9 @@ static int nearest(const graph *g, int y, int x, int lo, int hi, int need_free, 
 static int find_crests(graph *g, const double *h, double prom)
 {
     const int W = g->W, H = g->H;
-    int *xs = malloc((size_t)W * sizeof *xs);
-    double *scratch = malloc((size_t)W * sizeof *scratch);
-    g->row0 = malloc((size_t)(H + 1) * sizeof *g->row0);
+    int *xs = cs_grow(g->s, CS_XS, (size_t)W * sizeof *xs);
+    double *scratch = cs_grow(g->s, CS_SROW, (size_t)W * sizeof *scratch);
+    g->row0 = cs_grow(g->s, CS_ROW0, (size_t)(H + 1) * sizeof *g->row0);
     int cap = 0, rc = 0;
     if (!xs || !scratch || !g->row0) {
         rc = -1;
@@ -181,10 +205,10 @@ static int find_crests(graph *g, const double *h, double prom)
         n = n > W ? W : n;
         if (g->nn + n > cap) {
             int nc = 2 * (g->nn + n) + 16;
-            int *a = realloc(g->nx, (size_t)nc * sizeof *a);
+            int *a = cs_grow(g->s, CS_NX, (size_t)nc * sizeof *a);
             if (a)
                 g->nx = a;
-            int *b = realloc(g->ny, (size_t)nc * sizeof *b);
+            int *b = cs_grow(g->s, CS_NY, (size_t)nc * sizeof *b);
             if (b)
                 g->ny = b;
             if (!a || !b) {
@@ -199,17 +223,15 @@ static int find_crests(graph *g, const double *h, double prom)
     }
     g->row0[H] = g->nn;
     const size_t nn = (size_t)g->nn + 1;
-    g->alive = malloc(nn * sizeof *g->alive);
-    g->up = calloc(nn, sizeof *g->up);
-    g->dn = calloc(nn, sizeof *g->dn);
+    g->alive = cs_grow(g->s, CS_ALIVE, nn * sizeof *g->alive);
+    g->up = cs_zero(g->s, CS_UP, nn * sizeof *g->up);
+    g->dn = cs_zero(g->s, CS_DN, nn * sizeof *g->dn);
     if (!g->alive || !g->up || !g->dn)
         rc = -1;
     else
         for (int i = 0; i < g->nn; i++)
             g->alive[i] = 1;
 done:
-    free(xs);
-    free(scratch);
     return rc;
 }
 
@@ -261,7 +283,7 @@ static int join_target(const graph *g, const double *h, const crests_opts *o, do
 static int link_crests(graph *g, const double *h, const crests_opts *o, double prom)
 {
     const int H = g->H;
-    int *dnear = malloc(((size_t)g->nn + 1) * sizeof *dnear);
+    int *dnear = cs_grow(g->s, CS_DNEAR, ((size_t)g->nn + 1) * sizeof *dnear);
     if (!dnear)
         return -1;
     for (int y = 0; y < H; y++) {
@@ -315,10 +337,9 @@ static int link_crests(graph *g, const double *h, const crests_opts *o, double p
                 goto fail;
         }
     }
-    free(dnear);
-    g->adj0 = calloc((size_t)g->nn + 2, sizeof *g->adj0);
-    g->adj = malloc(2 * ((size_t)g->ne + 1) * sizeof *g->adj);
-    g->seglen = malloc(((size_t)g->ne + 1) * sizeof *g->seglen);
+    g->adj0 = cs_zero(g->s, CS_ADJ0, ((size_t)g->nn + 2) * sizeof *g->adj0);
+    g->adj = cs_grow(g->s, CS_ADJ, 2 * ((size_t)g->ne + 1) * sizeof *g->adj);
+    g->seglen = cs_grow(g->s, CS_SEGLEN, ((size_t)g->ne + 1) * sizeof *g->seglen);
     if (!g->adj0 || !g->adj || !g->seglen)
         return -1;
     for (int e = 0; e < g->ne; e++)
@@ -329,7 +350,6 @@ static int link_crests(graph *g, const double *h, const crests_opts *o, double p
         g->adj[g->adj0[g->ea[e] + 1]++] = e, g->adj[g->adj0[g->eb[e] + 1]++] = e;
     return 0;
 fail:
-    free(dnear);
     return -1;
 }
 
@@ -427,14 +447,12 @@ static int near_connected(const graph *g, int a, int b, int depth, int *stamp, i
  * plain node, or a new free end, hence the repetition.  0, or -1 (no memory). */
 static int prune(graph *g, int min_branch)
 {
-    int *stamp = calloc((size_t)g->nn + 1, sizeof *stamp);
-    int *queue = malloc(((size_t)g->nn + 1) * sizeof *queue);
-    int *dist = malloc(((size_t)g->nn + 1) * sizeof *dist);
-    int *saved = malloc(((size_t)min_branch + 1) * sizeof *saved);
-    if (!stamp || !queue || !dist || !saved) {
-        free(stamp), free(queue), free(dist), free(saved);
+    int *stamp = cs_zero(g->s, CS_STAMP, ((size_t)g->nn + 1) * sizeof *stamp);
+    int *queue = cs_grow(g->s, CS_QUEUE, ((size_t)g->nn + 1) * sizeof *queue);
+    int *dist = cs_grow(g->s, CS_DIST, ((size_t)g->nn + 1) * sizeof *dist);
+    int *saved = cs_grow(g->s, CS_SAVED, ((size_t)min_branch + 1) * sizeof *saved);
+    if (!stamp || !queue || !dist || !saved)
         return -1;
-    }
     /* last: the node of the previous sweep's last change.  The nodes after
      * it were tested on the graph that sweep left; a sweep that reaches it
      * without a change of its own would test them on that same graph, with
@@ -497,7 +515,6 @@ static int prune(graph *g, int min_branch)
         }
         last = last_now;
     }
-    free(stamp), free(queue), free(dist), free(saved);
     return 0;
 }
 
@@ -579,9 +596,9 @@ static int defect_cmp(const void *pa, const void *pb)
 /* Branch, line and defect statistics of the pruned graph into r.  0 / -1. */
 static int summarise(graph *g, crests_result *r)
 {
-    char *seen = calloc((size_t)g->ne + 1, 1);
-    int *par = malloc(((size_t)g->nn + 1) * sizeof *par);
-    int *clen = calloc((size_t)g->nn + 1, sizeof *clen);
+    char *seen = cs_zero(g->s, CS_SEEN, (size_t)g->ne + 1);
+    int *par = cs_grow(g->s, CS_PAR, ((size_t)g->nn + 1) * sizeof *par);
+    int *clen = cs_zero(g->s, CS_CLEN, ((size_t)g->nn + 1) * sizeof *clen);
     int rc = -1;
     if (!seen || !par || !clen)
         goto done;
@@ -677,9 +694,6 @@ static int summarise(graph *g, crests_result *r)
     r->defect_density = r->ndefects / ((double)g->W * (double)g->H);
     rc = 0;
 done:
-    free(seen);
-    free(par);
-    free(clen);
     return rc;
 }
 
@@ -719,18 +733,16 @@ static void smooth_row3(const double *u, const double *c, const double *d, int W
 }
 
 /* A copy of h smoothed `passes` times along y with the periodic [1 2 1] / 4
- * kernel; NULL when out of memory.  The passes after the first work in
- * place, keeping aside the two rows of the pass's input that it has
- * overwritten and still needs (the row above, and row 0 for the last
- * row): one lattice-sized array instead of two, the same sums. */
-static double *smooth_y(const double *h, int W, int H, int passes)
+ * kernel, in s's smoothing slot; NULL when out of memory.  The passes after
+ * the first work in place, keeping aside the two rows of the pass's input
+ * that it has overwritten and still needs (the row above, and row 0 for
+ * the last row): one lattice-sized array instead of two, the same sums. */
+static double *smooth_y(const double *h, int W, int H, int passes, crests_scratch *s)
 {
     const size_t n = (size_t)W * (size_t)H, rb = (size_t)W * sizeof(double);
-    double *a = malloc(n * sizeof *a), *rows = malloc(3 * rb);
-    if (!a || !rows) {
-        free(a), free(rows);
+    double *a = cs_grow(s, CS_SMOOTH, n * sizeof *a), *rows = cs_grow(s, CS_ROWS, 3 * rb);
+    if (!a || !rows)
         return NULL;
-    }
     if (passes == 0)
         memcpy(a, h, n * sizeof *a);
     for (int y = 0; passes > 0 && y < H; y++) { /* the first pass reads h itself */
@@ -750,36 +762,62 @@ static double *smooth_y(const double *h, int W, int H, int passes)
             prev = cur, cur = t;
         }
     }
-    free(rows);
     return a;
 }
 
+double crests_scratch_bytes(int W, int H)
+{
+    return 16.0 * (double)W * (double)H;
+}
+
+crests_scratch *crests_scratch_new(void)
+{
+    return calloc(1, sizeof(crests_scratch));
+}
+
+void crests_scratch_free(crests_scratch *s)
+{
+    if (!s)
+        return;
+    for (int k = 0; k < CS_SLOTS; k++)
+        free(s->buf[k]);
+    free(s);
+}
+
 int crests_measure_opts(const double *h, int W, int H, const crests_opts *opt, crests_result *r)
+{
+    crests_scratch s = {0};
+    const int rc = crests_measure_scratch(h, W, H, opt, &s, r);
+    for (int k = 0; k < CS_SLOTS; k++)
+        free(s.buf[k]);
+    return rc;
+}
+
+int crests_measure_scratch(const double *h, int W, int H, const crests_opts *opt,
+                           crests_scratch *s, crests_result *r)
 {
     if (!r)
         return -1;
     memset(r, 0, sizeof *r);
     const crests_opts o = opt ? *opt : crests_opts_default();
-    if (!h || W < 3 || H < 3 || o.gate < 0 || o.join_gate < 0 || o.min_branch < 1 ||
+    if (!h || !s || W < 3 || H < 3 || o.gate < 0 || o.join_gate < 0 || o.min_branch < 1 ||
         o.ysmooth < 0)
         return -1;
     r->W = W, r->H = H;
     r->prominence = o.prominence >= 0 ? o.prominence : half_rough(h, (size_t)W * (size_t)H);
     graph g = {0};
-    g.W = W, g.H = H;
+    g.W = W, g.H = H, g.s = s;
     int rc = -1;
-    double *hs = NULL;
     if (o.ysmooth > 0) {
-        hs = smooth_y(h, W, H, o.ysmooth);
-        if (!hs)
+        h = smooth_y(h, W, H, o.ysmooth, s);
+        if (!h) {
+            crests_result_free(r);
             return -1;
-        h = hs;
+        }
     }
     if (find_crests(&g, h, r->prominence) == 0 && link_crests(&g, h, &o, r->prominence) == 0) {
         rc = prune(&g, o.min_branch) == 0 ? summarise(&g, r) : -1;
     }
-    graph_free(&g);
-    free(hs);
     if (rc != 0) {
         crests_result_free(r);
         return -1;

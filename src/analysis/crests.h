@@ -92,6 +92,25 @@ crests_opts crests_opts_default(void);
  * or -1 on bad arguments or no memory (r is then zeroed, nothing to free). */
 int crests_measure_opts(const double *h, int W, int H, const crests_opts *o, crests_result *r);
 
+/* The memory a measurement works in (a lattice-sized smoothing buffer, the
+ * crest graph's arrays), kept from one crests_measure_scratch to the next:
+ * a caller that measures many snapshots of one size works in pages it has
+ * faulted in once, not in fresh ones each time.  One thread at a time;
+ * crests_scratch_new (NULL when out of memory), crests_scratch_free (NULL
+ * is a no-op). */
+typedef struct crests_scratch crests_scratch;
+crests_scratch *crests_scratch_new(void);
+void crests_scratch_free(crests_scratch *s);
+
+/* About the most bytes a scratch holds once it has measured W x H lattices:
+ * the smoothing buffer (8 per cell) and a crest graph of up to a node every
+ * eighth cell (8 per cell), for memory estimates. */
+double crests_scratch_bytes(int W, int H);
+
+/* crests_measure_opts working in s (not NULL: -1): the same results. */
+int crests_measure_scratch(const double *h, int W, int H, const crests_opts *o,
+                           crests_scratch *s, crests_result *r);
+
 /* crests_measure_opts with the defaults and the given prominence (< 0: half
  * the rms roughness). */
 int crests_measure(const double *h, int W, int H, double prominence, crests_result *r);

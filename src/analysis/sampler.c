@@ -208,8 +208,8 @@ static void queue_release(sampler_queue *q)
         queue_free(q);
 }
 
-/* Measures job j into *r from its heights alone, with `power` (W/2+1) as
- * scratch: a function of the job only, so that the worker and the driver
+/* Measures job j into *r from its heights alone, with `power` (W/2+1) and
+ * cs (the crest lines' memory) as scratch: a function of the job only, so that the worker and the driver
  * may measure two jobs at once, and either of them any job.  With a drift
  * snapshot the wavelength comes from the row transforms the drift makes of
  * h anyway (pattern_shift_spectrum): the same value as measuring each
@@ -217,8 +217,8 @@ static void queue_release(sampler_queue *q)
  * crest lines, the drift and the wavelength) are sections of a team of
  * `threads` (1: the caller's thread alone, in that order); each is the
  * same call on the same inputs, so the results do not depend on the team. */
-static void measure(int W, int H, const sampler_job *j, double *power, job_result *r,
-                    int threads)
+static void measure(int W, int H, const sampler_job *j, double *power, crests_scratch *cs,
+                    job_result *r, int threads)
 {
     const double *h = j->h, prom = 0.5 * j->rough; /* ripples analyze's default */
     memset(r, 0, sizeof *r);
@@ -232,8 +232,11 @@ static void measure(int W, int H, const sampler_job *j, double *power, job_resul
             r->rc_sig = analysis_sigma_density(h, W, H, prom, &r->sig, &r->sd, &r->nrip,
                                                &r->density);
 #pragma omp section
-        if (j->due & 3)
-            r->rc_cr = crests_measure(h, W, H, prom, &r->cr);
+        if (j->due & 3) { /* crests_measure's, in the caller's memory */
+            crests_opts o = crests_opts_default();
+            o.prominence = prom;
+            r->rc_cr = crests_measure_scratch(h, W, H, &o, cs, &r->cr);
+        }
 #pragma omp section
         if (j->due & 1) {
             int have_power = 0;
@@ -315,6 +318,7 @@ static void *worker_main(void *arg)
     pthread_setschedparam(pthread_self(), SCHED_IDLE, &sp);
 #endif
     double *power = malloc(((size_t)q->W / 2 + 1) * sizeof *power);
+    crests_scratch *cs = crests_scratch_new();
     for (;;) {
         while (sem_wait(&q->todo_sem) != 0 && errno == EINTR)
             ;
@@ -325,7 +329,8 @@ static void *worker_main(void *arg)
         if (!j)
             continue;
         int expect = JOB_QUEUED;
-        if (power && !quit && atomic_compare_exchange_strong(&j->state, &expect, JOB_WORKER)) {
+        if (power && cs && !quit &&
+            atomic_compare_exchange_strong(&j->state, &expect, JOB_WORKER)) {
             const unsigned delay = atomic_load(&q->delay_us);
             if (delay) {
                 const struct timespec d = {(time_t)(delay / 1000000u),
@@ -333,7 +338,7 @@ static void *worker_main(void *arg)
                 nanosleep(&d, NULL);
             }
             const double t0 = now_seconds();
-            measure(q->W, q->H, j, power, &j->wr, 1);
+            measure(q->W, q->H, j, power, cs, &j->wr, 1);
             j->wr_seconds = now_seconds() - t0;
             expect = JOB_WORKER;
             if (!atomic_compare_exchange_strong(&j->state, &expect, JOB_DONE))
@@ -342,6 +347,7 @@ static void *worker_main(void *arg)
         spsc_push(&q->back, j); /* room: at most cap < RING jobs are out */
     }
     free(power);
+    crests_scratch_free(cs);
     queue_release(q);
     return NULL;
 }
@@ -367,7 +373,7 @@ static job_result *measure_here(sampler *sm, sampler_job *j, int threads)
 {
     sampler_queue *q = sm->q;
     const double t0 = now_seconds();
-    measure(q->W, q->H, j, sm->power, &j->dr, threads);
+    measure(q->W, q->H, j, sm->power, sm->cs, &j->dr, threads);
     q->job_seconds = now_seconds() - t0;
     return &j->dr;
 }
@@ -505,6 +511,13 @@ double sampler_copy_bytes(int W, int H)
     return worker_size(W, H) ? 2.0 * queue_cap(n) * 2.0 * (double)n * sizeof(double) : 0.0;
 }
 
+/* Contract in sampler.h: the driver's and, where there is one, the
+ * worker's. */
+double sampler_scratch_bytes(int W, int H)
+{
+    return (worker_size(W, H) ? 2.0 : 1.0) * crests_scratch_bytes(W, H);
+}
+
 /* A queue for W x H heights with the driver's reference; NULL when out of
  * memory. */
 static sampler_queue *queue_new(int W, int H)
@@ -540,9 +553,11 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int asyn
         sm->lag = p->observe_every / 2;
     sm->next_track = p->track_every ? 0 : UINT64_MAX;
     sm->power = malloc(((size_t)p->W / 2 + 1) * sizeof *sm->power);
-    sm->q = sm->power ? queue_new(p->W, p->H) : NULL;
+    sm->cs = crests_scratch_new();
+    sm->q = sm->power && sm->cs ? queue_new(p->W, p->H) : NULL;
     if (!sm->q) {
         free(sm->power);
+        crests_scratch_free(sm->cs);
         memset(sm, 0, sizeof *sm);
         snprintf(err, errlen, "out of memory for the observables");
         return -1;
@@ -836,5 +851,6 @@ void sampler_free(sampler *sm)
         tracker_free(&sm->tr);
     gsl_set_error_handler(sm->gsl_old);
     free(sm->power);
+    crests_scratch_free(sm->cs);
     memset(sm, 0, sizeof *sm);
 }

@@ -72,6 +72,7 @@ typedef struct {
     double t_job_done;       /* when the last step with a job returned (0: none) */
     sampler_queue *q;        /* NULL: not open */
     double *power;           /* W/2+1: the driver's scratch for a spectrum */
+    crests_scratch *cs;      /* the driver's (and its team's) for the crest lines */
     gsl_error_handler_t *gsl_old; /* GSL's error handler before sampler_open */
 } sampler;
 
@@ -79,6 +80,11 @@ typedef struct {
  * hold at once with a worker (0 where it gets none): the run's memory
  * estimate counts them. */
 double sampler_copy_bytes(int W, int H);
+
+/* About the most bytes the analyses of a W x H run's samples keep between
+ * samples (each measuring thread's crest-line scratch: crests.h), for the
+ * run's memory estimate. */
+double sampler_scratch_bytes(int W, int H);
 
 /* Opens dir/observables.csv (as .part until committed) and the tracker (p
  * resolved: observe_every >= 1; track_every 0 for none), with a worker

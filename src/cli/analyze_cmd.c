@@ -110,7 +110,7 @@ int analyze_main(int argc, char **argv)
     }
     printf("file = %s\n", npy);
     int rc = 0;
-    if (analyze_write_lattice(stdout, h, W, H, prom) != 0) {
+    if (analyze_write_lattice(stdout, h, W, H, prom, NULL) != 0) {
         fprintf(stderr, "ripples analyze: out of memory for a %d x %d lattice\n", W, H);
         rc = EXIT_USAGE;
     } else if (is_dir && analyze_write_fits(stdout, series, t_from, t_to, err, sizeof err) != 0) {

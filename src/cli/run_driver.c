@@ -456,7 +456,8 @@ static int write_summary(outputs *o, double t_update)
                 (unsigned long long)c.max_size,
                 c.cascades ? c.sum_sand / (double)c.cascades : 0.0);
     sampler_summary(&o->sm, a.f);
-    if (analyze_write_lattice(a.f, dense_now(o), o->p->W, o->p->H, -1.0) != 0 ||
+    /* the crest lines in the sampler's memory: pages its samples faulted in */
+    if (analyze_write_lattice(a.f, dense_now(o), o->p->W, o->p->H, -1.0, o->sm.cs) != 0 ||
         analyze_write_fits(a.f, series, 0.0, 1e300, o->err, sizeof o->err) != 0) {
         if (!o->err[0])
             snprintf(o->err, sizeof o->err, "out of memory for the summary");

@@ -72,14 +72,24 @@ int defect_watch_init(defect_watch *w, int W, int H, int grace, double min_life)
     tracker_opts o = tracker_opts_default();
     o.grace = grace;
     w->min_life = min_life;
-    return tracker_init(&w->tr, W, H, &o);
+    w->cs = crests_scratch_new();
+    if (!w->cs)
+        return -1;
+    if (tracker_init(&w->tr, W, H, &o) != 0) {
+        crests_scratch_free(w->cs);
+        w->cs = NULL;
+        return -1;
+    }
+    return 0;
 }
 
 int defect_watch_update(defect_watch *w, const double *h, double prominence, double t,
                         double drift, int *kind, int *y)
 {
     crests_result r;
-    if (crests_measure(h, w->tr.W, w->tr.H, prominence, &r) != 0)
+    crests_opts o = crests_opts_default();
+    o.prominence = prominence;
+    if (crests_measure_scratch(h, w->tr.W, w->tr.H, &o, w->cs, &r) != 0)
         return -1;
     const int before = w->tr.ntracks;
     if (before > w->cap) {
@@ -116,6 +126,7 @@ void defect_watch_free(defect_watch *w)
 {
     tracker_free(&w->tr);
     free(w->was);
+    crests_scratch_free(w->cs);
     memset(w, 0, sizeof *w);
 }
 

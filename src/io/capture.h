@@ -47,6 +47,7 @@ typedef struct {
     double min_life;
     unsigned char *was;
     int cap;
+    crests_scratch *cs; /* the crest lines' memory, kept from check to check */
 } defect_watch;
 
 /* Returns 0 or -1 (bad sizes or grace, no memory). */

@@ -53,7 +53,8 @@ static void put(analyze_values *m, const char *name, double v, int fmt)
     }
 }
 
-int analyze_measure(const double *h, int W, int H, double prom, analyze_values *m)
+int analyze_measure(const double *h, int W, int H, double prom, crests_scratch *cs,
+                    analyze_values *m)
 {
     m->n = 0;
     lattice L;
@@ -96,7 +97,10 @@ int analyze_measure(const double *h, int W, int H, double prom, analyze_values *
             put(m, none[i], NAN, MEASURE_G6);
         return 0;
     }
-    if (crests_measure(h, W, H, prom, &cr) != 0)
+    crests_opts co = crests_opts_default();
+    co.prominence = prom;
+    if ((cs ? crests_measure_scratch(h, W, H, &co, cs, &cr) : crests_measure_opts(h, W, H, &co, &cr)) !=
+        0)
         return -1;
     put(m, "crest_lines", cr.nlines, MEASURE_INT);
     put(m, "crest_length", cr.mean_length, MEASURE_G6);
@@ -111,10 +115,11 @@ int analyze_measure(const double *h, int W, int H, double prom, analyze_values *
     return 0;
 }
 
-int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom)
+int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prom,
+                          crests_scratch *cs)
 {
     analyze_values m;
-    if (analyze_measure(h, W, H, prom, &m) != 0)
+    if (analyze_measure(h, W, H, prom, cs, &m) != 0)
         return -1;
     for (int i = 0; i < m.n; i++) {
         if (m.fmt[i] == MEASURE_INT)

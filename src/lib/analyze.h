@@ -5,6 +5,8 @@
 
 #include <stdio.h>
 
+#include "crests.h"
+
 /* The measurements of one lattice, in the order `ripples analyze` prints
  * them: name, value, and how it is printed (an integer, %.6g or %.17g). */
 #define ANALYZE_VALUES_MAX 40
@@ -18,15 +20,18 @@ typedef struct {
 
 /* Measures the W x H lattice h (row-major, W, H >= 1) into *m: wavelength,
  * density, crests, sigma, relief, crest lines, kinks, ... (docs/observables.md).
- * prominence < 0 picks half the rms roughness.  Returns 0, or -1 when out of
- * memory. */
-int analyze_measure(const double *h, int W, int H, double prominence, analyze_values *m);
+ * prominence < 0 picks half the rms roughness.  cs: the crest lines'
+ * memory (crests_measure_scratch; NULL: their own).  Returns 0, or -1 when
+ * out of memory. */
+int analyze_measure(const double *h, int W, int H, double prominence, crests_scratch *cs,
+                    analyze_values *m);
 
 /* Writes the measurements of the W x H lattice h (row-major) to f as
  * "name = value" lines: wavelength, density, crests, sigma, relief, ...
- * (docs/observables.md).  prominence < 0 picks half the rms roughness.
- * Returns 0, or -1 when out of memory. */
-int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prominence);
+ * (docs/observables.md).  prominence < 0 picks half the rms roughness; cs
+ * as analyze_measure's.  Returns 0, or -1 when out of memory. */
+int analyze_write_lattice(FILE *f, const double *h, int W, int H, double prominence,
+                          crests_scratch *cs);
 
 /* Fits the hmax column of the series CSV at `series` over t in [t_from, t_to]
  * with a - b exp(-t/c) and a straight line (fit.h) and writes the results to

@@ -501,7 +501,7 @@ int ripples_analyze(const double *h, int W, int H, ptrdiff_t stride, double prom
             memcpy(dense + (size_t)y * W, h + (ptrdiff_t)y * stride, (size_t)W * sizeof *dense);
     }
     analyze_values m;
-    const int rc = analyze_measure(dense, W, H, prominence, &m);
+    const int rc = analyze_measure(dense, W, H, prominence, NULL, &m);
     if (dense != h)
         free(dense);
     if (rc != 0) {

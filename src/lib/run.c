@@ -85,7 +85,7 @@ double run_memory_estimate(const ripples_params *p)
     b += 8.0 * ring_sites(n);                   /* the serial worklist */
     b += 8.0 * n * 2;                           /* the dense export, the sampler's snapshot */
     b += sampler_copy_bytes(p->W, p->H);        /* the copies its worker's jobs hold */
-    b += 16.0 * n;                              /* the analyses of a stop (crest graph, spectra) */
+    b += sampler_scratch_bytes(p->W, p->H);     /* the analyses' memory, kept between samples */
     if (p->scheme == SCHEME_COLOURED) {
         int nb, m;
         uint64_t pl;
@@ -110,6 +110,8 @@ double run_memory_estimate(const ripples_params *p)
     }
     if (p->capture > 0)
         b += 8.0 * n * (p->capture_before + 1.0);  /* the snapshot ring */
+    if (p->capture > 0 && p->capture_defects)
+        b += crests_scratch_bytes(p->W, p->H);   /* the defect trigger's crest lines */
     return b;
 }
 
