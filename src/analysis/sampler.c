@@ -209,14 +209,15 @@ static void queue_release(sampler_queue *q)
 }
 
 /* Measures job j into *r from its heights alone, with `power` (W/2+1) and
- * cs (the crest lines' memory) as scratch: a function of the job only, so that the worker and the driver
- * may measure two jobs at once, and either of them any job.  With a drift
- * snapshot the wavelength comes from the row transforms the drift makes of
- * h anyway (pattern_shift_spectrum): the same value as measuring each
- * apart.  Its three independent parts (sigma and the crest density, the
- * crest lines, the drift and the wavelength) are sections of a team of
- * `threads` (1: the caller's thread alone, in that order); each is the
- * same call on the same inputs, so the results do not depend on the team. */
+ * cs (the crest lines' memory) as scratch: a function of the job only, so
+ * that the worker and the driver may measure two jobs at once, and either
+ * of them any job.  With a drift snapshot the wavelength comes from the row
+ * transforms the drift makes of h anyway (pattern_shift_spectrum): the same
+ * value as measuring each apart.  Its three independent parts (sigma and
+ * the crest density, the crest lines, the drift and the wavelength) are
+ * sections of a team of `threads` (1: the caller's thread alone, in that
+ * order); each is the same call on the same inputs, so the results do not
+ * depend on the team. */
 static void measure(int W, int H, const sampler_job *j, double *power, crests_scratch *cs,
                     job_result *r, int threads)
 {
