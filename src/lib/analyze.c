@@ -68,8 +68,10 @@ int analyze_measure(const double *h, int W, int H, double prom, crests_scratch *
     double k = 0, smean = 0, ssd = 0;
     int nrip = 0;
     const double lambda = analysis_wavelength(h, W, H, &k);
-    const double density = analysis_crest_density(h, W, H, prom);
-    const int sig = analysis_sigma(h, W, H, prom, &smean, &ssd, &nrip);
+    double density;
+    /* one scan of the rows' crests for both: analysis_crest_density's and
+     * analysis_sigma's values */
+    const int sig = analysis_sigma_density(h, W, H, prom, &smean, &ssd, &nrip, &density);
     put(m, "W", W, MEASURE_INT);
     put(m, "H", H, MEASURE_INT);
     put(m, "wavelength", lambda, MEASURE_G6);
