@@ -89,6 +89,17 @@ static inline char *test_read_file(const char *path, size_t *n)
     return buf;
 }
 
+/* 1 when files a and b can both be read and hold the same bytes, else 0. */
+static inline int test_same_file(const char *a, const char *b)
+{
+    size_t na = 0, nb = 0;
+    char *x = test_read_file(a, &na), *y = test_read_file(b, &nb);
+    const int same = x && y && na == nb && memcmp(x, y, na) == 0;
+    free(x);
+    free(y);
+    return same;
+}
+
 /* Runs every case, prints one line per case and the summary; returns the exit code. */
 static inline int test_run_all(const test_case *cases, int n, const char *filter)
 {

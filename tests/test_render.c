@@ -632,11 +632,7 @@ static void test_png_reuse_same_file(test_ctx *t)
                             sizeof err) == 0);
         CHECK(t, render_png_reuse(p2, a, W, H, want, NULL, 0, NULL, NULL, &rb, NULL, NULL, err,
                                   sizeof err) == 0);
-        size_t n1 = 0, n2 = 0;
-        char *x = test_read_file(p1, &n1), *y = test_read_file(p2, &n2);
-        same &= x && y && n1 == n2 && memcmp(x, y, n1) == 0;
-        free(x);
-        free(y);
+        same &= test_same_file(p1, p2);
     }
     CHECK(t, same && rb.rgb && rb.png.p);
     render_buffers_free(&rb);
@@ -701,11 +697,7 @@ static void test_rows_same_pixels(test_ctx *t)
                                           sizeof err) == 0);
             CHECK(t, png_write_rgb_file(p2, img, iw, ih, 1, key, val, err, sizeof err) == 0);
             png_buffer_free(&pb);
-            size_t n1 = 0, n2 = 0;
-            char *x = test_read_file(path, &n1), *y = test_read_file(p2, &n2);
-            bytes &= x && y && n1 == n2 && memcmp(x, y, n1) == 0;
-            free(x);
-            free(y);
+            bytes &= test_same_file(path, p2);
         }
         CHECK(t, rows != NULL);
         free(rows);

@@ -775,32 +775,30 @@ crests_scratch *crests_scratch_new(void)
     return calloc(1, sizeof(crests_scratch));
 }
 
+/* Frees the buffers of s (not s itself). */
+static void scratch_release(crests_scratch *s)
+{
+    for (int k = 0; k < CS_SLOTS; k++)
+        free(s->buf[k]);
+}
+
 void crests_scratch_free(crests_scratch *s)
 {
     if (!s)
         return;
-    for (int k = 0; k < CS_SLOTS; k++)
-        free(s->buf[k]);
+    scratch_release(s);
     free(s);
 }
 
-int crests_measure_opts(const double *h, int W, int H, const crests_opts *opt, crests_result *r)
-{
-    crests_scratch s = {0};
-    const int rc = crests_measure_scratch(h, W, H, opt, &s, r);
-    for (int k = 0; k < CS_SLOTS; k++)
-        free(s.buf[k]);
-    return rc;
-}
-
-int crests_measure_scratch(const double *h, int W, int H, const crests_opts *opt,
-                           crests_scratch *s, crests_result *r)
+/* crests_measure_scratch in s, not NULL. */
+static int measure_in(const double *h, int W, int H, const crests_opts *opt, crests_scratch *s,
+                      crests_result *r)
 {
     if (!r)
         return -1;
     memset(r, 0, sizeof *r);
     const crests_opts o = opt ? *opt : crests_opts_default();
-    if (!h || !s || W < 3 || H < 3 || o.gate < 0 || o.join_gate < 0 || o.min_branch < 1 ||
+    if (!h || W < 3 || H < 3 || o.gate < 0 || o.join_gate < 0 || o.min_branch < 1 ||
         o.ysmooth < 0)
         return -1;
     r->W = W, r->H = H;
@@ -823,6 +821,22 @@ int crests_measure_scratch(const double *h, int W, int H, const crests_opts *opt
         return -1;
     }
     return 0;
+}
+
+int crests_measure_opts(const double *h, int W, int H, const crests_opts *opt, crests_result *r)
+{
+    return crests_measure_scratch(h, W, H, opt, NULL, r);
+}
+
+int crests_measure_scratch(const double *h, int W, int H, const crests_opts *opt,
+                           crests_scratch *s, crests_result *r)
+{
+    if (s)
+        return measure_in(h, W, H, opt, s, r);
+    crests_scratch own = {0};
+    const int rc = measure_in(h, W, H, opt, &own, r);
+    scratch_release(&own);
+    return rc;
 }
 
 int crests_measure(const double *h, int W, int H, double prominence, crests_result *r)

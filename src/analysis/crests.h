@@ -107,7 +107,8 @@ void crests_scratch_free(crests_scratch *s);
  * eighth cell (8 per cell), for memory estimates. */
 double crests_scratch_bytes(int W, int H);
 
-/* crests_measure_opts working in s (not NULL: -1): the same results. */
+/* crests_measure_opts working in s (NULL: in memory of its own, freed
+ * before it returns, as crests_measure_opts): the same results. */
 int crests_measure_scratch(const double *h, int W, int H, const crests_opts *o,
                            crests_scratch *s, crests_result *r);
 

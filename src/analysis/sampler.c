@@ -721,14 +721,14 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
         stop_worker(q);
     /* to the worker while it holds fewer than cap: what a starved one holds
      * stays bounded */
-    if (hand && q->async && q->out < q->cap && spsc_push(&q->todo, j)) {
+    if (hand && q->out < q->cap && spsc_push(&q->todo, j)) {
         j->handed = 1;
         j->t_handed = now_seconds();
         if (q->out++ == 0) /* the worker's clock starts with its first job */
             q->progress_t = now_seconds();
         sem_post(&q->todo_sem);
     }
-    const int rc = write_ready(sm, !(hand && q->async), err, errlen);
+    const int rc = write_ready(sm, !hand, err, errlen);
     sm->t_job_done = now_seconds();
     return rc;
 }

@@ -628,8 +628,8 @@ int render_png_reuse(const char *path, const double *h, int W, int H, const rend
     int iw, ih;
     if (render_rows(h, W, H, &ro, 1, b, &iw, &ih, err, errlen) != 0)
         return -2;
-    const int rc = png_write_rows_reuse(path, (const unsigned char *const *)b->rows, iw, ih,
-                                        ntext + EXTRA, k, v, &b->png, err, errlen);
+    const int rc = png_write_rows_reuse(path, b->rows, iw, ih, ntext + EXTRA, k, v, &b->png, err,
+                                        errlen);
     if (rc == 0 && img_w)
         *img_w = iw;
     if (rc == 0 && img_h)

@@ -106,7 +106,7 @@ int render_png(const char *path, const double *h, int W, int H, const render_opt
 typedef struct {
     unsigned char *rgb;    /* the pixels */
     size_t rgb_cap;
-    unsigned char **rows;  /* the image's rows, where in rgb (rows of a zoomed map share one) */
+    const unsigned char **rows; /* the image's rows in rgb (a zoomed map's copies share one) */
     size_t rows_cap;
     png_buffer png;
 } render_buffers;

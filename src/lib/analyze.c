@@ -101,9 +101,7 @@ int analyze_measure(const double *h, int W, int H, double prom, crests_scratch *
     }
     crests_opts co = crests_opts_default();
     co.prominence = prom;
-    const int rc = cs ? crests_measure_scratch(h, W, H, &co, cs, &cr)
-                      : crests_measure_opts(h, W, H, &co, &cr);
-    if (rc != 0)
+    if (crests_measure_scratch(h, W, H, &co, cs, &cr) != 0)
         return -1;
     put(m, "crest_lines", cr.nlines, MEASURE_INT);
     put(m, "crest_length", cr.mean_length, MEASURE_G6);

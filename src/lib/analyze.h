@@ -21,7 +21,7 @@ typedef struct {
 /* Measures the W x H lattice h (row-major, W, H >= 1) into *m: wavelength,
  * density, crests, sigma, relief, crest lines, kinks, ... (docs/observables.md).
  * prominence < 0 picks half the rms roughness.  cs: the crest lines'
- * memory (crests_measure_scratch; NULL: their own).  Returns 0, or -1 when
+ * memory (crests_measure_scratch's s; NULL: their own).  Returns 0, or -1 when
  * out of memory. */
 int analyze_measure(const double *h, int W, int H, double prominence, crests_scratch *cs,
                     analyze_values *m);
