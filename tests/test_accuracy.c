@@ -80,6 +80,9 @@ static uint64_t tanh_fingerprint(void)
  * fingerprint, since nothing recorded can say what its results should be.
  * tanh = fast (the default since the SIMD lanes) calls no libm in the
  * updates, so its one set, for both calibrations, holds on every CPU.
+ * The NO coloured entries (the second of each set) are of NO's own
+ * automatic geometry (docs/parallel.md, "NO's geometry"), recorded under
+ * both variants when it became the default; the serial ones did not move.
  * tests/check.sh runs this test under both variants. */
 static void test_exact_is_bit_identical(test_ctx *t)
 {
@@ -88,15 +91,15 @@ static void test_exact_is_bit_identical(test_ctx *t)
         uint64_t fingerprint, legacy[4], defaults[4];
     } gold[] = {
         {"glibc 2.36 __expm1_fma", 0xbea1ce30a65c1eadULL,
-         {0x9150883586b9ca2bULL, 0xddcf782dd589c485ULL, 0x702c556b37583c11ULL, 0xf16f4cb2eb5c5173ULL},
-         {0x05af86b1006f6c0fULL, 0x2f581371f1272e64ULL, 0xcd723dd2fa5e3d5eULL, 0x0e03a9415756e76bULL}},
+         {0x9150883586b9ca2bULL, 0x425ecc2a3f7ea8f9ULL, 0x702c556b37583c11ULL, 0xf16f4cb2eb5c5173ULL},
+         {0x05af86b1006f6c0fULL, 0x72980f87ab9a86cfULL, 0xcd723dd2fa5e3d5eULL, 0x0e03a9415756e76bULL}},
         {"glibc 2.36 __expm1_sse2", 0x23af698e7f66d9a1ULL,
-         {0xe41f9a49ac088f32ULL, 0x02cd76e1dc6f7344ULL, 0x23fd949e27898053ULL, 0xccc97f1048fff98dULL},
-         {0x1c4c19ed79d212f2ULL, 0x850cb55fbc8a3e0bULL, 0x5e853b61b3fe57d5ULL, 0x2775db09cdd730afULL}},
+         {0xe41f9a49ac088f32ULL, 0x98c45b8e8a23c38bULL, 0x23fd949e27898053ULL, 0xccc97f1048fff98dULL},
+         {0x1c4c19ed79d212f2ULL, 0x2a383ac99085be4eULL, 0x5e853b61b3fe57d5ULL, 0x2775db09cdd730afULL}},
     };
     static const uint64_t fast[2][4] = {
-        {0xb91c56d0957dd467ULL, 0xa948ebf29f50f0cfULL, 0x57b7dad9951efdbcULL, 0xfeba9cb7c60b6906ULL},
-        {0x9c85a246d08c1e87ULL, 0x1f3e457457e14fe4ULL, 0xdefe1434c75cdc89ULL, 0xc15abf120d9ff36dULL},
+        {0xb91c56d0957dd467ULL, 0x736c5af3c63448d9ULL, 0x57b7dad9951efdbcULL, 0xfeba9cb7c60b6906ULL},
+        {0x9c85a246d08c1e87ULL, 0xbb1b285c3d6a0c3cULL, 0xdefe1434c75cdc89ULL, 0xc15abf120d9ff36dULL},
     };
     static const struct { model_kind m; scheme_kind s; } cases[4] = {
         {MODEL_NO, SCHEME_SERIAL}, {MODEL_NO, SCHEME_COLOURED},

@@ -532,6 +532,11 @@ static void test_bursts_full(test_ctx *t)
     p.frames = 0;
     p.annotate = 0;
     p.threads = 1; /* the coloured scheme's result does not depend on it */
+    /* the geometry this scene's close bursts were found with (~8-row bands,
+     * a quarter sweep a phase: SCA's automatic one, NO's until it got its
+     * own), so that the run stays the one described above */
+    p.bands = 4 * (p.H / 32);
+    p.phase_len = (uint64_t)(p.H / p.bands) * (uint64_t)p.W / 4;
     if (run_into(t, &p, NULL, dir, "m") != 0)
         return;
     char path[RIPPLES_PATH_MAX + 64], line[256];

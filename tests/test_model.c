@@ -1005,6 +1005,25 @@ static void test_parallel_geometry(test_ctx *t)
     CHECK(t, coloured_geometry(&p, &nb, &m, &pl) != 0);
     p.H = 4;
     CHECK(t, coloured_geometry(&p, &nb, &m, &pl) == 0 && nb == 2 && m == 1);
+
+    /* the automatic geometry by model (docs/parallel.md, "NO's geometry"):
+     * SCA ~8-row bands and a quarter sweep a phase; NO ~4-row bands, a
+     * multiple of 16 from H = 64, and a whole sweep a phase */
+    p.H = 150;
+    CHECK(t, coloured_geometry(&p, &nb, &m, &pl) == 0 && nb == 16 && m == 4 && pl == 9 * 150 / 4);
+    p.model = MODEL_NO;
+    CHECK(t, coloured_geometry(&p, &nb, &m, &pl) == 0 && nb == 32 && m == 2 && pl == 4 * 150);
+    const int no_h[] = {16, 48, 63, 64, 100, 128, 512, 2048}, no_nb[] = {4, 12, 12, 16, 16, 32, 128, 512};
+    for (int i = 0; i < 8; i++) {
+        p.H = no_h[i];
+        CHECK(t, coloured_geometry(&p, &nb, &m, &pl) == 0 && nb == no_nb[i] &&
+                     pl == (uint64_t)(no_h[i] / nb) * 150 && m >= 2);
+    }
+    p.H = 8; /* below 16: the rule of both models' small lattices */
+    CHECK(t, coloured_geometry(&p, &nb, &m, &pl) == 0 && nb == 2 && m == 2);
+    p.H = 150;
+    p.bands = 16; /* bands given: NO's phase is still a whole sweep of them */
+    CHECK(t, coloured_geometry(&p, &nb, &m, &pl) == 0 && nb == 16 && pl == 9 * 150);
 }
 
 /* ---------------------------------------------------------------- lanes */

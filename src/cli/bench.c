@@ -303,7 +303,9 @@ static int parse_models(bench_opts *o, const char *list, char *err, size_t n)
     return 0;
 }
 
-static uint64_t phase_iters(const bench_opts *o, int W, int H);
+static uint64_t phase_iters(const bench_opts *o, model_kind m, int W, int H);
+
+static const char *model_name(model_kind m) { return m == MODEL_NO ? "no" : "sca"; }
 
 /* Applies one option with a value (a, as read) to o.  Returns 0, or -1 with
  * a message in err. */
@@ -384,42 +386,46 @@ static int parse_options(bench_opts *o, const cli_args *args, int argc, char **a
         return EXIT_USAGE;
     /* the pairs together, at every size (e.g. bands=N must suit each H), and a
      * repeat (at least two whole phases) no longer than 100 base repeats */
-    for (int k = 0; k < o->nsizes; k++) {
-        const double two = 2.0 * (double)phase_iters(o, o->W[k], o->H[k]);
-        if (two > 100.0 * BENCH_BASE_ITERS_NO * o->iters_scale) {
-            fprintf(stderr, "ripples bench: size %dx%d with the --set keys: two coloured phases "
-                    "are %.3g iterations, more than 100 repeats' worth (%.3g); use a smaller "
-                    "phase_len or a larger --iters-scale\n", o->W[k], o->H[k], two,
-                    100.0 * BENCH_BASE_ITERS_NO * o->iters_scale);
-            return EXIT_USAGE;
+    for (int k = 0; k < o->nsizes; k++)
+        for (int j = 0; j < o->nmodels; j++) {
+            const double two = 2.0 * (double)phase_iters(o, o->models[j], o->W[k], o->H[k]);
+            if (two > 100.0 * BENCH_BASE_ITERS_NO * o->iters_scale) {
+                fprintf(stderr, "ripples bench: size %dx%d with the --set keys: two coloured "
+                        "phases are %.3g iterations (%s), more than 100 repeats' worth (%.3g); "
+                        "use a smaller phase_len or a larger --iters-scale\n", o->W[k], o->H[k],
+                        two, model_name(o->models[j]), 100.0 * BENCH_BASE_ITERS_NO * o->iters_scale);
+                return EXIT_USAGE;
+            }
+            ripples_params p;
+            bench_params(o, &p);
+            p.model = o->models[j];
+            p.W = o->W[k];
+            p.H = o->H[k];
+            int nb, m;
+            uint64_t pl;
+            int bad = params_validate(&p, err, sizeof err) != 0;
+            if (!bad && coloured_geometry(&p, &nb, &m, &pl) != 0) {
+                snprintf(err, sizeof err, "the coloured geometry (bands = %d) does not fit H = %d",
+                         p.bands, p.H);
+                bad = 1;
+            }
+            if (bad) {
+                fprintf(stderr, "ripples bench: size %dx%d with the --set keys: %s\n", p.W, p.H,
+                        err);
+                return EXIT_USAGE;
+            }
         }
-        ripples_params p;
-        bench_params(o, &p);
-        p.W = o->W[k];
-        p.H = o->H[k];
-        int nb, m;
-        uint64_t pl;
-        int bad = params_validate(&p, err, sizeof err) != 0;
-        if (!bad && coloured_geometry(&p, &nb, &m, &pl) != 0) {
-            snprintf(err, sizeof err, "the coloured geometry (bands = %d) does not fit H = %d",
-                     p.bands, p.H);
-            bad = 1;
-        }
-        if (bad) {
-            fprintf(stderr, "ripples bench: size %dx%d with the --set keys: %s\n", p.W, p.H, err);
-            return EXIT_USAGE;
-        }
-    }
     return 0;
 }
 
-/* Iterations of one full coloured phase of a W x H lattice at the default
- * geometry (bands * phase_len / 2, up to the rounding of uneven bands), or 1
- * if the geometry does not fit. */
-static uint64_t phase_iters(const bench_opts *o, int W, int H)
+/* Iterations of one full coloured phase of model m on a W x H lattice at
+ * the geometry the --set keys give (bands * phase_len / 2, up to the
+ * rounding of uneven bands), or 1 if the geometry does not fit. */
+static uint64_t phase_iters(const bench_opts *o, model_kind model, int W, int H)
 {
     ripples_params p;
     bench_params(o, &p);
+    p.model = model;
     p.W = W;
     p.H = H;
     int nb, m;
@@ -436,7 +442,7 @@ static uint64_t phase_iters(const bench_opts *o, int W, int H)
 static uint64_t repeat_iters(const bench_opts *o, model_kind m, int W, int H)
 {
     const double base = (m == MODEL_NO ? BENCH_BASE_ITERS_NO : BENCH_BASE_ITERS_SCA) * o->iters_scale;
-    const uint64_t ph = phase_iters(o, W, H);
+    const uint64_t ph = phase_iters(o, m, W, H);
     uint64_t k = (uint64_t)ceil(base / (double)ph);
     if (k < 2)
         k = 2;
@@ -665,8 +671,6 @@ static void print_params(FILE *f, const bench_opts *o)
         fprintf(f, " (changed by --set)");
 }
 
-static const char *model_name(model_kind m) { return m == MODEL_NO ? "no" : "sca"; }
-
 /* The case's scheme column: "naive" for the reference, else the scheme. */
 static const char *case_scheme(const bench_case *c)
 {
@@ -720,10 +724,10 @@ static void print_banner(const bench_opts *o, const bench_env *e, const bench_ca
         bench_params(o, &p);
         p.W = c->W;
         p.H = c->H;
+        p.model = c->model;
         int nb, m;
         uint64_t pl;
         coloured_geometry(&p, &nb, &m, &pl);
-        p.model = c->model;
         char err[256];
         printf("group     %-3s %5dx%-5d N = %.4g iterations/repeat (%.3g MCS), warm-up %.4g, "
                "coloured: %d bands, %llu it/band/phase, SIMD lanes %d\n", model_name(c->model),

@@ -61,9 +61,23 @@ struct coloured {
 
 int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t *phase_len)
 {
+    /* The automatic geometry differs by model (docs/parallel.md, "Phase
+     * length" and "NO's geometry").  NO writes one row past the updated site
+     * and has no cascade, so its bands can be as thin as 4 rows (margin 2)
+     * and a phase a whole sweep of its band: the statistics stay those of
+     * the serial scheme, and a multiple of 16 bands gives each of 2 threads
+     * one full 8-lane group of each colour.  SCA's cascades need room: ~8-row
+     * bands (a multiple of 4: an even share on 2 threads), and a quarter
+     * sweep, because a whole one biased its topples. */
+    const int no = p->model == MODEL_NO;
     int nb = p->bands;
     if (nb == 0) {
-        nb = 4 * (p->H / 32);  /* ~8-row bands, a multiple of 4 bands: even share on 2 threads */
+        if (no && p->H >= 64)
+            nb = 16 * (p->H / 64);
+        else if (no && p->H >= 16)
+            nb = 4 * (p->H / 16);
+        else
+            nb = 4 * (p->H / 32);
         if (nb < 2)
             nb = 2 * (p->H / 8) >= 2 ? 2 * (p->H / 8) : 2;
     }
@@ -73,10 +87,7 @@ int coloured_geometry(const ripples_params *p, int *bands, int *margin, uint64_t
     *margin = (p->H / nb) / 2;
     uint64_t pl = p->phase_len;
     if (pl == 0) {
-        /* a quarter sweep of a band: a full sweep per phase ran 1.15x faster
-         * but biased topples/iteration by -4.5 % (7 standard errors,
-         * tests/test_stats.c); docs/parallel.md has the measurement */
-        pl = (uint64_t)(p->H / nb) * (uint64_t)p->W / 4;
+        pl = (uint64_t)(p->H / nb) * (uint64_t)p->W / (no ? 1 : 4);
         if (pl < 16)
             pl = 16;
     }
@@ -96,9 +107,15 @@ static int geometry_and_lanes(const ripples_params *p, int *nb, int *margin, uin
                  p->bands, p->H);
         return -1;
     }
-    /* a window: the band's largest row count and the margins, heights and flags */
-    const size_t window_rows = (size_t)((p->H + *nb - 1) / *nb + 2 * *margin);
-    return lanes_resolve(p, window_rows * (size_t)p->W * (sizeof(height_t) + 1), err, errlen);
+    /* what a band's updates touch, for its largest row count: NO's creep
+     * reaches one row past the band and reads heights only; SCA's cascades
+     * reach the margins and read the flags too */
+    const size_t band_rows = (size_t)((p->H + *nb - 1) / *nb);
+    const size_t window = p->model == MODEL_NO
+                              ? (band_rows + 2) * (size_t)p->W * sizeof(height_t)
+                              : (band_rows + 2 * (size_t)*margin) * (size_t)p->W *
+                                    (sizeof(height_t) + 1);
+    return lanes_resolve(p, window, err, errlen);
 }
 
 int coloured_lanes(const ripples_params *p, char *err, size_t errlen)

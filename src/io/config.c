@@ -73,9 +73,11 @@ static const config_key KEYS[] = {
     {"threads", KT_INT, OFF(threads), "0", 0, 4096, 0, 0, "",
      "threads of the coloured scheme; 0: OMP_NUM_THREADS, else all cores (results do not depend on it)"},
     {"bands", KT_INT, OFF(bands), "0", 0, 65535, 0, 0, "even",
-     "coloured: number of row bands, even, >= 2 rows each; 0: auto (4*floor(H/32))"},
+     "coloured: number of row bands, even, >= 2 rows each; 0: auto (NO: 16*floor(H/64), "
+     "~4-row bands; SCA: 4*floor(H/32), ~8-row bands; docs/parallel.md)"},
     {"phase_len", KT_U64, OFF(phase_len), "0", 0, 1e12, 0, 0, "iterations",
-     "coloured: iterations per band per phase; 0: auto (a quarter of a band's sites)"},
+     "coloured: iterations per band per phase; 0: auto (NO: a band's sites, SCA: a quarter of "
+     "them)"},
     {"shift", KT_INT, OFF(shift), "1", 0, 1, 0, 0, "0|1",
      "coloured: move the band origin by a random number of rows every sweep"},
     {"simd", KT_ENUM, OFF(simd), "auto", 0, 0, 0, 0, "auto|off|avx2|avx512",
