@@ -131,6 +131,35 @@ static void test_saturation_too_few(test_ctx *ctx)
     CHECK(ctx, fit_saturation(tc, yc, 5, 0, 2, &r) == -1 && r.converged == 0);
 }
 
+/* Growth that does not level off is unresolved and reported so before the
+ * solver runs; a saturation slower than the window but inside the profile
+ * grid (c = 50 T_HI) is not, and still fits; so do the windows above. */
+static void test_saturation_unresolved(test_ctx *ctx)
+{
+    double t[NPTS], y[NPTS], g[NPTS];
+    make_series(t, y, 1.0, 5);
+    fit_result r;
+    CHECK(ctx, fit_saturation(t, y, NPTS, T_LO, T_HI, &r) == 0 && !r.unresolved);
+    for (int i = 0; i < NPTS; i++) { /* a line, then accelerating growth with noise */
+        g[i] = 2.0 + 3e-7 * t[i];
+        y[i] = 1e-14 * t[i] * t[i] + (y[i] - (A_TRUE - B_TRUE * exp(-t[i] / C_TRUE)));
+    }
+    CHECK(ctx, fit_saturation(t, g, NPTS, T_LO, T_HI, &r) == -1);
+    CHECK(ctx, r.converged == 0 && r.unresolved == 1 && r.n == NPTS);
+    CHECK(ctx, fit_saturation(t, y, NPTS, T_LO, T_HI, &r) == -1 && r.unresolved == 1);
+    const double c_slow = 50 * T_HI;
+    for (int i = 0; i < NPTS; i++)
+        y[i] = A_TRUE - B_TRUE * exp(-t[i] / c_slow);
+    CHECK(ctx, fit_saturation(t, y, NPTS, T_LO, T_HI, &r) == 0);
+    CHECK(ctx, r.converged == 1 && r.unresolved == 0);
+    CHECK_NEAR(ctx, r.c / c_slow, 1.0, 1e-3);
+    /* constant data: a flat profile, left to the solver as before */
+    for (int i = 0; i < NPTS; i++)
+        y[i] = 7.0;
+    fit_saturation(t, y, NPTS, T_LO, T_HI, &r);
+    CHECK(ctx, r.unresolved == 0);
+}
+
 static int handler_calls;
 static void my_handler(const char *reason, const char *file, int line, int gsl_errno)
 {
@@ -324,6 +353,7 @@ static const test_case cases[] = {
     {"saturation_exact", test_saturation_exact},
     {"saturation_window", test_saturation_window},
     {"saturation_too_few", test_saturation_too_few},
+    {"saturation_unresolved", test_saturation_unresolved},
     {"error_handler_restored", test_error_handler_restored},
     {"linear", test_linear},
     {"csv_read", test_csv_read},

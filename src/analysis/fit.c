@@ -91,6 +91,64 @@ static int sat_df(const gsl_vector *x, void *data, gsl_matrix *J)
     return GSL_SUCCESS;
 }
 
+/* The profile grid of saturation_unresolved: c = T exp(p) from 1e-3 T to
+ * 1e4 T in steps of a factor e^0.5.  Past 1e4 T the curvature the law adds
+ * to a straight line over u <= 1 is below 5e-5 of its slope term, and the
+ * profile's steps there would meet its round-off. */
+#define PROFILE_P_LO (-6.907755278982137) /* log(1e-3) */
+#define PROFILE_P_HI 9.210340371976184    /* log(1e4) */
+#define PROFILE_STEP 0.5
+
+/* The sum of squared residuals of the law at C = exp(p) with a and b at
+ * their least-squares values for that C: the residual of a straight line
+ * in E = exp(-u/C), from centred sums (y's mean is ym, its centred sum of
+ * squares syy); syy when E is constant over the window. */
+static double sat_profile(const sat_data *d, double p, double ym, double syy)
+{
+    const double C = exp(p);
+    double em = 0.0;
+    for (size_t i = 0; i < d->m; i++)
+        em += exp(-(d->p[i].t / d->T) / C);
+    em /= (double)d->m;
+    double see = 0.0, sey = 0.0;
+    for (size_t i = 0; i < d->m; i++) {
+        const double e = exp(-(d->p[i].t / d->T) / C) - em;
+        see += e * e;
+        sey += e * (d->p[i].y - ym);
+    }
+    const double rss = see > 0.0 ? syy - sey * sey / see : syy;
+    return rss > 0.0 ? rss : 0.0;
+}
+
+/* 1 when the window holds no saturation the law can resolve: the profile
+ * (sat_profile) never rises along the grid from 1e-3 T to 1e4 T and ends
+ * lower than it starts, so the best c lies past 1e4 T, where a - b exp(-t/c)
+ * is a straight line over the window with a and b growing without bound.
+ * Growth that does not level off (NO's h_max) is such a window: there the
+ * Levenberg-Marquardt driver walks c outwards until its iteration limit and
+ * reports no convergence, which this says at the cost of a few dozen
+ * passes.  A profile with a minimum inside the grid, one that rises
+ * anywhere (noise included) or a flat one (constant data) gives 0, and the
+ * driver runs as it would without this test. */
+static int saturation_unresolved(const sat_data *d)
+{
+    double ym = 0.0, syy = 0.0;
+    for (size_t i = 0; i < d->m; i++)
+        ym += d->p[i].y;
+    ym /= (double)d->m;
+    for (size_t i = 0; i < d->m; i++)
+        syy += (d->p[i].y - ym) * (d->p[i].y - ym);
+    const double first = sat_profile(d, PROFILE_P_LO, ym, syy);
+    double prev = first;
+    for (double p = PROFILE_P_LO + PROFILE_STEP; p <= PROFILE_P_HI + 1e-9; p += PROFILE_STEP) {
+        const double v = sat_profile(d, p, ym, syy);
+        if (!(v <= prev))
+            return 0;
+        prev = v;
+    }
+    return prev < first;
+}
+
 int fit_saturation(const double *t, const double *y, size_t n, double t_min, double t_max,
                    fit_result *r)
 {
@@ -143,6 +201,9 @@ int fit_saturation(const double *t, const double *y, size_t n, double t_min, dou
     int rc = -1;
     gsl_multifit_nlinear_workspace *w = NULL;
     gsl_matrix *cov = gsl_matrix_alloc(3, 3);
+    const int unresolved = saturation_unresolved(&sd);
+    if (unresolved)
+        goto done;
     gsl_multifit_nlinear_parameters prm = gsl_multifit_nlinear_default_parameters();
     prm.trs = gsl_multifit_nlinear_trs_lm;
     gsl_multifit_nlinear_fdf fdf;
@@ -201,6 +262,7 @@ done:
         size_t keep = r->n;
         memset(r, 0, sizeof *r);
         r->n = keep;
+        r->unresolved = unresolved;
     }
     if (w)
         gsl_multifit_nlinear_free(w);

@@ -17,11 +17,13 @@
  * sa, sb, sc: their standard errors (sqrt of the covariance diagonal scaled
  * by chi2_dof); rms = sqrt(chi2 / n); chi2_dof = chi2 / (n - 3) with chi2 the
  * sum of squared residuals (unweighted); n: points used; converged: 1 when
- * the fit converged. */
+ * the fit converged; unresolved: 1 when it did not because the window holds
+ * no saturation the law can resolve (the best c lies past 1e4 times the
+ * window's last t: growth that does not level off, docs/fits.md). */
 typedef struct {
     double a, b, c, sa, sb, sc, rms, chi2_dof;
     size_t n;
-    int converged;
+    int converged, unresolved;
 } fit_result;
 
 /* Fits y = a - b exp(-t / c) (the paper's Eq. 9 for h_max(t)), c > 0, to the
@@ -36,8 +38,10 @@ typedef struct {
  * r must be non-NULL; t and y may be NULL only when n == 0.
  * Returns 0 with r filled and r->converged = 1, or -1 with r->converged = 0
  * (r->n still says how many points were in the window) when fewer than 4
- * points are in the window, the window's t are all equal, memory runs out or
- * the solver fails or does not converge in 500 iterations. */
+ * points are in the window, the window's t are all equal, memory runs out,
+ * the window is unresolved (r->unresolved = 1: decided before the solver
+ * runs, where it would walk c outwards until its limit) or the solver fails
+ * or does not converge in 500 iterations. */
 int fit_saturation(const double *t, const double *y, size_t n, double t_min, double t_max,
                    fit_result *r);
 
