@@ -75,7 +75,8 @@ static int same_bits(double a, double b)
 }
 
 /* Random surfaces from 3 cells wide (no inner cell but one) to 700, every
- * kind above, prominences from 0 to past the relief. */
+ * kind above, prominences from 0 to past the relief (on the grid of the
+ * coarse rows for kind 1). */
 static void test_filtered_equals_plain_scan(test_ctx *t)
 {
     uint64_t s = 0x2545f4914f6cdd1du;
@@ -94,7 +95,12 @@ static void test_filtered_equals_plain_scan(test_ctx *t)
                 return;
             }
             fill(h, W, H, kind, 2.5 + test_rand_unif(&s) * 30, (rep / 5) * 0.5, &s);
-            const double prom = rep % 3 == 0 ? 0.0 : test_rand_unif(&s) * 2.5;
+            /* kind 1's smoothed rows lie on a grid of 1/16, and so do these
+             * prominences: peaks exactly min_prom above a cell, the ties
+             * where > and >= part */
+            const double prom = rep % 3 == 0 ? 0.0
+                                : kind == 1  ? (double)(1 + test_rand_next(&s) % 24) / 16.0
+                                             : test_rand_unif(&s) * 2.5;
             for (int y = 0; y < H; y++) {
                 const double *row = h + (size_t)y * W;
                 const int na = analysis_crests_row_into(row, W, prom, xa, sc);

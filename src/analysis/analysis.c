@@ -183,6 +183,31 @@ static void smooth_inner(const double *row, int W, double *s)
         s[x] = 0.25 * (row[x - 1] + 2.0 * row[x] + row[x + 1]);
 }
 
+#if !ANALYSIS_PLAIN_SCAN
+/* 1 when one side of the peak pk reaches prominence min_prom: walking from
+ * cell i in direction dir (+1, -1; periodic) over at most `steps` cells, a
+ * cell v with pk - v >= min_prom comes before any cell above pk.  The walk
+ * goes in runs that stop at the seam, so that a cell costs no wrap test. */
+static int prominent_side(const double *s, int W, double pk, double min_prom, int i, int dir,
+                          int steps)
+{
+    while (steps > 0) {
+        /* cells to the seam in this direction, i included */
+        const int run = dir > 0 ? W - i : i + 1, n = run < steps ? run : steps;
+        for (int k = 0; k < n; k++, i += dir) {
+            const double v = s[i];
+            if (v > pk)
+                return 0;
+            if (pk - v >= min_prom)
+                return 1;
+        }
+        steps -= n;
+        i = dir > 0 ? 0 : W - 1;
+    }
+    return 0;
+}
+#endif
+
 /* The crest test of cell x of the smoothed row s (crests_all): when x starts
  * a maximum (or a plateau that is one) of prominence >= min_prom, appends the
  * raw row's argmax within one cell of its middle to xs[*n]. */
@@ -205,6 +230,7 @@ static void crest_at(const double *row, const double *s, int W, double min_prom,
      * reached it.  The same crests as walking both sides to their ends,
      * without the full-row walks of the tallest peaks. */
     const double pk = s[x];
+#if ANALYSIS_PLAIN_SCAN
     double minl = pk, minr = pk;
     for (int i = dec(x, W), step = 0;
          !(pk - minl >= min_prom) && step < W - len && !(s[i] > pk); i = dec(i, W), step++)
@@ -216,6 +242,17 @@ static void crest_at(const double *row, const double *s, int W, double min_prom,
         minr = s[i] < minr ? s[i] : minr;
     if (!(pk - minr >= min_prom))
         return;
+#else
+    /* The same walks without their running minimum: pk - min(m, v) is
+     * max(pk - m, pk - v) exactly, so a side reaches min_prom at the first
+     * cell v with pk - v >= min_prom (a NaN cell is skipped by both), and
+     * each cell is tested on its own, with no chain through the minimum. */
+    if (!(pk - pk >= min_prom)) {
+        if (!prominent_side(s, W, pk, min_prom, dec(x, W), -1, W - len) ||
+            !prominent_side(s, W, pk, min_prom, inc(j, W), 1, W - len))
+            return;
+    }
+#endif
     int mid = wrap(x + (len - 1) / 2, W);
     int best = mid;
     for (int d = -1; d <= 1; d++) {
@@ -350,9 +387,26 @@ static int argmin_between(const double *row, int W, int lo, int hi)
     if (span == 0)
         span = W;
     int best = -1;
+#if ANALYSIS_PLAIN_SCAN
     for (int i = 1, x = inc(lo, W); i < span; i++, x = inc(x, W))
         if (best < 0 || row[x] < row[best])
             best = x;
+#else
+    /* the same first minimum, its value kept in a register (not loaded
+     * again through the index that the last compare chose), in the two
+     * runs on either side of the seam */
+    if (span < 2)
+        return -1;
+    const int first = inc(lo, W), end = first + span - 1; /* cells first .. end - 1, mod W */
+    double bv = row[first];
+    best = first;
+    for (int x = first + 1; x < (end < W ? end : W); x++)
+        if (row[x] < bv)
+            bv = row[x], best = x;
+    for (int x = 0; x < end - W; x++)
+        if (row[x] < bv)
+            bv = row[x], best = x;
+#endif
     return best;
 }
 
