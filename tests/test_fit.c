@@ -133,7 +133,7 @@ static void test_saturation_too_few(test_ctx *ctx)
 
 /* Growth that does not level off is unresolved and reported so before the
  * solver runs; a saturation slower than the window but inside the profile
- * grid (c = 50 T_HI) is not, and still fits; so do the windows above. */
+ * grid (c = 50 T_HI) is not, and still fits, as the noisy series does. */
 static void test_saturation_unresolved(test_ctx *ctx)
 {
     double t[NPTS], y[NPTS], g[NPTS];

@@ -393,7 +393,8 @@ static int parse_options(bench_opts *o, const cli_args *args, int argc, char **a
                 fprintf(stderr, "ripples bench: size %dx%d with the --set keys: two coloured "
                         "phases are %.3g iterations (%s), more than 100 repeats' worth (%.3g); "
                         "use a smaller phase_len or a larger --iters-scale\n", o->W[k], o->H[k],
-                        two, model_name(o->models[j]), 100.0 * BENCH_BASE_ITERS_NO * o->iters_scale);
+                        two, model_name(o->models[j]),
+                        100.0 * BENCH_BASE_ITERS_NO * o->iters_scale);
                 return EXIT_USAGE;
             }
             ripples_params p;
