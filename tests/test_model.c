@@ -1179,10 +1179,10 @@ static int lanes_of(int k, model_kind m, int fast, char *err, size_t n)
 }
 
 /* lanes_resolve: off is the scalar loop; auto the widest width granted for
- * NO with tanh = fast, else the scalar loop, and the scalar loop too with
- * windows of 1 GiB (past any L2 cache), where a forced width is still
- * granted; a width is granted only with every narrower one, whatever the
- * model and tanh. */
+ * NO with tanh = fast, 8 lanes for SCA with tanh = fast where AVX-512 is
+ * granted, else the scalar loop, and the scalar loop too with windows of 1
+ * GiB (past any L2 cache), where a forced width is still granted; a width
+ * is granted only with every narrower one, whatever the model and tanh. */
 static void test_parallel_lanes_resolve(test_ctx *t)
 {
     char err[256] = "";
@@ -1193,7 +1193,8 @@ static void test_parallel_lanes_resolve(test_ctx *t)
     CHECK(t, lanes_of(SIMD_OFF, MODEL_NO, 1, err, sizeof err) == 1);
     CHECK(t, lanes_of(SIMD_AUTO, MODEL_NO, 0, err, sizeof err) == 1);
     CHECK(t, lanes_of(SIMD_AUTO, MODEL_SCA, 0, err, sizeof err) == 1);
-    CHECK(t, lanes_of(SIMD_AUTO, MODEL_SCA, 1, err, sizeof err) == 1);
+    CHECK(t, lanes_of(SIMD_AUTO, MODEL_SCA, 1, err, sizeof err) == (avx512 == 8 ? 8 : 1));
+    CHECK(t, lanes_of_window(SIMD_AUTO, MODEL_SCA, 1, (size_t)1 << 30, err, sizeof err) == 1);
     CHECK(t, avx2 == 4 || avx2 == -1);
     CHECK(t, avx512 == 8 || avx512 == -1);
     CHECK(t, aut == (avx512 == 8 ? 8 : avx2 == 4 ? 4 : 1));

@@ -47,7 +47,9 @@ int lanes_resolve(const ripples_params *p, size_t window_bytes, char *err, size_
     default: /* auto: where the lanes paid (docs/performance.md) */
         if (p->tanh_mode != TANH_FAST)
             return 1;
-        const int w = p->model == MODEL_NO ? widest : 1;
+        /* SCA only in the 8-lane kernel, which stores in vectors: with the
+         * 4-lane one's scalar stores its cascades' loads gained nothing */
+        const int w = p->model == MODEL_NO ? widest : widest == 8 ? 8 : 1;
         /* a group keeps w windows in use at once, where the scalar loop
          * works in one: past the L2 cache the lanes lost to it */
         return w > 1 && (size_t)w * window_bytes > cache_l2_bytes() ? 1 : w;

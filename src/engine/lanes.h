@@ -55,10 +55,12 @@ typedef struct {
 
 /* The lane count that key `simd` of *p asks for on this CPU and build: 1
  * (the scalar band loop), 4 or 8.  auto gives the widest available for NO
- * with tanh = fast, but 1 when that many band windows of `window_bytes`
- * each (what a band's updates touch) exceed the per-core L2 cache, and 1
- * for SCA (whose cascades stay scalar) and with libm's tanh (called lane
- * by lane): where the lanes did not pay (docs/performance.md).  off gives 1;
+ * with tanh = fast, and 8 for SCA with tanh = fast where there is AVX-512
+ * (else 1: its cascades stay scalar, and the 4-lane kernel did not pay
+ * for it), but 1 when that many band windows of `window_bytes` each (what
+ * a band's updates touch) exceed the per-core L2 cache, and 1 with libm's
+ * tanh (called lane by lane): where the lanes did not pay
+ * (docs/performance.md).  off gives 1;
  * avx2 or avx512 give 4 or 8, or -1 with the reason in err when this CPU
  * or build lacks it.  No width changes a result. */
 int lanes_resolve(const ripples_params *p, size_t window_bytes, char *err, size_t errlen);

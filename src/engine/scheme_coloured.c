@@ -440,9 +440,13 @@ static void run_phase_share(const sim *s, struct coloured *C, uint64_t phase, in
             const int j = u + i + j0 < nbc ? u + i + j0 : u + i + j0 - nbc;
             bands[i] = 2 * j + colour;
         }
-        if (g == 1)
-            run_band(s, C, bands[0], phase, off, &tw[0].w,
-                     C->stream_next && u + 1 < u1 ? bands[1] : -1);
+        /* one band; or SCA's bands in 8 lanes as a group the 4-lane kernel
+         * would take (lanes_run), whose scalar stores lost to the scalar
+         * loop for SCA: each band on its own, the same bits either way */
+        if (g == 1 || (s->c.sca && C->lanes == 8 && g <= 4))
+            for (int i = 0; i < g; i++)
+                run_band(s, C, bands[i], phase, off, &tw[0].w,
+                         C->stream_next && u + i + 1 < u1 ? bands[i + 1] : -1);
         else
             run_bands_in_lanes(s, C, bands, g, phase, off, tw);
     }

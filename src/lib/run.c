@@ -92,8 +92,11 @@ double run_memory_estimate(const ripples_params *p)
         if (coloured_geometry(p, &nb, &m, &pl) == 0) {
             const double rows = ceil(H / nb) + 2.0 * m;
             const int threads = p->threads > 0 ? p->threads : 1;
+            char lerr[256];
+            const int lanes = coloured_lanes(p, lerr, sizeof lerr);
             b += 4.0 * W * (H + 2.0 * m * nb);  /* the bands' deferred lists */
-            b += 8.0 * ring_sites(rows * W) * threads;
+            /* a worklist a thread and lane */
+            b += 8.0 * ring_sites(rows * W) * threads * (lanes > 1 ? lanes : 1);
         }
     }
     if (p->scheme == SCHEME_SYNC)
