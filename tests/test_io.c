@@ -9,6 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "colormap.h"
 #include "fsutil.h"
@@ -710,6 +712,50 @@ static void test_png_errors(test_ctx *t)
     CHECK(t, fs_remove_tree(dir) == 0);
 }
 
+/* Shared takers that come and go never refuse each other: 4 processes take
+ * and release a shared lock on one folder 3000 times each (a sole holder's
+ * release takes the lock exclusive for a moment, which refused a taker in
+ * between: GNU parallel's --job-index runs of one sweep failed so under
+ * load); and an exclusive holder is still refused to a shared taker. */
+static void test_lock_shared_churn(test_ctx *t)
+{
+    char dir[] = "/tmp/ripples_lock_XXXXXX";
+    CHECK(t, mkdtemp(dir) != NULL);
+    char target[sizeof dir + 8];
+    snprintf(target, sizeof target, "%s/f", dir);
+    enum { KIDS = 4, ROUNDS = 3000 };
+    pid_t kid[KIDS];
+    for (int k = 0; k < KIDS; k++) {
+        kid[k] = fork();
+        if (kid[k] == 0) {
+            int refused = 0;
+            for (int i = 0; i < ROUNDS; i++) {
+                fs_lock l;
+                char err[512];
+                if (fs_lock_take(&l, target, 1, err, sizeof err) != 0)
+                    refused++;
+                else
+                    fs_lock_release(&l);
+            }
+            _exit(refused > 255 ? 255 : refused);
+        }
+    }
+    int refused = 0;
+    for (int k = 0; k < KIDS; k++) {
+        int st = 0;
+        CHECK(t, kid[k] > 0 && waitpid(kid[k], &st, 0) == kid[k] && WIFEXITED(st));
+        refused += WEXITSTATUS(st);
+    }
+    printf("     %d of %d shared takes refused\n", refused, KIDS * ROUNDS);
+    CHECK(t, refused == 0);
+    fs_lock ex, sh;
+    char err[512] = "";
+    CHECK(t, fs_lock_take(&ex, target, 0, err, sizeof err) == 0);
+    CHECK(t, fs_lock_take(&sh, target, 1, err, sizeof err) == -1 && strstr(err, "in use"));
+    fs_lock_release(&ex);
+    CHECK(t, fs_remove_tree(dir) == 0);
+}
+
 static const test_case cases[] = {
     {"afile_commit", test_afile_commit},
     {"afile_abort", test_afile_abort},
@@ -724,6 +770,7 @@ static const test_case cases[] = {
     {"png_text", test_png_text},
     {"png_autoscale", test_png_autoscale},
     {"png_errors", test_png_errors},
+    {"lock_shared_churn", test_lock_shared_churn},
 };
 
 int main(int argc, char **argv)

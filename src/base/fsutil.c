@@ -226,6 +226,11 @@ static long lock_holder(int fd)
     return 0;
 }
 
+/* Looks a taker may give a refused lock (fs_lock_take), a millisecond
+ * apart: far longer than a release's exclusive moment, far shorter than a
+ * run that holds the folder. */
+#define FS_LOCK_BUSY_TRIES 50
+
 int fs_lock_take(fs_lock *l, const char *target, int shared, char *err, size_t errlen)
 {
     l->fd = -1;
@@ -250,7 +255,12 @@ int fs_lock_take(fs_lock *l, const char *target, int shared, char *err, size_t e
         return -1;
     /* a holder that releases unlinks the file while it still holds it: a
      * taker that opened the old file then finds another inode under the
-     * name, or none, and tries again on the new one */
+     * name, or none, and tries again on the new one.  A sole shared holder
+     * that releases takes the lock exclusive for that moment
+     * (fs_lock_release), so a taker refused then, another shared one
+     * included, looks again a few times, a millisecond apart, before it
+     * calls the folder in use. */
+    int busy = 0;
     for (int tries = 0; tries < 100; tries++) {
         const int fd = open(l->path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
         if (fd < 0) {
@@ -259,6 +269,13 @@ int fs_lock_take(fs_lock *l, const char *target, int shared, char *err, size_t e
         }
         if (flock(fd, (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0) {
             const int e = errno;
+            if (e == EWOULDBLOCK && busy < FS_LOCK_BUSY_TRIES) {
+                busy++;
+                close(fd);
+                const struct timespec ms = {0, 1000000};
+                nanosleep(&ms, NULL);
+                continue;
+            }
             const long pid = e == EWOULDBLOCK ? lock_holder(fd) : 0;
             close(fd);
             if (e != EWOULDBLOCK)
