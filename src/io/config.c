@@ -83,8 +83,9 @@ static const config_key KEYS[] = {
     {"simd", KT_ENUM, OFF(simd), "auto", 0, 0, 0, 0, "auto|off|avx2|avx512",
      "coloured: update several bands at once, one per SIMD lane (docs/parallel.md); auto: the "
      "widest this CPU has for NO with tanh = fast, AVX-512's 8 for SCA with tanh = fast, while "
-     "the lanes' band windows fit the L2 cache, else one site at a time (where the lanes paid: docs/performance.md); off: one "
-     "site at a time; avx2: 4 lanes; avx512: 8 (results do not depend on it; `ripples run` "
+     "the lanes' band windows fit the L2 cache, else one site at a time (where the lanes paid: "
+     "docs/performance.md); off: one site at a time; avx2: 4 lanes; avx512: 8 (results do not "
+     "depend on it; `ripples run` "
      "prints the lanes it takes)"},
     {"max_topples", KT_U64, OFF(max_topples), "1e8", 1, 9.2e18, 0, 0, "topples",
      "SCA: a single cascade longer than this stops the run as a blow-up (exit 3); the "
