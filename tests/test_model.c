@@ -519,16 +519,19 @@ static void twin_sims(test_ctx *t, const ripples_params *p, sim *a, sim *b, rng_
     *rb = *ra;
 }
 
-/* The batched NO loop (no_updates_k: tanh of 8 slopes taken ahead, each
- * slope's bits checked again before use) ends bit for bit where the plain
- * loop of model_update_k with the same draws ends, for both tanh forms.  On a
- * 5 x 3 lattice nearly every batch changes a later slope (the recheck path);
- * on 40 x 30 few do; n = 100003 leaves a partial batch. */
+/* The batched NO loop (no_updates_k: tanh of a batch of slopes taken
+ * ahead, each slope's bits checked again before use) ends bit for bit where
+ * the plain loop of model_update_k with the same draws ends, for both tanh
+ * forms and the serial scheme's, the bands' and an odd batch.  On a 5 x 3
+ * lattice nearly every batch changes a later slope (the recheck path); on
+ * 40 x 30 few do; n = 100003 leaves a partial batch for each. */
 static void test_no_batch_identical(test_ctx *t)
 {
     const int sizes[2][2] = {{5, 3}, {40, 30}};
+    const int batches[] = {NO_BATCH, NO_BAND_BATCH, 3};
     for (int k = 0; k < 2; k++)
-        for (int fast = 0; fast < 2; fast++) {
+        for (int v = 0; v < 6; v++) { /* (tanh form, batch) */
+            const int fast = v / 3, batch = batches[v % 3];
             ripples_params p = base_params(MODEL_NO, sizes[k][0], sizes[k][1]);
             p.tanh_mode = fast ? TANH_FAST : TANH_EXACT;
             sim a, b;
@@ -536,7 +539,7 @@ static void test_no_batch_identical(test_ctx *t)
             twin_sims(t, &p, &a, &b, &ra, &rb);
             const uint64_t n = 100003;
             row_prefetch pf = {&a.L, 1, p.H, 2, 0}; /* a hint: changes nothing */
-            no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, fast, 1, &pf);
+            no_updates_k(&a.L, &a.c, &ra, n, 0, p.H, fast, batch, 1, &pf);
             for (uint64_t i = 0; i < n; i++) {
                 int x, y;
                 scheme_draw_site(&rb, (uint32_t)p.W, 0, (uint32_t)p.H, p.H, &x, &y);

@@ -163,27 +163,35 @@ static inline void scheme_draw_site(rng_t *r, uint32_t W, int y0, uint32_t nr, i
 /* Runs n NO updates (steps 1-3, no cascade) at sites drawn from *rs by
  * scheme_draw_site from the rows [y0, y0 + nr).  Both schemes' NO loops are
  * this one function, so they draw and update identically.
- * Updates go in batches of NO_BATCH: the batch's sites are drawn and their
- * slopes' tanh taken first, then the updates are applied in order, each
- * using the tanh taken ahead only if its slope still has the same bits
- * (model_update_pre_k): bit for bit the plain loop (the last n % NO_BATCH
- * updates), with the tanh off the chain from one update to the next.
+ * Updates go in batches of `batch` (a constant at each call, 1 to
+ * NO_BATCH_MAX): the batch's sites are drawn and their slopes' tanh taken
+ * first, then the updates are applied in order, each using the tanh taken
+ * ahead only if its slope still has the same bits (model_update_pre_k): bit
+ * for bit the plain loop (the last n % batch updates), with the tanh off
+ * the chain from one update to the next, whatever the batch.  A longer
+ * batch overlaps more, but each of its updates is more likely to find its
+ * slope changed by one before it (a mispredicted check and a second tanh):
+ * on the whole lattice that is rare, in a coloured band of a few rows it
+ * is not (NO_BATCH and NO_BAND_BATCH; docs/performance.md).
  * The lattice, coefficients and stream are copied into locals and the state
  * is written back at the end: gcc then keeps them in registers (through the
  * pointers it reloaded the fields and spilled the stream state every
  * iteration).
  * With `poll` (a constant at each call) it looks at the stop flag every
  * SCHEME_POLL updates, before their draws, and returns fewer than n (a
- * multiple of NO_BATCH: the updates done, the stream just past them) when it
+ * multiple of the batch: the updates done, the stream just past them) when it
  * was set; else it returns n.  The coloured scheme does not poll here: a
  * band cut short would leave its phase half done, a state no checkpoint can
  * continue, and a phase is short enough to finish.
  * With pf (NULL for none) it takes a row_prefetch_step every
  * ROW_PREFETCH_EVERY updates (lattice.h). */
-#define NO_BATCH 8
+#define NO_BATCH_MAX 8
+#define NO_BATCH 8 /* the serial scheme's, and a band's of NO_BAND_BATCH_CELLS sites or more */
+#define NO_BAND_BATCH 4 /* a coloured band's of fewer sites */
+#define NO_BAND_BATCH_CELLS 2048
 RIPPLES_HOT_INLINE uint64_t no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
                                          uint64_t n, int y0, int nr, const int fast,
-                                         const int poll, row_prefetch *pf)
+                                         const int batch, const int poll, row_prefetch *pf)
 {
     const lattice Lc = *L;
     const model_coeffs cc = *c;
@@ -191,25 +199,25 @@ RIPPLES_HOT_INLINE uint64_t no_updates_k(const lattice *L, const model_coeffs *c
     const int H = Lc.H;
     rng_t r = *rs;
     uint64_t it = 0;
-    for (; it + NO_BATCH <= n; it += NO_BATCH) {
+    for (; it + (uint64_t)batch <= n; it += (uint64_t)batch) {
         if (poll && it % SCHEME_POLL == 0 && scheme_stopping(&cc)) {
             *rs = r;
             return it;
         }
         if (pf && it % ROW_PREFETCH_EVERY == 0)
             row_prefetch_step(pf);
-        int xs[NO_BATCH], ys[NO_BATCH];
-        uint64_t sb[NO_BATCH];
-        double s[NO_BATCH], tb[NO_BATCH];
-        for (int j = 0; j < NO_BATCH; j++) {
+        int xs[NO_BATCH_MAX], ys[NO_BATCH_MAX];
+        uint64_t sb[NO_BATCH_MAX];
+        double s[NO_BATCH_MAX], tb[NO_BATCH_MAX];
+        for (int j = 0; j < batch; j++) {
             scheme_draw_site(&r, W, y0, unr, H, &xs[j], &ys[j]);
             s[j] = model_slope(&Lc, xs[j], ys[j]);
         }
-        for (int j = 0; j < NO_BATCH; j++) {
+        for (int j = 0; j < batch; j++) {
             tb[j] = model_tanh(s[j], fast);
             sb[j] = model_bits(s[j]);
         }
-        for (int j = 0; j < NO_BATCH; j++)
+        for (int j = 0; j < batch; j++)
             model_update_pre_k(&Lc, &cc, xs[j], ys[j], 1, sb[j], tb[j], NULL, fast);
     }
     for (; it < n; it++) {

@@ -322,7 +322,10 @@ RIPPLES_HOT_INLINE void run_band_k(const sim *s, struct coloured *C, int b, uint
     row_prefetch pf = next_band_rows(C, L, next, off, n);
     row_prefetch *const ppf = pf.rows_left > 0 ? &pf : NULL;
     if (!c->sca) { /* C->topples[b] and C->ndefer[b] stay 0; no poll: all n run */
-        no_updates_k(L, c, &r, n, bp.y0, nr, fast, 0, ppf);
+        if ((int64_t)nr * L->W < NO_BAND_BATCH_CELLS) /* the batch's reason: no_updates_k */
+            no_updates_k(L, c, &r, n, bp.y0, nr, fast, NO_BAND_BATCH, 0, ppf);
+        else
+            no_updates_k(L, c, &r, n, bp.y0, nr, fast, NO_BATCH, 0, ppf);
         return;
     }
     band_sca_open(L, C, b, &bp, w);
