@@ -186,8 +186,10 @@ static inline void scheme_draw_site(rng_t *r, uint32_t W, int y0, uint32_t nr, i
  * With pf (NULL for none) it takes a row_prefetch_step every
  * ROW_PREFETCH_EVERY updates (lattice.h). */
 #define NO_BATCH_MAX 8
-#define NO_BATCH 8 /* the serial scheme's, and a band's of NO_BAND_BATCH_CELLS sites or more */
-#define NO_BAND_BATCH 4 /* a coloured band's of fewer sites */
+/* the serial scheme's batch, and a coloured band's of NO_BAND_BATCH_CELLS
+ * sites or more; a smaller band's */
+#define NO_BATCH 8
+#define NO_BAND_BATCH 4
 #define NO_BAND_BATCH_CELLS 2048
 RIPPLES_HOT_INLINE uint64_t no_updates_k(const lattice *L, const model_coeffs *c, rng_t *rs,
                                          uint64_t n, int y0, int nr, const int fast,

@@ -22,7 +22,8 @@ RIPPLES_HOT_INLINE int serial_loop(sim *s, uint64_t t_stop, const int fast)
     int rc = 0;
 
     if (!c->sca) {
-        const uint64_t done = no_updates_k(L, c, &r, t_stop - t, 0, (int)H, fast, NO_BATCH, 1, NULL);
+        const uint64_t done =
+            no_updates_k(L, c, &r, t_stop - t, 0, (int)H, fast, NO_BATCH, 1, NULL);
         rc = t + done < t_stop ? SIM_STOPPED : 0;
         t += done;
     } else {
