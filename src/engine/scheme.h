@@ -185,9 +185,9 @@ static inline void scheme_draw_site(rng_t *r, uint32_t W, int y0, uint32_t nr, i
  * continue, and a phase is short enough to finish.
  * With pf (NULL for none) it takes a row_prefetch_step every
  * ROW_PREFETCH_EVERY updates (lattice.h). */
+/* The batches: NO_BATCH for the serial scheme and for a coloured band of
+ * NO_BAND_BATCH_CELLS sites or more, NO_BAND_BATCH for a smaller band. */
 #define NO_BATCH_MAX 8
-/* the serial scheme's batch, and a coloured band's of NO_BAND_BATCH_CELLS
- * sites or more; a smaller band's */
 #define NO_BATCH 8
 #define NO_BAND_BATCH 4
 #define NO_BAND_BATCH_CELLS 2048
@@ -202,11 +202,13 @@ RIPPLES_HOT_INLINE uint64_t no_updates_k(const lattice *L, const model_coeffs *c
     rng_t r = *rs;
     uint64_t it = 0;
     for (; it + (uint64_t)batch <= n; it += (uint64_t)batch) {
-        if (poll && it % SCHEME_POLL == 0 && scheme_stopping(&cc)) {
+        /* "< batch": once in every SCHEME_POLL updates (and below, once in
+         * every ROW_PREFETCH_EVERY) whether or not the batch divides them */
+        if (poll && it % SCHEME_POLL < (uint64_t)batch && scheme_stopping(&cc)) {
             *rs = r;
             return it;
         }
-        if (pf && it % ROW_PREFETCH_EVERY == 0)
+        if (pf && it % ROW_PREFETCH_EVERY < (uint64_t)batch)
             row_prefetch_step(pf);
         int xs[NO_BATCH_MAX], ys[NO_BATCH_MAX];
         uint64_t sb[NO_BATCH_MAX];
