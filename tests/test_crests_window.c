@@ -1,8 +1,10 @@
 /* test_crests_window.c - the crest linker's windowed row scans (crests.c
- * row_window) against whole-row scans: crests.c compiled a second time here
- * with CRESTS_WHOLE_ROWS = 1 and its public names renamed is the reference,
- * and both must give the same result to the last field and defect; and a
- * measurement in a scratch an earlier one used against a fresh one. */
+ * row_window) and the pruner's bounded branch walks (branch_end) against
+ * whole-row scans and walks to each branch's end: crests.c compiled a second
+ * time here with CRESTS_WHOLE_ROWS = 1 and CRESTS_FULL_WALKS = 1 and its
+ * public names renamed is the reference, and both must give the same result
+ * to the last field and defect; and a measurement in a scratch an earlier
+ * one used against a fresh one. */
 #include "crests.h"
 #include "harness.h"
 
@@ -10,11 +12,13 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-/* the reference: crests.c with whole-row scans, under other names (its own
+/* the reference: crests.c with whole-row scans and full walks, under other names (its own
  * #include "crests.h" is skipped by the include guard) */
 crests_opts ref_crests_opts_default(void);
 int ref_crests_measure_opts(const double *h, int W, int H, const crests_opts *o, crests_result *r);
 int ref_crests_measure(const double *h, int W, int H, double prominence, crests_result *r);
+int ref_crests_measure_in(const double *h, int W, int H, double prominence, crests_scratch *s,
+                          crests_result *r);
 void ref_crests_result_free(crests_result *r);
 crests_scratch *ref_crests_scratch_new(void);
 double ref_crests_scratch_bytes(int W, int H);
@@ -22,8 +26,10 @@ void ref_crests_scratch_free(crests_scratch *s);
 int ref_crests_measure_scratch(const double *h, int W, int H, const crests_opts *o,
                                crests_scratch *s, crests_result *r);
 #define CRESTS_WHOLE_ROWS 1
+#define CRESTS_FULL_WALKS 1
 #define crests_measure_opts ref_crests_measure_opts
 #define crests_measure ref_crests_measure
+#define crests_measure_in ref_crests_measure_in
 #define crests_result_free ref_crests_result_free
 #define crests_opts_default ref_crests_opts_default
 #define crests_scratch_new ref_crests_scratch_new
@@ -33,6 +39,7 @@ int ref_crests_measure_scratch(const double *h, int W, int H, const crests_opts 
 #include "../src/analysis/crests.c"
 #undef crests_measure_opts
 #undef crests_measure
+#undef crests_measure_in
 #undef crests_result_free
 #undef crests_opts_default
 #undef crests_scratch_new
@@ -86,7 +93,8 @@ static int same(const crests_result *a, const crests_result *b)
 
 /* Random surfaces of many widths (3 and up, where the window is the whole
  * row, to 700, where rows hold hundreds of crests), noise from none to
- * dominant, and gates from 0 to past W / 2. */
+ * dominant, gates from 0 to past W / 2, min_branch from 1 (nothing pruned)
+ * to 8 and y smoothing from none to 3 passes. */
 static void test_windowed_equals_whole_rows(test_ctx *t)
 {
     uint64_t s = 0x9e3779b97f4a7c15u;
@@ -105,6 +113,8 @@ static void test_windowed_equals_whole_rows(test_ctx *t)
             o.join_gate = o.gate + (int)(test_rand_next(&s) % 9) - 1;
             o.bridge = (int)(test_rand_next(&s) % 3);
             o.prominence = rep % 2 ? -1.0 : 0.05 * rep;
+            o.min_branch = 1 + (int)(test_rand_next(&s) % 8);
+            o.ysmooth = (int)(test_rand_next(&s) % 4);
             if (rep == 5) /* gates past half the row */
                 o.gate = W / 2 + 1, o.join_gate = W;
             crests_result a, b;
@@ -113,8 +123,9 @@ static void test_windowed_equals_whole_rows(test_ctx *t)
             CHECK(t, ra == rb);
             if (ra == 0 && rb == 0) {
                 if (!same(&a, &b))
-                    fprintf(stderr, "  W %d H %d gate %d join_gate %d bridge %d: results differ\n",
-                            W, H, o.gate, o.join_gate, o.bridge);
+                    fprintf(stderr, "  W %d H %d gate %d join_gate %d bridge %d min_branch %d "
+                            "ysmooth %d: results differ\n", W, H, o.gate, o.join_gate, o.bridge,
+                            o.min_branch, o.ysmooth);
                 CHECK(t, same(&a, &b));
                 with_defects += a.ndefects > 0;
                 cases++;

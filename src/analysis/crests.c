@@ -102,6 +102,12 @@ static int add_edge(graph *g, int a, int b, int dy)
 #define CRESTS_WHOLE_ROWS 0
 #endif
 
+/* 1: prune walks every branch to its end, the reference that
+ * tests/test_crests_window.c holds branch_end's bounded walks to. */
+#ifndef CRESTS_FULL_WALKS
+#define CRESTS_FULL_WALKS 0
+#endif
+
 /* The first node of row nodes [lo, hi) with nx >= v (hi if none); the
  * row's nodes are sorted by x. */
 static int first_at_or_after(const graph *g, int lo, int hi, int v)
@@ -384,8 +390,13 @@ static void kill_edge(graph *g, int e)
 }
 
 /* Walks from node n along its edge e through plain nodes; returns the first
- * node that is not plain (n itself for a loop) and the rows walked in *len. */
-static int branch_end(const graph *g, int n, int e, int *len)
+ * node that is not plain (n itself for a loop) and the rows walked in *len,
+ * or -1 as soon as the branch is known to be longer than `longer` rows (it
+ * goes on past a plain node after that many).  prune asks only whether a
+ * branch is shorter than a few rows, and a branch's rows only grow along the
+ * walk, so the early answer is the one a walk to the end would give, without
+ * walking every long line once per sweep. */
+static int branch_end(const graph *g, int n, int e, int longer, int *len)
 {
     int cur = n;
     *len = 0;
@@ -394,6 +405,8 @@ static int branch_end(const graph *g, int n, int e, int *len)
         cur = g->ea[e] == cur ? g->eb[e] : g->ea[e];
         if (cur == n || !regular(g, cur))
             return cur;
+        if (!CRESTS_FULL_WALKS && *len >= longer)
+            return -1;
         e = other_edge(g, cur, e);
     }
 }
@@ -472,7 +485,9 @@ static int prune(graph *g, int min_branch)
             if (g->up[n] + g->dn[n] == 1) { /* a free end */
                 const int e = other_edge(g, n, -1);
                 int len;
-                const int end = branch_end(g, n, e, &len);
+                const int end = branch_end(g, n, e, min_branch - 1, &len);
+                if (end < 0)
+                    continue; /* len >= min_branch */
                 const int both_free = g->up[end] + g->dn[end] == 1;
                 if (len + both_free >= min_branch)
                     continue;
@@ -489,8 +504,8 @@ static int prune(graph *g, int min_branch)
                 if (!g->ealive[e])
                     continue;
                 int len;
-                const int end = branch_end(g, n, e, &len);
-                if (!junction(g, end) || len - 1 >= min_branch)
+                const int end = branch_end(g, n, e, min_branch, &len);
+                if (end < 0 || !junction(g, end) || len - 1 >= min_branch)
                     continue;
                 /* try without it: the edges off, then back on if needed (it
                  * has len <= min_branch edges) */
@@ -841,9 +856,15 @@ int crests_measure_scratch(const double *h, int W, int H, const crests_opts *opt
 
 int crests_measure(const double *h, int W, int H, double prominence, crests_result *r)
 {
+    return crests_measure_in(h, W, H, prominence, NULL, r);
+}
+
+int crests_measure_in(const double *h, int W, int H, double prominence, crests_scratch *s,
+                      crests_result *r)
+{
     crests_opts o = crests_opts_default();
     o.prominence = prominence;
-    return crests_measure_opts(h, W, H, &o, r);
+    return crests_measure_scratch(h, W, H, &o, s, r);
 }
 
 void crests_result_free(crests_result *r)

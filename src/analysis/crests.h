@@ -45,11 +45,14 @@ typedef struct {
  *               shallower than the prominence (a shallow Y whose branch
  *               fades out before it touches the trunk), default 6; <= gate
  *               switches it off
- *   bridge      1: a line broken for one row (end in row y, start in row
- *               y + 2 within `gate`) is bridged, default 1
+ *   bridge      a free end links to the nearest free start 1 to bridge + 1
+ *               rows further on within join_gate (a line broken for a row
+ *               or two), default 2; 0 switches it off
  *   min_branch  branches with a free end, isolated lines, and bubbles (a
  *               branch between two junctions that reconnect without it)
- *               shorter than this many rows are pruned as noise, default 3 */
+ *               shorter than this many rows are pruned as noise, default 5
+ *   ysmooth     passes of the periodic [1 2 1] / 4 kernel along y before
+ *               the crests of each row are found, default 2 */
 typedef struct {
     double prominence;
     int gate, join_gate, bridge, min_branch, ysmooth;
@@ -115,6 +118,12 @@ int crests_measure_scratch(const double *h, int W, int H, const crests_opts *o,
 /* crests_measure_opts with the defaults and the given prominence (< 0: half
  * the rms roughness). */
 int crests_measure(const double *h, int W, int H, double prominence, crests_result *r);
+
+/* crests_measure working in s (NULL: in memory of its own), as
+ * crests_measure_scratch: the defaults, the given prominence, the same
+ * results. */
+int crests_measure_in(const double *h, int W, int H, double prominence, crests_scratch *s,
+                      crests_result *r);
 
 /* Frees r->defects and zeroes *r; r may be NULL, a zeroed result is fine. */
 void crests_result_free(crests_result *r);

@@ -233,11 +233,8 @@ static void measure(int W, int H, const sampler_job *j, double *power, crests_sc
             r->rc_sig = analysis_sigma_density(h, W, H, prom, &r->sig, &r->sd, &r->nrip,
                                                &r->density);
 #pragma omp section
-        if (j->due & 3) { /* crests_measure's, in the caller's memory */
-            crests_opts o = crests_opts_default();
-            o.prominence = prom;
-            r->rc_cr = crests_measure_scratch(h, W, H, &o, cs, &r->cr);
-        }
+        if (j->due & 3) /* in the caller's memory */
+            r->rc_cr = crests_measure_in(h, W, H, prom, cs, &r->cr);
 #pragma omp section
         if (j->due & 1) {
             int have_power = 0;

@@ -87,9 +87,7 @@ int defect_watch_update(defect_watch *w, const double *h, double prominence, dou
                         double drift, int *kind, int *y)
 {
     crests_result r;
-    crests_opts o = crests_opts_default();
-    o.prominence = prominence;
-    if (crests_measure_scratch(h, w->tr.W, w->tr.H, &o, w->cs, &r) != 0)
+    if (crests_measure_in(h, w->tr.W, w->tr.H, prominence, w->cs, &r) != 0)
         return -1;
     const int before = w->tr.ntracks;
     if (before > w->cap) {

@@ -99,9 +99,7 @@ int analyze_measure(const double *h, int W, int H, double prom, crests_scratch *
             put(m, none[i], NAN, MEASURE_G6);
         return 0;
     }
-    crests_opts co = crests_opts_default();
-    co.prominence = prom;
-    if (crests_measure_scratch(h, W, H, &co, cs, &cr) != 0)
+    if (crests_measure_in(h, W, H, prom, cs, &cr) != 0)
         return -1;
     put(m, "crest_lines", cr.nlines, MEASURE_INT);
     put(m, "crest_length", cr.mean_length, MEASURE_G6);
