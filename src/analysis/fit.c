@@ -102,17 +102,20 @@ static int sat_df(const gsl_vector *x, void *data, gsl_matrix *J)
 /* The sum of squared residuals of the law at C = exp(p) with a and b at
  * their least-squares values for that C: the residual of a straight line
  * in E = exp(-u/C), from centred sums (y's mean is ym, its centred sum of
- * squares syy); syy when E is constant over the window. */
-static double sat_profile(const sat_data *d, double p, double ym, double syy)
+ * squares syy); syy when E is constant over the window.  E (m doubles) is
+ * scratch: the centred pass reads the exponentials the mean's pass made. */
+static double sat_profile(const sat_data *d, double p, double ym, double syy, double *E)
 {
     const double C = exp(p);
     double em = 0.0;
-    for (size_t i = 0; i < d->m; i++)
-        em += exp(-(d->p[i].t / d->T) / C);
+    for (size_t i = 0; i < d->m; i++) {
+        E[i] = exp(-(d->p[i].t / d->T) / C);
+        em += E[i];
+    }
     em /= (double)d->m;
     double see = 0.0, sey = 0.0;
     for (size_t i = 0; i < d->m; i++) {
-        const double e = exp(-(d->p[i].t / d->T) / C) - em;
+        const double e = E[i] - em;
         see += e * e;
         sey += e * (d->p[i].y - ym);
     }
@@ -129,24 +132,30 @@ static double sat_profile(const sat_data *d, double p, double ym, double syy)
  * reports no convergence, which this says at the cost of a few dozen
  * passes.  A profile with a minimum inside the grid, one that rises
  * anywhere (noise included) or a flat one (constant data) gives 0, and the
- * driver runs as it would without this test. */
+ * driver runs as it would without this test (so it does when there is no
+ * memory for the profile's scratch). */
 static int saturation_unresolved(const sat_data *d)
 {
+    double *E = malloc(d->m * sizeof *E);
+    if (!E)
+        return 0;
     double ym = 0.0, syy = 0.0;
     for (size_t i = 0; i < d->m; i++)
         ym += d->p[i].y;
     ym /= (double)d->m;
     for (size_t i = 0; i < d->m; i++)
         syy += (d->p[i].y - ym) * (d->p[i].y - ym);
-    const double first = sat_profile(d, PROFILE_P_LO, ym, syy);
+    const double first = sat_profile(d, PROFILE_P_LO, ym, syy, E);
     double prev = first;
-    for (double p = PROFILE_P_LO + PROFILE_STEP; p <= PROFILE_P_HI + 1e-9; p += PROFILE_STEP) {
-        const double v = sat_profile(d, p, ym, syy);
-        if (!(v <= prev))
-            return 0;
+    int rises = 0;
+    for (double p = PROFILE_P_LO + PROFILE_STEP; !rises && p <= PROFILE_P_HI + 1e-9;
+         p += PROFILE_STEP) {
+        const double v = sat_profile(d, p, ym, syy, E);
+        rises = !(v <= prev);
         prev = v;
     }
-    return prev < first;
+    free(E);
+    return !rises && prev < first;
 }
 
 int fit_saturation(const double *t, const double *y, size_t n, double t_min, double t_max,

@@ -338,6 +338,19 @@ static void draw_profile_labels(unsigned char *img, int iw, int ih, int gx, int 
                        WHITE_INK);
 }
 
+/* Block p of *cap bytes if it holds `bytes`, else a new block in its place
+ * (p freed, its contents not kept: a frame draws every byte anew) and *cap
+ * updated; NULL, with *cap 0, when out of memory. */
+static void *room_for(void *p, size_t *cap, size_t bytes)
+{
+    if (*cap >= bytes)
+        return p;
+    free(p);
+    p = malloc(bytes);
+    *cap = p ? bytes : 0;
+    return p;
+}
+
 /* The image of render_rgb as the rows b->rows[y] (iw pixels each) for y <
  * ih, its pixels in b->rgb and the table in b->rows (NULL and 0 at first,
  * replaced by larger ones where the image needs them: the memory stays the
@@ -422,16 +435,8 @@ static int render_rows(const double *h, int W, int H, const render_opts *o, int 
     const size_t mapbytes = (size_t)cw * z * 3;
     const int zr = compact ? 1 : z; /* rows of storage a lattice row takes */
     const size_t need = (size_t)iw * (size_t)(compact ? ch + sh : ih) * 3;
-    if (b->rgb_cap < need) { /* its contents are all drawn anew: no copy */
-        free(b->rgb);
-        b->rgb = malloc(need);
-        b->rgb_cap = b->rgb ? need : 0;
-    }
-    if (b->rows_cap < (size_t)ih) {
-        free(b->rows);
-        b->rows = malloc((size_t)ih * sizeof *b->rows);
-        b->rows_cap = b->rows ? (size_t)ih : 0;
-    }
+    b->rgb = room_for(b->rgb, &b->rgb_cap, need);
+    b->rows = room_for(b->rows, &b->rows_cap, (size_t)ih * sizeof *b->rows);
     unsigned char *const img = b->rgb;
     /* the map's columns, wrapped once for the frame: pixel block k shows
      * column cols[k], beside cols[cw + k] (left) and cols[2 cw + k] (right) */

@@ -105,9 +105,9 @@ int render_png(const char *path, const double *h, int W, int H, const render_opt
  * a time; start zeroed ({0}), free with render_buffers_free. */
 typedef struct {
     unsigned char *rgb;    /* the pixels */
-    size_t rgb_cap;
+    size_t rgb_cap;        /* bytes */
     const unsigned char **rows; /* the image's rows in rgb (a zoomed map's copies share one) */
-    size_t rows_cap;
+    size_t rows_cap;       /* bytes */
     png_buffer png;
 } render_buffers;
 
