@@ -207,13 +207,15 @@ grep -qE '^ripple_speed = -?[0-9]' r1/summary.ini && grep -q '^kinks = ' r1/summ
 "$R" run $SMALL --model sca --set observe_every=4000 --set track_every=960 --out trk >trk.log 2>&1
 [ "$(checksum trk.log)" = "$r1sum" ] && ok sampling_does_not_change_run ||
     bad sampling_does_not_change_run "$(checksum trk.log) vs $r1sum"
-# a lattice whose samples take long: the run hands a core to the sampler's
-# worker while it is behind (ripples_set_active_threads), on the same state
-# and the same rows as on one thread all along.  How often it does depends
-# on the machine's timing (the team takes the jobs that are long against
-# the time between samples); test_model parallel_active_threads covers the
-# handover itself deterministically.
-"$R" run --model no --size 640x640 --iters 2e7 --frames 0 --quiet --out core2 >core2.log 2>&1
+# a lattice whose samples take long, on two threads: where they leave a
+# core free (three cores or more) the jobs go to the sampler's worker and
+# the run hands it a core while it is behind (ripples_set_active_threads),
+# on the same state and the same rows as on one thread all along; on two
+# cores the team measures every sample.  How often the run hands a core
+# over depends on the machine's timing (the team takes the jobs that are
+# long against the time between samples); test_model
+# parallel_active_threads covers the handover itself deterministically.
+"$R" run --model no --size 640x640 --iters 2e7 --frames 0 --quiet --threads 2 --out core2 >core2.log 2>&1
 "$R" run --model no --size 640x640 --iters 2e7 --frames 0 --quiet --threads 1 --out core1 >core1.log 2>&1
 [ -n "$(checksum core2.log)" ] && [ "$(checksum core2.log)" = "$(checksum core1.log)" ] &&
     cmp -s core2/observables.csv core1/observables.csv && cmp -s core2/series.csv core1/series.csv &&

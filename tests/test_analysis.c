@@ -10,6 +10,9 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 static const double PI = 3.14159265358979323846;
 
@@ -462,6 +465,44 @@ static void test_sampler_copy_bytes(test_ctx *t)
     CHECK(t, sampler_copy_bytes(2049, 2048) == 0);
 }
 
+/* sampler_open gives every job to the caller's team where the team is as
+ * large as the cores the process may run on (omp_get_num_procs), and not
+ * where the team is a single thread or leaves a core free. */
+static void test_sampler_team_holds_cores(test_ctx *t)
+{
+    char dir[64] = "/tmp/ripples-sampler-XXXXXX";
+    CHECK(t, mkdtemp(dir) != NULL);
+    ripples_params p;
+    memset(&p, 0, sizeof p);
+    p.W = SW, p.H = SH;
+    p.iters = (uint64_t)SSTEPS * SDT;
+    p.observe_every = 2000;
+#ifdef _OPENMP
+    const int procs = omp_get_num_procs();
+#else
+    const int procs = 1;
+#endif
+    const int teams[] = {1, 2, procs - 1, procs, procs + 1};
+    for (size_t k = 0; k < sizeof teams / sizeof *teams; k++) {
+        const int team = teams[k];
+        if (team < 1)
+            continue;
+        sampler sm;
+        char err[512];
+        CHECK(t, sampler_open(&sm, &p, dir, 1, team, err, sizeof err) == 0);
+#ifdef _OPENMP
+        CHECK(t, sm.team_all == (team > 1 && team >= procs));
+#else
+        CHECK(t, sm.team_all == 0);
+#endif
+        sampler_free(&sm);
+    }
+    char a[128];
+    snprintf(a, sizeof a, "%s/observables.csv.part", dir);
+    remove(a);
+    rmdir(dir);
+}
+
 static const test_case cases[] = {
     {"spectrum", test_spectrum},
     {"sinusoid", test_sinusoid},
@@ -474,6 +515,7 @@ static const test_case cases[] = {
     {"sampler_async_identical", test_sampler_async_identical},
     {"sampler_async_part", test_sampler_async_part},
     {"sampler_copy_bytes", test_sampler_copy_bytes},
+    {"sampler_team_holds_cores", test_sampler_team_holds_cores},
 };
 
 int main(int argc, char **argv)

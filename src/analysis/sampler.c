@@ -25,6 +25,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "analysis.h"
 #include "crests.h"
@@ -50,15 +53,18 @@
 #define WANT_CORE_SECONDS 0.01
 #define WANT_CORE_JOB_SECONDS 0.02
 /* A job is measured at once by the caller's team (sampler_open) when the
- * last one took less than TEAM_JOB_SECONDS: where a sample is short, the
- * worker could only take its time from the simulation's threads, whose
- * barriers leave less idle time than the samples need, and each of its
- * turns costs them a preemption and their caches; the team's sections
- * cost less.  It is also when the last one took more than TEAM_AWAY_RATIO
- * times what the caller spent between the two samples (advancing): then
- * even a worker handed a core (sampler_wants_core) leaves the samples to
- * dominate, and the team measures them faster.  The other jobs go to the
- * worker, which overlaps them with the simulation. */
+ * team holds every core the process may run on: a worker could then only
+ * take its time from the simulation's threads, whose barriers leave less
+ * idle time than the samples need, each of its turns costing them a
+ * preemption and their caches, and while it falls behind the simulation
+ * gives it a core (sampler_wants_core) and runs on the others; the team's
+ * sections measure the job on every core and cost less (on small lattices
+ * and large ones, short runs and long: docs/performance.md, "Outputs").
+ * Where the team leaves a core free, the worker has it: the jobs go there
+ * and overlap the simulation, except where the last one took the team less
+ * than TEAM_JOB_SECONDS, or more than TEAM_AWAY_RATIO times what the caller
+ * spent between the two samples (advancing), where even a worker with a
+ * core of its own leaves the samples to dominate. */
 #define TEAM_JOB_SECONDS 0.005
 #define TEAM_AWAY_RATIO 3.0
 
@@ -543,6 +549,9 @@ int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int asyn
     sm->p = p;
     sm->team = team;
     sm->team_limit = TEAM_JOB_SECONDS;
+#ifdef _OPENMP
+    sm->team_all = team > 1 && team >= omp_get_num_procs();
+#endif
     const uint64_t mcs = (uint64_t)p->W * (uint64_t)p->H;
     /* a drift over one MCS stays well under half a wavelength at the defaults
      * (docs/observables.md); never more than half the sampling interval */
@@ -679,7 +688,7 @@ int sampler_step(sampler *sm, uint64_t t, const double *h, double rough, char *e
      * measured after the earlier jobs (their results are written in order). */
     const double away = sm->t_job_done > 0 ? now_seconds() - sm->t_job_done : HUGE_VAL;
     const int at_once = sm->team > 1 && sm->team_limit > 0 &&
-                        (q->job_seconds < sm->team_limit ||
+                        (sm->team_all || q->job_seconds < sm->team_limit ||
                          q->job_seconds > TEAM_AWAY_RATIO * away);
     const int hand = q->async && !at_once;
     if (at_once && write_ready(sm, 1, err, errlen) != 0)

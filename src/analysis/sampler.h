@@ -28,11 +28,13 @@
  * usual time; while it waits for the worker's, it measures the later jobs
  * the worker has not taken.  A worker that gives nothing back for a quarter of a second
  * (other processes hold every core) is stopped, and the driver measures
- * every job from then on.  Short jobs (small lattices) are the exception:
- * the simulation's threads leave less idle time than their samples take,
- * so a worker could only take it from them, at a preemption each time; the
- * simulation's own team, idle between advances, measures them at once.
- * So it does with jobs several times longer than the simulation's time
+ * every job from then on.  Where the simulation's threads hold every core
+ * (the default: a thread per core) the worker gets no job: those threads
+ * leave less idle time than the samples take, so a worker could only take
+ * it from them, at a preemption each time, and the simulation's own team,
+ * idle between advances, measures each job at once, on every core.  So it
+ * does, where the team leaves a core to the worker, with short jobs (small
+ * lattices) and with jobs several times longer than the simulation's time
  * between two samples (short runs of large lattices), which no worker
  * could keep up with.
  */
@@ -68,6 +70,7 @@ typedef struct {
     double drift_time;       /* iterations those drifts span */
     int samples;
     int team;                /* threads of the caller's team (sampler_open) */
+    int team_all;            /* 1: the team holds every core the process may use */
     double team_limit;       /* TEAM_JOB_SECONDS (sampler.c); 0: no job to the team */
     double t_job_done;       /* when the last step with a job returned (0: none) */
     sampler_queue *q;        /* NULL: not open */
@@ -94,9 +97,10 @@ double sampler_scratch_bytes(int W, int H);
  * `team`: the threads of an OpenMP team that the caller leaves idle
  * between its calls of sampler_step, such as the simulation's (1: none);
  * where it is 2 or more, a job is measured at once by that team instead
- * of the worker when the last one took less than a few milliseconds, or
- * several times longer than the caller spent between the two samples (a
- * worker could not keep up), the results the same.  GSL's error handler
+ * of the worker when the team holds every core the process may run on
+ * (omp_get_num_procs), or the last job took less than a few milliseconds,
+ * or several times longer than the caller spent between the two samples
+ * (a worker could not keep up), the results the same.  GSL's error handler
  * stays off until sampler_free, so that no thread sets it while another
  * measures (drift.h).  Returns 0, or -1 with a message in err. */
 int sampler_open(sampler *sm, const ripples_params *p, const char *dir, int async, int team,
