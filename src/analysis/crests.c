@@ -18,7 +18,7 @@
 enum {
     CS_SMOOTH, CS_ROWS, CS_XS, CS_SROW, CS_ROW0, CS_NX, CS_NY, CS_ALIVE, CS_UP, CS_DN,
     CS_EA, CS_EB, CS_EDY, CS_EALIVE, CS_DNEAR, CS_ADJ0, CS_ADJ, CS_SEGLEN, CS_STAMP,
-    CS_QUEUE, CS_DIST, CS_SAVED, CS_SEEN, CS_PAR, CS_CLEN, CS_SLOTS
+    CS_QUEUE, CS_DIST, CS_SAVED, CS_SEEN, CS_PAR, CS_CLEN, CS_HINTS, CS_SLOTS
 };
 
 /* Contract in crests.h: every buffer a measurement uses, kept with its
@@ -268,10 +268,10 @@ static int joins(const graph *g, const double *h, double prom, int a, int b, int
 /* The crest of row y1 nearest to the free end a with gate < |dx| <= join_gate
  * that passes the join test; -1 if none. */
 static int join_target(const graph *g, const double *h, const crests_opts *o, double prom,
-                       int a, int y1)
+                       int a, int y1, int *hint)
 {
     int best = -1, bd = 0, lo[2], hi[2];
-    const int ns = row_window(g, y1, g->nx[a], o->join_gate, lo, hi, NULL);
+    const int ns = row_window(g, y1, g->nx[a], o->join_gate, lo, hi, hint);
     for (int s = 0; s < ns; s++)
         for (int i = lo[s]; i < hi[s]; i++) {
             int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
@@ -311,14 +311,24 @@ static int link_crests(graph *g, const double *h, const crests_opts *o, double p
      * prominence), or jumping sideways, would cut its line in two with two
      * false antikinks: a free end is bridged to the nearest free start up to
      * `bridge` rows further on, within join_gate (cost |dx| + rows) */
-    for (int a = 0; o->bridge > 0 && H >= 2 * o->bridge + 4 && a < g->nn; a++) {
+    const int bridging = o->bridge > 0 && o->bridge <= (H - 4) / 2; /* H >= 2 bridge + 4 */
+    int *hints = bridging ? cs_grow(g->s, CS_HINTS, ((size_t)o->bridge + 2) * sizeof *hints)
+                          : NULL; /* row_window's cursor in each row dy = 1 .. bridge + 1 on */
+    if (bridging && !hints)
+        return -1;
+    for (int a = 0, row = -1; bridging && a < g->nn; a++) {
         if (g->dn[a])
             continue;
+        if (g->ny[a] != row) { /* a's row's free ends come in increasing x */
+            row = g->ny[a];
+            for (int dy = 1; dy <= o->bridge + 1; dy++)
+                hints[dy] = g->row0[wrap(row + dy, H)];
+        }
         int best = -1, bdy = 0, bc = 0;
         for (int dy = 1; dy <= o->bridge + 1; dy++) {
             const int y2 = wrap(g->ny[a] + dy, H);
             int lo[2], hi[2];
-            const int ns = row_window(g, y2, g->nx[a], o->join_gate, lo, hi, NULL);
+            const int ns = row_window(g, y2, g->nx[a], o->join_gate, lo, hi, &hints[dy]);
             for (int s = 0; s < ns; s++)
                 for (int i = lo[s]; i < hi[s]; i++) {
                     const int d = abs(mimg(g->nx[i] - g->nx[a], g->W));
@@ -331,14 +341,19 @@ static int link_crests(graph *g, const double *h, const crests_opts *o, double p
     }
     /* a branch meeting its trunk at a shallow angle loses its prominence a
      * few cells before it touches: that end is a kink, not an antikink */
-    for (int a = 0; o->join_gate > o->gate && a < g->nn; a++) {
+    for (int a = 0, row = -1, hdn = 0, hup = 0; o->join_gate > o->gate && a < g->nn; a++) {
+        if (g->ny[a] != row) { /* a's row's nodes come in increasing x */
+            row = g->ny[a];
+            hdn = g->row0[wrap(row + 1, H)];
+            hup = g->row0[wrap(row - 1, H)];
+        }
         if (!g->dn[a]) {
-            int b = join_target(g, h, o, prom, a, wrap(g->ny[a] + 1, H));
+            int b = join_target(g, h, o, prom, a, wrap(g->ny[a] + 1, H), &hdn);
             if (b >= 0 && add_edge(g, a, b, 1) != 0)
                 goto fail;
         }
         if (!g->up[a]) {
-            int b = join_target(g, h, o, prom, a, wrap(g->ny[a] - 1, H));
+            int b = join_target(g, h, o, prom, a, wrap(g->ny[a] - 1, H), &hup);
             if (b >= 0 && add_edge(g, b, a, 1) != 0)
                 goto fail;
         }
